@@ -1,0 +1,1 @@
+"""Parameter sets (params/*.yaml) and training hyperparameters (*.yml)."""

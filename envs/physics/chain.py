@@ -1,0 +1,187 @@
+"""The hanger chain: 1 to 3 bodies in the y-z plane (MODEL.md section 2).
+
+Lagrange's equations for a chain of massless rods carrying point masses with
+rotary inertia, written once for any number of bodies:
+    M(phi) ddphi = Q(phi, dphi) + Q_contact
+    M_ij = cos(phi_i - phi_j) C_ij + delta_ij I_i,  C_ij = sum_m m a_i a_j
+    Q_i  = -sum_j C_ij sin(phi_i - phi_j) dphi_j^2 - sin(phi_i) G_i + torques
+with a_i a mass's lever for coordinate i. The constant parts (C, I, G) are
+assembled in Python once per scenario; the compiled kernel evaluates M and Q
+and solves the 1x1 / 2x2 / 3x3 system in closed form.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+from scipy.linalg import eigh
+
+from .layout import (P_C, P_GM, P_IDIAG, P_JC, P_JK, P_NB, P_ROPE_C, P_ROPE_K,
+                     S_DPHI, S_PHI)
+
+G = 9.81
+
+
+def chain_constants(vehicle: dict):
+    """(C, I, Gm): coupling matrix, per-body inertia sums, g * sum(m a_i)."""
+    bodies = vehicle["bodies"]
+    nb = len(bodies)
+    C = np.zeros((nb, nb))
+    I = np.zeros(nb)
+    Gm = np.zeros(nb)
+    for k, body in enumerate(bodies):
+        for m in body["masses"]:
+            a = np.array([bodies[i]["length"] if i < k else (m["distance"] if i == k else 0.0)
+                          for i in range(nb)])
+            C += m["mass"] * np.outer(a, a)
+            Gm += G * m["mass"] * a
+            I[k] += m["inertia"]
+    return C, I, Gm
+
+
+def stiffness_matrix(vehicle: dict, Gm: np.ndarray) -> np.ndarray:
+    """Linearized stiffness about the hanging rest: gravity, joint and rope springs."""
+    nb = len(Gm)
+    K = np.diag(Gm.astype(float))
+    for j, jt in enumerate(vehicle["joints"]):
+        k = jt["stiffness"]
+        K[j, j] += k
+        K[j + 1, j + 1] += k
+        K[j, j + 1] -= k
+        K[j + 1, j] -= k
+    K[0, 0] += vehicle["rope_torsion"]["stiffness"]
+    return K
+
+
+def linear_modes(vehicle: dict):
+    """Undamped modes about the hanging rest: (omega ascending, shapes as columns,
+    each normalised so the last body's component is 1 where it is non-zero)."""
+    C, I, Gm = chain_constants(vehicle)
+    M0 = C + np.diag(I)
+    K = stiffness_matrix(vehicle, Gm)
+    w2, U = eigh(K, M0)
+    for k in range(U.shape[1]):
+        last = U[-1, k]
+        U[:, k] /= last if abs(last) > 1e-12 * np.abs(U[:, k]).max() else U[np.abs(U[:, k]).argmax(), k]
+    return np.sqrt(np.maximum(w2, 0.0)), U
+
+
+def initial_swing(vehicle: dict, swing: dict):
+    """phi(0), dphi(0) from explicit angles/rates or amplitude/phase of the lowest mode."""
+    if "angles" in swing:
+        return np.array(swing["angles"], float), np.array(swing["rates"], float)
+    omega, U = linear_modes(vehicle)
+    u = U[:, 0]
+    A, ph = swing["amplitude"], swing["phase"]
+    return A * math.cos(ph) * u, -A * omega[0] * math.sin(ph) * u
+
+
+def locked_hanger(vehicle: dict) -> dict:
+    """The same vehicle with every hanger joint locked: one rigid body carrying
+    all masses at the same places (same distances from the rope axis, same
+    inertias), hanging straight. Rope torsion and sheave are kept."""
+    bodies = vehicle["bodies"]
+    masses, offset = [], 0.0
+    for k, body in enumerate(bodies):
+        for m in body["masses"]:
+            masses.append({"mass": m["mass"], "distance": offset + m["distance"],
+                           "inertia": m.get("inertia", 0.0)})
+        if k < len(bodies) - 1:
+            offset += body["length"]
+    out = {key: v for key, v in vehicle.items() if key not in ("bodies", "joints", "hanger")}
+    out.update(hanger="rigid", bodies=[{"masses": masses}], joints=[])
+    return out
+
+
+def pack_chain(p: np.ndarray, vehicle: dict) -> None:
+    C, I, Gm = chain_constants(vehicle)
+    nb = len(I)
+    p[P_NB] = nb
+    Cp = np.zeros((3, 3))
+    Cp[:nb, :nb] = C
+    p[P_C:P_C + 9] = Cp.ravel()
+    p[P_IDIAG:P_IDIAG + nb] = I
+    p[P_GM:P_GM + nb] = Gm
+    for j, jt in enumerate(vehicle["joints"]):
+        p[P_JK + j] = jt["stiffness"]
+        p[P_JC + j] = jt["damping"]
+    p[P_ROPE_K] = vehicle["rope_torsion"]["stiffness"]
+    p[P_ROPE_C] = vehicle["rope_torsion"]["damping"]
+
+
+# --------------------------------------------------------------------------
+# compiled kernels
+
+@njit(cache=True)
+def mass_matrix(p, y, M):
+    nb = int(p[P_NB])
+    for i in range(nb):
+        for j in range(nb):
+            M[i, j] = math.cos(y[S_PHI + i] - y[S_PHI + j]) * p[P_C + 3 * i + j]
+        M[i, i] += p[P_IDIAG + i]
+
+
+@njit(cache=True)
+def generalized_forces(p, y, Q):
+    """Q without contact: centripetal coupling, gravity, joint and rope torques.
+    Returns the power dissipated by the joint and rope-torsion dampers."""
+    nb = int(p[P_NB])
+    for i in range(nb):
+        qi = -math.sin(y[S_PHI + i]) * p[P_GM + i]
+        for j in range(nb):
+            if j != i:
+                qi -= p[P_C + 3 * i + j] * math.sin(y[S_PHI + i] - y[S_PHI + j]) * y[S_DPHI + j] ** 2
+        Q[i] = qi
+    loss = 0.0
+    for j in range(nb - 1):
+        rel = y[S_PHI + j + 1] - y[S_PHI + j]
+        drel = y[S_DPHI + j + 1] - y[S_DPHI + j]
+        tau = p[P_JK + j] * rel + p[P_JC + j] * drel
+        Q[j] += tau
+        Q[j + 1] -= tau
+        loss += p[P_JC + j] * drel * drel
+    Q[0] -= p[P_ROPE_K] * y[S_PHI] + p[P_ROPE_C] * y[S_DPHI]
+    loss += p[P_ROPE_C] * y[S_DPHI] ** 2
+    return loss
+
+
+@njit(cache=True)
+def solve_small(nb, M, b, x):
+    """x = M^-1 b for a symmetric positive definite M of size 1, 2 or 3."""
+    if nb == 1:
+        x[0] = b[0] / M[0, 0]
+    elif nb == 2:
+        det = M[0, 0] * M[1, 1] - M[0, 1] * M[1, 0]
+        x[0] = (M[1, 1] * b[0] - M[0, 1] * b[1]) / det
+        x[1] = (M[0, 0] * b[1] - M[1, 0] * b[0]) / det
+    else:
+        a, bb, c = M[0, 0], M[0, 1], M[0, 2]
+        d, e, f = M[1, 1], M[1, 2], M[2, 2]
+        A = d * f - e * e
+        B = c * e - bb * f
+        Cc = bb * e - c * d
+        det = a * A + bb * B + c * Cc
+        D = a * f - c * c
+        E = bb * c - a * e
+        F = a * d - bb * bb
+        x[0] = (A * b[0] + B * b[1] + Cc * b[2]) / det
+        x[1] = (B * b[0] + D * b[1] + E * b[2]) / det
+        x[2] = (Cc * b[0] + E * b[1] + F * b[2]) / det
+
+
+@njit(cache=True)
+def vehicle_energy(p, y):
+    """Transverse kinetic + gravity (from the hanging rest) + joint and rope springs."""
+    nb = int(p[P_NB])
+    T = 0.0
+    V = 0.0
+    for i in range(nb):
+        for j in range(nb):
+            T += 0.5 * math.cos(y[S_PHI + i] - y[S_PHI + j]) * p[P_C + 3 * i + j] * y[S_DPHI + i] * y[S_DPHI + j]
+        T += 0.5 * p[P_IDIAG + i] * y[S_DPHI + i] ** 2
+        V += p[P_GM + i] * (1.0 - math.cos(y[S_PHI + i]))
+    for j in range(nb - 1):
+        V += 0.5 * p[P_JK + j] * (y[S_PHI + j + 1] - y[S_PHI + j]) ** 2
+    V += 0.5 * p[P_ROPE_K] * y[S_PHI] ** 2
+    return T + V

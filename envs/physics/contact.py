@@ -1,0 +1,79 @@
+"""Sheave-wall contact (MODEL.md section 5).
+
+The compliant law F_N = max(0, k delta + c ddelta) on each touching side, with
+the generalized forces it exerts on phi_1 and phi_T, its power losses and the
+tyre's spring energy. The gap rate is the relative normal velocity of the
+sheave centre and the wall's material point (exact for the signed distance).
+The rigid mode (reference.py) uses the same geometry and kinematics.
+"""
+from __future__ import annotations
+
+import math
+
+from numba import njit
+
+from .layout import (C_ECON, C_FL, C_FN, C_FR, C_FRAIL, C_FX, C_FY, C_GAPL,
+                     C_GAPR, C_PLOSS, C_QPHI1, C_QT, C_SIG, P_CC, P_K, P_SHEAVE_A,
+                     P_SPEED, P_X0, S_DPHI, S_DPHIT, S_PHI, S_PHIT)
+from .profile import segment_of, side_contact
+
+
+@njit(cache=True)
+def sheave_centre(p, t, y):
+    """(X, Y, dY) of the sheave centre: X prescribed by the rope."""
+    a = p[P_SHEAVE_A]
+    X = p[P_X0] + p[P_SPEED] * t
+    return X, a * math.sin(y[S_PHI]), a * math.cos(y[S_PHI]) * y[S_DPHI]
+
+
+@njit(cache=True)
+def contact_jacobian(p, y, nx, ny, qxi, qeta, on_rail):
+    """(J_phi1, J_T): the gap rate is speed*n_x + J_phi1 dphi_1 + J_T dphi_T,
+    and J^T F_N is the generalized contact force."""
+    j1 = ny * p[P_SHEAVE_A] * math.cos(y[S_PHI])
+    if on_rail:
+        return j1, 0.0
+    cT = math.cos(y[S_PHIT])
+    sT = math.sin(y[S_PHIT])
+    # wall point velocity per unit dphi_T (MODEL.md section 4)
+    vx = qxi * sT + qeta * cT
+    vy = qxi * cT - qeta * sT
+    return j1, -(nx * vx + ny * vy)
+
+
+@njit(cache=True)
+def compliant_sample(p, t, y, out):
+    """Contact forces of the compliant model at (t, y), written into ``out``."""
+    X, Y, dY = sheave_centre(p, t, y)
+    cT = math.cos(y[S_PHIT])
+    sT = math.sin(y[S_PHIT])
+    k = p[P_K]
+    c = p[P_CC]
+    speed = p[P_SPEED]
+    for i in range(out.shape[0]):
+        out[i] = 0.0
+    for side in range(2):
+        gap, nx, ny, qxi, qeta, on_rail, feature, dist = side_contact(p, side, X, Y, cT, sT)
+        out[C_GAPL + side] = gap
+        if gap >= 0.0:
+            continue
+        # which feature touches: the integrator refines steps where it changes
+        seg = 0 if on_rail else segment_of(p, qxi)
+        out[C_SIG] += (1.0 + on_rail + 2.0 * feature + 16.0 * seg) * (1.0 if side == 0 else 256.0)
+        j1, jT = contact_jacobian(p, y, nx, ny, qxi, qeta, on_rail)
+        gdot = speed * nx + j1 * y[S_DPHI] + jT * y[S_DPHIT]
+        delta = -gap
+        ddelta = -gdot
+        F = k * delta + c * ddelta
+        if F < 0.0:
+            F = 0.0
+        out[C_FN] += F
+        out[C_FL + side] += F
+        if on_rail:
+            out[C_FRAIL] += F
+        out[C_FX] += F * nx
+        out[C_FY] += F * ny
+        out[C_QPHI1] += F * j1
+        out[C_QT] += F * jT
+        out[C_ECON] += 0.5 * k * delta * delta
+        out[C_PLOSS] += (F - k * delta) * ddelta

@@ -1,0 +1,96 @@
+"""Index layout of the packed parameter vector and of the state vector.
+
+The compiled kernels take one flat float64 parameter vector per entry (so a
+batch is a 2-D array) and one flat float64 state vector. The names below are
+the only place where the positions are spelled out.
+"""
+
+MAX_BODIES = 3
+MAX_STATIONS = 16
+MAX_SEGMENTS = MAX_STATIONS - 1
+
+# --- parameter vector -----------------------------------------------------
+P_NB = 0            # number of bodies
+P_C = 1             # 3x3 coupling matrix C_ij = sum m a_i a_j (row major)
+P_IDIAG = 10        # sum of mass inertias per body (3)
+P_GM = 13           # g * sum(m a_i) per coordinate (3)
+P_JK = 16           # joint stiffness (2)
+P_JC = 18           # joint damping (2)
+P_ROPE_K = 20
+P_ROPE_C = 21
+P_SHEAVE_A = 22     # sheave distance below the rope axis
+P_SHEAVE_R = 23     # sheave radius
+P_IT = 24           # trumpet inertia about L
+P_KT = 25           # spring moment per rad: c * x_c^2
+P_XD2 = 26          # damper lever squared: moment per rad/s = d * x_d^2
+P_D = 27            # passive damper coefficient
+P_DMIN = 28
+P_DMAX = 29
+P_RAIL = 30         # rail length
+P_K = 31            # tyre stiffness
+P_CC = 32           # tyre damping
+P_E = 33            # restitution (rigid mode)
+P_SPEED = 34
+P_X0 = 35           # x_start
+P_SHAPE = 36        # 0 polyline, 1 spline
+P_NST = 37          # number of stations
+P_LEN = 38          # trumpet length (last station)
+P_TEND = 39         # time at which the sheave passes the rail end
+P_ST = 40                                   # stations (MAX_STATIONS)
+P_COEF = P_ST + MAX_STATIONS                # per side, per segment: a, b, c, d
+P_COEF_SIDE = 4 * MAX_SEGMENTS
+P_SIZE = P_COEF + 2 * P_COEF_SIDE
+
+SHAPE_POLYLINE = 0
+SHAPE_SPLINE = 1
+
+# --- state vector -----------------------------------------------------------
+# Positions and rates of the vehicle (padded to 3 bodies), trumpet, and the
+# cumulative works of MODEL.md section 7, each integrated from its own power.
+S_PHI = 0           # phi_1..3
+S_DPHI = 3          # dphi_1..3
+S_PHIT = 6
+S_DPHIT = 7
+S_WJ = 8            # W_joints
+S_WC = 9            # W_contact
+S_WR = 10           # W_rope
+S_WD = 11           # W_damper (booked by the exact damping sub-flow)
+S_SIZE = 12
+N_ODE = 11          # entries integrated by the Runge-Kutta sub-flow
+
+# --- contact sample (per side: 0 left, 1 right) -----------------------------
+C_FN = 0            # total normal force
+C_FX = 1
+C_FY = 2
+C_FL = 3            # left side
+C_FR = 4            # right side
+C_FRAIL = 5         # part carried by the fixed rail
+C_GAPL = 6
+C_GAPR = 7
+C_ECON = 8          # tyre spring energy
+C_QPHI1 = 9         # generalized contact force on phi_1
+C_QT = 10           # generalized contact force on phi_T
+C_PLOSS = 11        # contact loss power
+C_SIG = 12          # contact signature: which feature of which side touches
+C_SIZE = 13
+
+# --- running statistics of a run or an episode -----------------------------
+R_PEAK = 0          # peak F_N over every step (trumpet and rail)
+R_PEAK_TRUMPET = 1
+R_PEAK_RAIL = 2
+R_T_PEAK = 3
+R_CONTACT_TIME = 4  # time with F_N > 0 on the trumpet
+R_IMPULSE = 5       # integral of the trumpet's F_N dt
+R_N_CONTACTS = 6    # separate trumpet contact phases
+R_MAX_PHIT = 7      # largest |phi_T|
+R_T_MAX_PHIT = 8
+R_IN_CONTACT = 9    # 1 while the trumpet touches (for counting phases)
+R_PHIT_AT_MAX = 10  # signed phi_T at its largest |phi_T|
+R_RAIL_TIME = 11
+R_RAIL_IMPULSE = 12
+R_SIZE = 13
+
+# --- status codes of the kernels ---------------------------------------------
+OK = 0
+MOUTH_OUTSIDE = 1   # the sheave reached the mouth behind a lip
+NONFINITE = 2       # the state blew up

@@ -1,0 +1,509 @@
+"""Scenario parameters: the one parameter model of the project.
+
+A scenario (MODEL.md section 9) is a nested mapping merged over the
+``reference`` parameter set: mappings merge key by key, lists replace the whole
+default list. Every entry point (YAML file, ``--set key=value``, environment
+keyword arguments, ``reset(options=...)``) goes through :func:`load_scenario`
+or :meth:`Scenario.replace`, so that validation happens once, where input
+enters, and every error names the offending dotted key.
+"""
+from __future__ import annotations
+
+import copy
+import re
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Mapping
+
+import yaml
+
+from .layout import MAX_STATIONS
+
+PARAMS_DIR = Path(__file__).resolve().parents[2] / "configs" / "params"
+PARAMETER_SETS = ("reference", "chair", "gondola", "gondola_double")
+HANGERS = {"rigid": 1, "articulated": 2, "double_articulated": 3}
+PROFILE_SHAPES = ("polyline", "spline")
+CONTACT_MODELS = ("compliant", "rigid")
+
+# Solver settings (the `numerics` mapping; MODEL.md leaves them to the project).
+NUMERICS_DEFAULTS = {
+    "dt": 2.5e-4,            # compliant mode: fixed step [s]
+    "rtol": 1e-10,           # rigid mode: solve_ivp relative tolerance
+    "atol": 1e-12,           # rigid mode: solve_ivp absolute tolerance
+    "plastic_speed": 1e-3,   # rigid mode: slower impacts are plastic [m/s]
+}
+
+
+class _Loader(yaml.SafeLoader):
+    """SafeLoader reading floats as YAML 1.2 does (``2e6`` and ``2.0e6`` are
+    numbers, not the strings PyYAML's YAML 1.1 rules make of them)."""
+
+
+_Loader.yaml_implicit_resolvers = {k: list(v) for k, v in yaml.SafeLoader.yaml_implicit_resolvers.items()}
+_Loader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"""^(?:[-+]?(?:[0-9][0-9_]*)\.[0-9_]*(?:[eE][-+]?[0-9]+)?
+    |[-+]?(?:[0-9][0-9_]*)(?:[eE][-+]?[0-9]+)
+    |\.[0-9_]+(?:[eE][-+]?[0-9]+)?
+    |[-+]?\.(?:inf|Inf|INF)
+    |\.(?:nan|NaN|NAN))$""", re.X),
+    list("-+0123456789."))
+
+
+def yaml_load(text: str):
+    return yaml.load(text, Loader=_Loader)
+
+
+class ScenarioError(ValueError):
+    """An invalid scenario; ``key`` is the dotted key at fault."""
+
+    def __init__(self, key: str, reason: str):
+        self.key = key
+        self.reason = reason
+        super().__init__(f"{key}: {reason}" if key else reason)
+
+
+# --------------------------------------------------------------------------
+# schema: a leaf is a checker function, a dict a mapping, a 1-list a list of
+# entries of that schema.
+
+def _num(key, v):
+    if isinstance(v, bool) or not isinstance(v, (int, float)):
+        raise ScenarioError(key, f"expected a number, got {v!r}")
+    v = float(v)
+    if not math.isfinite(v):
+        raise ScenarioError(key, f"must be finite, got {v!r}")
+    return v
+
+
+def _positive(key, v):
+    v = _num(key, v)
+    if v <= 0.0:
+        raise ScenarioError(key, f"must be > 0, got {v:g}")
+    return v
+
+
+def _nonneg(key, v):
+    v = _num(key, v)
+    if v < 0.0:
+        raise ScenarioError(key, f"must be >= 0, got {v:g}")
+    return v
+
+
+def _unit(key, v):
+    v = _num(key, v)
+    if not 0.0 <= v <= 1.0:
+        raise ScenarioError(key, f"must be in [0, 1], got {v:g}")
+    return v
+
+
+def _choice(options):
+    def check(key, v):
+        if v not in options:
+            raise ScenarioError(key, f"unknown value {v!r}; expected one of {', '.join(options)}")
+        return v
+    return check
+
+
+def _numlist(item):
+    def check(key, v):
+        if not isinstance(v, (list, tuple)) or len(v) == 0:
+            raise ScenarioError(key, f"expected a non-empty list of numbers, got {v!r}")
+        return [item(f"{key}.{i}", x) for i, x in enumerate(v)]
+    return check
+
+
+MASS = {"mass": _positive, "distance": _nonneg, "inertia": _nonneg}
+SPRING_DAMPER = {"stiffness": _nonneg, "damping": _nonneg}
+SCHEMA = {
+    "vehicle": {
+        "hanger": _choice(tuple(HANGERS)),
+        "bodies": [{"length": _positive, "masses": [MASS]}],
+        "joints": [SPRING_DAMPER],
+        "rope_torsion": SPRING_DAMPER,
+        "sheave": {"distance": _num, "radius": _nonneg},
+    },
+    "trumpet": {
+        "inertia": _positive,
+        "spring": {"stiffness": _nonneg, "lever": _positive},
+        "damper": {"coefficient": _nonneg, "lever": _positive, "min": _nonneg, "max": _positive},
+        "profile": {
+            "shape": _choice(PROFILE_SHAPES),
+            "stations": _numlist(_nonneg),
+            "half_width": _numlist(_num),
+            "half_width_left": _numlist(_num),
+            "half_width_right": _numlist(_num),
+        },
+        "rail_length": _positive,
+    },
+    "contact": {
+        "model": _choice(CONTACT_MODELS),
+        "stiffness": _positive,
+        "damping": _nonneg,
+        "restitution": _unit,
+    },
+    "speed": _positive,
+    "approach": _nonneg,
+    "swing": {"amplitude": _num, "phase": _num, "angles": _numlist(_num), "rates": _numlist(_num)},
+    "output": {"dt": _positive},
+    "numerics": {"dt": _positive, "rtol": _positive, "atol": _positive, "plastic_speed": _nonneg},
+}
+# Keys of one group exclude the keys of the other: setting one drops the other.
+EXCLUSIVE = {
+    "swing": ({"amplitude", "phase"}, {"angles", "rates"}),
+}
+
+
+def _check(schema, value, key):
+    """Type- and range-check ``value`` against ``schema``; unknown keys are errors."""
+    if callable(schema):
+        return schema(key, value)
+    if isinstance(schema, list):
+        if not isinstance(value, (list, tuple)):
+            raise ScenarioError(key, f"expected a list, got {value!r}")
+        return [_check(schema[0], v, f"{key}.{i}") for i, v in enumerate(value)]
+    if not isinstance(value, Mapping):
+        raise ScenarioError(key, f"expected a mapping, got {value!r}")
+    out = {}
+    for k, v in value.items():
+        sub = f"{key}.{k}" if key else str(k)
+        if k not in schema:
+            raise ScenarioError(sub, f"unknown key (known: {', '.join(schema)})")
+        out[k] = _check(schema[k], v, sub)
+    return out
+
+
+def _require(d, keys, where):
+    for k in keys:
+        if k not in d:
+            raise ScenarioError(f"{where}.{k}" if where else k, "missing")
+
+
+# --------------------------------------------------------------------------
+# cross-key validation (after the merge)
+
+def _validate(s):
+    _require(s, ("vehicle", "trumpet", "contact", "speed", "approach", "swing", "output"), "")
+    v = s["vehicle"]
+    _require(v, ("hanger", "bodies", "joints", "rope_torsion", "sheave"), "vehicle")
+    nb = HANGERS[v["hanger"]]
+    if len(v["bodies"]) != nb:
+        raise ScenarioError("vehicle.bodies", f"hanger {v['hanger']!r} needs {nb} bodies, got {len(v['bodies'])}")
+    if len(v["joints"]) != nb - 1:
+        raise ScenarioError("vehicle.joints", f"hanger {v['hanger']!r} needs {nb - 1} joints, got {len(v['joints'])}")
+    for i, b in enumerate(v["bodies"]):
+        _require(b, ("masses",), f"vehicle.bodies.{i}")
+        if i < nb - 1:
+            _require(b, ("length",), f"vehicle.bodies.{i}")
+        if not b["masses"]:
+            raise ScenarioError(f"vehicle.bodies.{i}.masses", "needs at least one mass")
+        for j, m in enumerate(b["masses"]):
+            _require(m, ("mass", "distance"), f"vehicle.bodies.{i}.masses.{j}")
+            m.setdefault("inertia", 0.0)
+    for i, j in enumerate(v["joints"]):
+        _require(j, ("stiffness", "damping"), f"vehicle.joints.{i}")
+    _require(v["rope_torsion"], ("stiffness", "damping"), "vehicle.rope_torsion")
+    _require(v["sheave"], ("distance", "radius"), "vehicle.sheave")
+
+    t = s["trumpet"]
+    _require(t, ("inertia", "spring", "damper", "profile", "rail_length"), "trumpet")
+    _require(t["spring"], ("stiffness", "lever"), "trumpet.spring")
+    dmp = t["damper"]
+    _require(dmp, ("coefficient", "lever", "min", "max"), "trumpet.damper")
+    if dmp["max"] <= dmp["min"]:
+        raise ScenarioError("trumpet.damper.max", f"must exceed damper.min ({dmp['min']:g}), got {dmp['max']:g}")
+    if not dmp["min"] <= dmp["coefficient"] <= dmp["max"]:
+        raise ScenarioError("trumpet.damper.coefficient",
+                            f"{dmp['coefficient']:g} is outside the damper range [{dmp['min']:g}, {dmp['max']:g}]")
+    _validate_profile(t["profile"], s["vehicle"]["sheave"]["radius"])
+
+    c = s["contact"]
+    _require(c, ("model", "stiffness", "damping", "restitution"), "contact")
+    _require(s["output"], ("dt",), "output")
+    num = {**NUMERICS_DEFAULTS, **s.get("numerics", {})}
+    s["numerics"] = num
+    _validate_swing(s)
+
+
+def _validate_profile(p, radius):
+    _require(p, ("shape", "stations"), "trumpet.profile")
+    st = p["stations"]
+    if len(st) < 2:
+        raise ScenarioError("trumpet.profile.stations", "needs at least 2 stations")
+    if len(st) > MAX_STATIONS:
+        raise ScenarioError("trumpet.profile.stations", f"at most {MAX_STATIONS} stations, got {len(st)}")
+    if st[0] != 0.0:
+        raise ScenarioError("trumpet.profile.stations", f"must start at 0 (the hinge), got {st[0]:g}")
+    for i in range(1, len(st)):
+        if st[i] <= st[i - 1]:
+            raise ScenarioError(f"trumpet.profile.stations.{i}",
+                                f"stations must be strictly increasing ({st[i - 1]:g} then {st[i]:g})")
+    given = [k for k in ("half_width", "half_width_left", "half_width_right") if k in p]
+    if len(given) == 3:
+        raise ScenarioError("trumpet.profile.half_width", "half_width, half_width_left and half_width_right all given; give at most two")
+    for side in ("left", "right"):
+        key = f"half_width_{side}" if f"half_width_{side}" in p else "half_width"
+        if key not in p:
+            raise ScenarioError(f"trumpet.profile.half_width_{side}", "missing (and no half_width to fall back on)")
+        if len(p[key]) != len(st):
+            raise ScenarioError(f"trumpet.profile.{key}",
+                                f"has {len(p[key])} values but stations has {len(st)}")
+    wl, wr = profile_half_widths(p)
+    from .profile import wall_samples  # geometry lives with the profile
+    xi, yl, yr = wall_samples(p["shape"], st, wl, wr)
+    for name, w in (("half_width_left", yl), ("half_width_right", yr)):
+        if w.min() <= 0.0:
+            key = name if name in p else "half_width"
+            i = int(w.argmin())
+            raise ScenarioError(f"trumpet.profile.{key}",
+                                f"the {p['shape']} wall must stay > 0 (reaches {w[i]:.4g} at xi = {xi[i]:.4g} m)")
+    width = yl + yr
+    i = int(width.argmin())
+    if width[i] <= 2.0 * radius:
+        raise ScenarioError("trumpet.profile.half_width",
+                            f"channel {width[i]:.4g} m at xi = {xi[i]:.4g} m is not wider than the sheave (2 * radius = {2 * radius:.4g} m)")
+
+
+def profile_half_widths(p):
+    """(w_left, w_right) station lists of a validated profile mapping."""
+    wl = p.get("half_width_left", p.get("half_width"))
+    wr = p.get("half_width_right", p.get("half_width"))
+    return wl, wr
+
+
+def _validate_swing(s):
+    sw = s["swing"]
+    explicit = "angles" in sw or "rates" in sw
+    modal = "amplitude" in sw or "phase" in sw
+    if explicit and modal:
+        raise ScenarioError("swing", "give either amplitude/phase or angles/rates, not both")
+    nb = HANGERS[s["vehicle"]["hanger"]]
+    if explicit:
+        _require(sw, ("angles", "rates"), "swing")
+        for k in ("angles", "rates"):
+            if len(sw[k]) != nb:
+                raise ScenarioError(f"swing.{k}", f"needs {nb} values (one per body), got {len(sw[k])}")
+        for i, a in enumerate(sw["angles"]):
+            if not abs(a) < math.pi / 2:
+                raise ScenarioError(f"swing.angles.{i}", f"must be inside (-pi/2, pi/2), got {a:g}")
+    else:
+        _require(sw, ("amplitude", "phase"), "swing")
+        if not abs(sw["amplitude"]) < math.pi / 2:
+            raise ScenarioError("swing.amplitude", f"must be inside (-pi/2, pi/2), got {sw['amplitude']:g}")
+
+
+# --------------------------------------------------------------------------
+# merging and dotted overrides
+
+def _merge(base, over):
+    """Mappings merge key by key; anything else (lists included) replaces."""
+    if isinstance(base, Mapping) and isinstance(over, Mapping):
+        out = dict(base)
+        for k, v in over.items():
+            out[k] = _merge(base[k], v) if k in base else copy.deepcopy(v)
+        return out
+    return copy.deepcopy(over)
+
+
+def _drop_excluded(merged, user):
+    """Where the user names keys of one exclusive group, drop the other group's defaults."""
+    for path, groups in EXCLUSIVE.items():
+        node_user = _get_path(user, path)
+        node = _get_path(merged, path)
+        if not isinstance(node_user, Mapping) or not isinstance(node, Mapping):
+            continue
+        for g, other in ((groups[0], groups[1]), (groups[1], groups[0])):
+            if g & set(node_user) and not (other & set(node_user)):
+                for k in other:
+                    node.pop(k, None)
+    prof_user = _get_path(user, "trumpet.profile")
+    prof = _get_path(merged, "trumpet.profile")
+    if isinstance(prof_user, Mapping) and isinstance(prof, Mapping):
+        named = {k for k in ("half_width", "half_width_left", "half_width_right") if k in prof_user}
+        if named:  # the user's profile widths replace the default's as a whole
+            for k in ("half_width", "half_width_left", "half_width_right"):
+                if k not in named:
+                    prof.pop(k, None)
+
+
+def _get_path(d, path):
+    for part in path.split("."):
+        if not isinstance(d, Mapping) or part not in d:
+            return None
+        d = d[part]
+    return d
+
+
+def _schema_at(parts, key):
+    node = SCHEMA
+    for p in parts:
+        if isinstance(node, list):
+            if not p.lstrip("-").isdigit():
+                raise ScenarioError(key, f"{p!r} is not a list index")
+            node = node[0]
+        elif isinstance(node, dict):
+            if p not in node:
+                raise ScenarioError(key, f"unknown key {p!r} (known: {', '.join(node)})")
+            node = node[p]
+        else:  # a leaf list of numbers
+            if not p.isdigit():
+                raise ScenarioError(key, f"{p!r} is not a list index")
+            node = None
+    return node
+
+
+def set_dotted(data: dict, key: str, value: Any) -> None:
+    """Set ``data[a][b][0][c] = value`` for key ``'a.b.0.c'``, in place.
+
+    The key must name a schema key; a list index must exist. Mapping keys the
+    schema knows but the data lacks are created (``swing.angles``).
+    """
+    parts = key.split(".")
+    if not key or any(p == "" for p in parts):
+        raise ScenarioError(key, "malformed dotted key")
+    _schema_at(parts, key)
+    node = data
+    for depth, p in enumerate(parts[:-1]):
+        where = ".".join(parts[: depth + 1])
+        if isinstance(node, list):
+            i = int(p)
+            if not 0 <= i < len(node):
+                raise ScenarioError(key, f"index {i} does not exist ({where} has {len(node)} entries)")
+            node = node[i]
+        else:
+            if p not in node:
+                node[p] = {}
+            node = node[p]
+    last = parts[-1]
+    if isinstance(node, list):
+        i = int(last)
+        if not 0 <= i < len(node):
+            raise ScenarioError(key, f"index {i} does not exist (list has {len(node)} entries)")
+        node[i] = value
+    else:
+        node[last] = value
+        parent = ".".join(parts[:-1])
+        if parent in EXCLUSIVE:
+            for g, other in (EXCLUSIVE[parent], EXCLUSIVE[parent][::-1]):
+                if last in g:
+                    for k in other:
+                        node.pop(k, None)
+        if parent == "trumpet.profile" and last.startswith("half_width"):
+            present = [k for k in ("half_width", "half_width_left", "half_width_right") if k in node]
+            if len(present) == 3:
+                node.pop("half_width")
+
+
+def parse_value(text: str) -> Any:
+    """A ``--set`` value: YAML scalars and flow lists (``6``, ``spline``, ``[0, 1.5]``)."""
+    try:
+        return yaml_load(text)
+    except yaml.YAMLError as e:
+        raise ScenarioError("", f"cannot parse value {text!r}: {e}") from None
+
+
+# --------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class Scenario:
+    """A validated scenario. Treat ``data`` as read-only; derive new ones with
+    :meth:`replace`."""
+
+    data: dict
+
+    def replace(self, overrides: Mapping[str, Any] | None = None) -> "Scenario":
+        """A new scenario with dotted-key overrides applied and re-validated."""
+        data = copy.deepcopy(self.data)
+        for k, v in (overrides or {}).items():
+            set_dotted(data, k, v)
+        return _finish(data)
+
+    def to_dict(self) -> dict:
+        return copy.deepcopy(self.data)
+
+    def __getitem__(self, key):
+        return self.data[key]
+
+    @property
+    def nbodies(self) -> int:
+        return HANGERS[self.data["vehicle"]["hanger"]]
+
+    @property
+    def length(self) -> float:
+        """Trumpet length: its last profile station."""
+        return float(self.data["trumpet"]["profile"]["stations"][-1])
+
+    @property
+    def x_start(self) -> float:
+        return -(self.length + self.data["approach"])
+
+    @property
+    def t_end(self) -> float:
+        return (self.data["trumpet"]["rail_length"] - self.x_start) / self.data["speed"]
+
+
+def _finish(data: dict) -> Scenario:
+    data = _check(SCHEMA, data, "")
+    _validate(data)
+    return Scenario(data)
+
+
+def read_yaml(path) -> dict:
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except OSError as e:
+        raise ScenarioError("", f"cannot read scenario file {str(path)!r}: {e.strerror}") from None
+    try:
+        data = yaml_load(text)
+    except yaml.YAMLError as e:
+        mark = getattr(e, "problem_mark", None)
+        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
+        raise ScenarioError("", f"{path.name}: malformed YAML{where}: {getattr(e, 'problem', e)}") from None
+    if data is None:
+        data = {}
+    if not isinstance(data, Mapping):
+        raise ScenarioError("", f"{path.name}: a scenario must be a YAML mapping, got {type(data).__name__}")
+    return data
+
+
+def parameter_set(name: str) -> dict:
+    """The raw mapping of a named parameter set in ``configs/params``."""
+    if name not in PARAMETER_SETS:
+        raise ScenarioError("params", f"unknown parameter set {name!r}; expected one of {', '.join(PARAMETER_SETS)}")
+    return read_yaml(PARAMS_DIR / f"{name}.yaml")
+
+
+def load_scenario(source=None, overrides: Mapping[str, Any] | None = None) -> Scenario:
+    """Validate a scenario.
+
+    ``source``: None (the ``reference`` set), a parameter-set name, a path to a
+    YAML scenario, a mapping, or a :class:`Scenario`. The source is merged over
+    ``reference``; ``overrides`` (dotted keys) are applied last.
+    """
+    if isinstance(source, Scenario):
+        return source.replace(overrides)
+    base = parameter_set("reference")
+    if source is None or source == "reference":
+        user = {}
+    elif isinstance(source, Mapping):
+        user = copy.deepcopy(dict(source))
+    elif isinstance(source, str) and source in PARAMETER_SETS:
+        user = parameter_set(source)
+    elif isinstance(source, (str, Path)):
+        user = read_yaml(source)
+    else:
+        raise ScenarioError("params", f"expected a parameter-set name, a YAML path or a mapping, got {type(source).__name__}")
+    _check(SCHEMA, user, "")  # unknown keys are reported against the user's own input
+    prof = _get_path(user, "trumpet.profile") or {}
+    if all(k in prof for k in ("half_width", "half_width_left", "half_width_right")):
+        raise ScenarioError("trumpet.profile.half_width", "half_width, half_width_left and half_width_right all given; give at most two")
+    sw = user.get("swing") or {}
+    if isinstance(sw, Mapping) and ({"angles", "rates"} & set(sw)) and ({"amplitude", "phase"} & set(sw)):
+        raise ScenarioError("swing", "give either amplitude/phase or angles/rates, not both")
+    merged = _merge(base, user)
+    _drop_excluded(merged, user)
+    for k, v in (overrides or {}).items():
+        set_dotted(merged, k, v)
+    return _finish(merged)

@@ -1,0 +1,1 @@
+"""What a user runs: the terminal-entry command and its jobs."""
