@@ -51,6 +51,20 @@ _Loader.add_implicit_resolver(
     list("-+0123456789."))
 
 
+def _mapping_no_duplicates(loader, node, deep=False):
+    seen = set()
+    for key_node, _ in node.value:
+        key = loader.construct_object(key_node, deep=deep)
+        if key in seen:
+            raise yaml.constructor.ConstructorError(
+                None, None, f"duplicate key {key!r}", key_node.start_mark)
+        seen.add(key)
+    return loader.construct_mapping(node, deep=deep)
+
+
+_Loader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _mapping_no_duplicates)
+
+
 def yaml_load(text: str):
     return yaml.load(text, Loader=_Loader)
 
@@ -111,6 +125,7 @@ def _numlist(item):
         if not isinstance(v, (list, tuple)) or len(v) == 0:
             raise ScenarioError(key, f"expected a non-empty list of numbers, got {v!r}")
         return [item(f"{key}.{i}", x) for i, x in enumerate(v)]
+    check.is_list = True  # a dotted key may index it (_schema_at)
     return check
 
 
@@ -223,6 +238,7 @@ def _validate(s):
     _require(s["output"], ("dt",), "output")
     num = {**NUMERICS_DEFAULTS, **s.get("numerics", {})}
     s["numerics"] = num
+    _validate_step(s)
     _validate_swing(s)
 
 
@@ -272,6 +288,23 @@ def profile_half_widths(p):
     return wl, wr
 
 
+def _validate_step(s):
+    """The compliant step must resolve the fastest contact mode: the tyre against
+    the trumpet's smallest effective mass (at the mouth, I_T / length^2)."""
+    t = s["trumpet"]
+    length = t["profile"]["stations"][-1]
+    m_min = t["inertia"] / length ** 2
+    c = s["contact"]
+    omega = math.sqrt(c["stiffness"] / m_min)
+    h = s["numerics"]["dt"]
+    if h * omega > 1.0:
+        raise ScenarioError("numerics.dt", f"{h:g} s does not resolve the tyre contact against the trumpet "
+                            f"mouth (omega = {omega:.4g} rad/s): must be below {1.0 / omega:.3g} s")
+    if h * c["damping"] / m_min > 2.0:
+        raise ScenarioError("numerics.dt", f"{h:g} s is too large for contact.damping = {c['damping']:g} N s/m "
+                            f"against the trumpet mouth: must be below {2.0 * m_min / c['damping']:.3g} s")
+
+
 def _validate_swing(s):
     sw = s["swing"]
     explicit = "angles" in sw or "rates" in sw
@@ -291,6 +324,12 @@ def _validate_swing(s):
         _require(sw, ("amplitude", "phase"), "swing")
         if not abs(sw["amplitude"]) < math.pi / 2:
             raise ScenarioError("swing.amplitude", f"must be inside (-pi/2, pi/2), got {sw['amplitude']:g}")
+        from .chain import initial_swing  # every body's starting angle, not only the carrier's
+        phi0, _ = initial_swing(s["vehicle"], sw)
+        for i, a in enumerate(phi0):
+            if not abs(a) < math.pi / 2:
+                raise ScenarioError("swing.amplitude",
+                                    f"puts body {i + 1} at {a:.4g} rad on the lowest mode, outside (-pi/2, pi/2)")
 
 
 # --------------------------------------------------------------------------
@@ -337,7 +376,7 @@ def _get_path(d, path):
 
 def _schema_at(parts, key):
     node = SCHEMA
-    for p in parts:
+    for n, p in enumerate(parts):
         if isinstance(node, list):
             if not p.lstrip("-").isdigit():
                 raise ScenarioError(key, f"{p!r} is not a list index")
@@ -346,7 +385,9 @@ def _schema_at(parts, key):
             if p not in node:
                 raise ScenarioError(key, f"unknown key {p!r} (known: {', '.join(node)})")
             node = node[p]
-        else:  # a leaf list of numbers
+        else:  # a leaf: only a list of numbers has parts, its indices
+            if node is None or not getattr(node, "is_list", False):
+                raise ScenarioError(key, f"{'.'.join(parts[:n])} is a single value, it has no part {p!r}")
             if not p.isdigit():
                 raise ScenarioError(key, f"{p!r} is not a list index")
             node = None
@@ -365,17 +406,24 @@ def set_dotted(data: dict, key: str, value: Any) -> None:
     _schema_at(parts, key)
     node = data
     for depth, p in enumerate(parts[:-1]):
-        where = ".".join(parts[: depth + 1])
+        where = ".".join(parts[:depth])
         if isinstance(node, list):
             i = int(p)
             if not 0 <= i < len(node):
                 raise ScenarioError(key, f"index {i} does not exist ({where} has {len(node)} entries)")
             node = node[i]
         else:
+            if not isinstance(node, dict):
+                raise ScenarioError(key, f"{where} is {node!r}, not a mapping")
             if p not in node:
+                nxt = parts[depth + 1]
+                if nxt.lstrip("-").isdigit():  # no list there, so no index to set
+                    raise ScenarioError(key, f"index {nxt} does not exist ({'.'.join(parts[:depth + 1])} is not set)")
                 node[p] = {}
             node = node[p]
     last = parts[-1]
+    if not isinstance(node, (dict, list)):
+        raise ScenarioError(key, f"{'.'.join(parts[:-1])} is {node!r}, not a mapping or list")
     if isinstance(node, list):
         i = int(last)
         if not 0 <= i < len(node):

@@ -55,6 +55,10 @@ def _fmt(v):
     return "" if v is None or (isinstance(v, float) and math.isnan(v)) else repr(float(v))
 
 
+_UMASK = os.umask(0o022)
+os.umask(_UMASK)
+
+
 def atomic_write_text(path, text: str) -> None:
     """Write a file whole or not at all (temporary file + rename)."""
     path = Path(path)
@@ -63,6 +67,7 @@ def atomic_write_text(path, text: str) -> None:
     try:
         with os.fdopen(fd, "w") as f:
             f.write(text)
+        os.chmod(tmp, 0o666 & ~_UMASK)  # mkstemp makes 0600; give the usual mode
         os.replace(tmp, path)
     except BaseException:
         if os.path.exists(tmp):

@@ -1,0 +1,96 @@
+"""``terminal-entry``: the project's command line, a small dispatcher.
+
+Each subcommand is a module (see :mod:`training.commands`); adding one is one
+line in :data:`COMMANDS`. Exit status: 0 success; 2 bad input (a scenario,
+``--set`` or option error: one line ``terminal-entry CMD: error: KEY: REASON``
+on stderr, before anything runs); 1 a run that cannot go on (the mouth too
+narrow for the swing, a blown-up simulation) or an output that cannot be
+written (one line ``terminal-entry CMD: failed: ...``); 130 interrupted.
+"""
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+
+# name -> module with HELP, add_arguments(parser), run(args)
+COMMANDS = {
+    "simulate": "training.commands.simulate",
+    "study": "training.commands.study",
+}
+
+EXIT_OK, EXIT_FAILED, EXIT_USAGE, EXIT_INTERRUPTED = 0, 1, 2, 130
+
+
+class _ParserExit(Exception):
+    def __init__(self, status: int):
+        self.status = status
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse that reports errors in one line and never exits the
+    interpreter itself, so that ``main`` can be called in-process."""
+
+    def error(self, message):
+        _say(f"{self.prog}: error: {message} (see {self.prog} --help)")
+        raise _ParserExit(EXIT_USAGE)
+
+    def exit(self, status=0, message=None):
+        if message:
+            sys.stderr.write(message)
+        raise _ParserExit(status)
+
+
+def _say(line: str) -> None:
+    # one line whatever the exception text holds (YAML messages can span lines)
+    print(" ".join(str(line).split()), file=sys.stderr)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="terminal-entry",
+                     description="Terminal entry of a detachable ropeway vehicle: simulate the "
+                                 "grip's guide sheave entering a hinged entry trumpet.",
+                     epilog="exit status: 0 done; 2 bad input (one line naming the key; nothing "
+                            "runs); 1 the run stopped (mouth too narrow for the swing, blow-up) or "
+                            "an output could not be written. Outputs are written whole or not at all.")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    sub.required = True
+    for name, module in COMMANDS.items():
+        mod = importlib.import_module(module)
+        p = sub.add_parser(name, help=mod.HELP, description=mod.__doc__,
+                           formatter_class=argparse.RawDescriptionHelpFormatter)
+        mod.add_arguments(p)
+        p.set_defaults(_run=mod.run)
+    return parser
+
+
+def main(argv=None) -> int:
+    """Run ``terminal-entry`` with ``argv`` (default ``sys.argv[1:]``); returns the exit status."""
+    from envs.physics.params import ScenarioError
+    from envs.physics.run import SimulationError
+
+    parser = build_parser()
+    try:
+        args = parser.parse_args(argv)
+    except _ParserExit as e:
+        return e.status
+    prog = f"{parser.prog} {args.command}"
+    try:
+        return int(args._run(args) or 0)
+    except ScenarioError as e:
+        _say(f"{prog}: error: {e}")
+        return EXIT_USAGE
+    except SimulationError as e:
+        _say(f"{prog}: failed: {e}")
+        return EXIT_FAILED
+    except OSError as e:  # after validation: an output that cannot be written
+        where = f": {e.filename}" if getattr(e, "filename", None) else ""
+        _say(f"{prog}: failed: {e.strerror or e}{where}")
+        return EXIT_FAILED
+    except KeyboardInterrupt:
+        _say(f"{prog}: interrupted")
+        return EXIT_INTERRUPTED
+
+
+if __name__ == "__main__":
+    sys.exit(main())

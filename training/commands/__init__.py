@@ -1,0 +1,75 @@
+"""Subcommands of ``terminal-entry``, one module each.
+
+A command module defines ``HELP`` (one line for the command list),
+``add_arguments(parser)`` and ``run(args) -> int`` (the exit status), and is
+listed in ``training.cli.COMMANDS``. Keep module import light (import the
+simulator inside ``run``) so that ``terminal-entry --help`` stays quick.
+
+Conventions shared by all commands: bad input raises
+:class:`envs.physics.params.ScenarioError` (``key: reason``; exit status 2),
+checked before anything runs; a run that cannot go on raises
+:class:`envs.physics.run.SimulationError` (exit status 1); the dispatcher turns
+either into one line on stderr.
+"""
+from __future__ import annotations
+
+import importlib.util
+import os
+from pathlib import Path
+
+from envs.physics.params import ScenarioError, parse_value
+
+
+def add_set_argument(parser) -> None:
+    parser.add_argument(
+        "--set", dest="sets", action="append", default=[], metavar="KEY=VALUE",
+        help="override a scenario key by its dotted path, e.g. --set speed=6 "
+             "--set vehicle.bodies.1.masses.0.mass=700 "
+             "--set trumpet.profile.half_width=[0.02,0.04,0.08,0.13] (repeatable; the last wins)")
+
+
+def parse_sets(items) -> dict:
+    """``['a.b=1', ...]`` -> ``{'a.b': 1, ...}``; values parsed as YAML scalars or flow lists."""
+    out = {}
+    for item in items:
+        key, eq, text = item.partition("=")
+        key = key.strip()
+        if not eq or not key:
+            raise ScenarioError("--set", f"expected KEY=VALUE, got {item!r}")
+        try:
+            out[key] = parse_value(text)
+        except ScenarioError as e:  # parse_value does not know the key
+            raise ScenarioError(key, e.reason) from None
+    return out
+
+
+def check_output_dir(path, option: str) -> Path:
+    """A folder that exists or can be created, checked before the run (so that
+    a long run does not end in an unwritable output)."""
+    path = Path(path)
+    if path.exists() and not path.is_dir():
+        raise ScenarioError(option, f"{str(path)!r} exists and is not a directory")
+    base = path.absolute()
+    while not base.exists():
+        base = base.parent
+    if not base.is_dir():
+        raise ScenarioError(option, f"{str(base)!r} is not a directory")
+    if not os.access(base, os.W_OK | os.X_OK):
+        raise ScenarioError(option, f"{str(base)!r} is not writable")
+    return path
+
+
+def check_output_file(path, option: str) -> Path:
+    path = Path(path)
+    if path.is_dir():
+        raise ScenarioError(option, f"{str(path)!r} is a directory, expected a file name")
+    check_output_dir(path.absolute().parent, option)
+    return path
+
+
+def check_contact_available(scenario) -> None:
+    """The rigid mode lives in envs/physics/reference.py; say so if it is absent
+    rather than failing with an ImportError after validation."""
+    if scenario.data["contact"]["model"] == "rigid" and importlib.util.find_spec("envs.physics.reference") is None:
+        raise ScenarioError("contact.model", "the rigid mode is not available in this installation "
+                                             "(envs/physics/reference.py is missing); use compliant")
