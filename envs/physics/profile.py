@@ -19,7 +19,7 @@ from numba import njit
 from scipy.interpolate import CubicSpline
 
 from .layout import (MAX_SEGMENTS, P_COEF, P_COEF_SIDE, P_LEN, P_NST, P_RAIL,
-                     P_SHAPE, P_SHEAVE_R, P_ST, SHAPE_SPLINE)
+                     P_SHAPE, P_SHEAVE_R, P_ST, P_WMIN, SHAPE_SPLINE)
 
 # feature codes of a closest point
 F_SEGMENT = 0    # interior of a straight segment or a point of the spline
@@ -64,6 +64,28 @@ def wall_samples(shape, stations, w_left, w_right, per_segment=64):
     return tuple(out)
 
 
+def wall_minimum(stations, coef) -> float:
+    """Exact minimum of a wall w(xi) over [0, length]: per segment, the cubic at
+    both ends and at its stationary points inside."""
+    st = np.asarray(stations, float)
+    best = math.inf
+    for j in range(len(st) - 1):
+        a, b, c, d = coef[j]
+        h = st[j + 1] - st[j]
+        cand = [0.0, h]
+        if d != 0.0:
+            disc = 4.0 * c * c - 12.0 * d * b
+            if disc >= 0.0:
+                sq = math.sqrt(disc)
+                cand += [(-2.0 * c + sq) / (6.0 * d), (-2.0 * c - sq) / (6.0 * d)]
+        elif c != 0.0:
+            cand.append(-b / (2.0 * c))
+        for u in cand:
+            if 0.0 <= u <= h:
+                best = min(best, a + u * (b + u * (c + u * d)))
+    return best
+
+
 def pack_profile(p: np.ndarray, shape: str, stations, w_left, w_right) -> None:
     n = len(stations)
     p[P_SHAPE] = 1.0 if shape == "spline" else 0.0
@@ -74,18 +96,19 @@ def pack_profile(p: np.ndarray, shape: str, stations, w_left, w_right) -> None:
         c = segment_coefficients(shape, stations, w)
         base = P_COEF + side * P_COEF_SIDE
         p[base:base + 4 * (n - 1)] = c.ravel()
+        p[P_WMIN + side] = wall_minimum(stations, c)
 
 
 # --------------------------------------------------------------------------
 # compiled geometry
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _seg(p, side, j):
     b = P_COEF + side * P_COEF_SIDE + 4 * j
     return p[b], p[b + 1], p[b + 2], p[b + 3]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def segment_of(p, xi):
     """Index of the profile segment holding xi (clamped)."""
     n = int(p[P_NST])
@@ -95,7 +118,7 @@ def segment_of(p, xi):
     return j
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def wall_eval(p, side, xi):
     """w, w', w'' of one wall at xi (clamped to the trumpet)."""
     j = segment_of(p, xi)
@@ -104,7 +127,7 @@ def wall_eval(p, side, xi):
     return (a + u * (b + u * (c + u * d)), b + u * (2.0 * c + 3.0 * u * d), 2.0 * c + 6.0 * u * d)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _trumpet_closest_polyline(p, side, px, pe):
     """Closest point of a polyline wall to (px, pe), side frame.
 
@@ -173,7 +196,7 @@ def _trumpet_closest_polyline(p, side, px, pe):
     return dist, sign, bq_x, bq_e, nx, ne, feature
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _trumpet_closest_spline(p, side, px, pe):
     L = p[P_LEN]
     xi = min(max(px, 0.0), L)
@@ -205,14 +228,14 @@ def _trumpet_closest_spline(p, side, px, pe):
     return dist, sign, xi, w, nx, ne, feature
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def wall_curvature(p, side, xi):
     """Signed curvature of a spline wall (> 0 where it bends away from the channel)."""
     w, w1, w2 = wall_eval(p, side, xi)
     return w2 / (1.0 + w1 * w1) ** 1.5
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def side_contact(p, side, X, Y, cT, sT):
     """Closest point of one side (trumpet wall + rail) to the sheave centre.
 
@@ -251,8 +274,15 @@ def side_contact(p, side, X, Y, cT, sT):
         else:
             ux, ue = 0.0, -1.0
         return rsign * rd - r, ux, sigma * ue, rx, sigma * w0, 1, rfeat, rd
-    # unit normal in the side frame, then trumpet frame, then world
-    if dist > 0.0:
+    # unit normal in the side frame, then trumpet frame, then world. On a
+    # segment interior (or spline point) it is the wall normal itself: equal to
+    # (p - q)/dist up to round-off, which dominates as dist -> 0 (radius 0 in
+    # rigid contact holds the centre on the wall).
+    if feature == F_SEGMENT:
+        s = 1.0 / math.sqrt(nx * nx + ne * ne)
+        ux = nx * s
+        ue = ne * s
+    elif dist > 0.0:
         ux = (pxi - qx) / dist * sign
         ue = (pe - qe) / dist * sign
     else:
