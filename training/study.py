@@ -1,14 +1,35 @@
 """The source study's entries, re-run: definitions of the entries.
 
-Every entry is the ``reference`` parameter set with a few keys changed, the
-same carrier swing for all (amplitude 0.2 rad of the carrier, i.e. of the
-last body, on the lowest mode, phase 0: the carrier at its outermost
-position when the sheave is 0.5 m before the mouth).
+Every entry is the ``reference`` parameter set with a few keys changed, and
+every entry starts with the same carrier swing *as the sheave reaches the
+trumpet mouth*:
+
+* the swing is the lowest mode of the vehicle's linearization (MODEL.md
+  section 6), amplitude ``SWING_AMPLITUDE`` = 0.2 rad of the carrier (the last
+  body), the envelope station guidance is designed for;
+* its phase is fixed at the mouth, not at t = 0: a free linear swing is
+  phi = A cos(omega_1 t + phase) u, the sheave reaches the mouth at
+  t_m = approach / speed, so the run starts with
+  ``phase = PHASE_AT_MOUTH - omega_1 * approach / speed``.
+  Without this the state at the mouth would depend on speed (and, through
+  omega_1, on the hanger and the carrier mass) and the entries would compare
+  different arrivals instead of different vehicles and speeds.
+
+``PHASE_AT_MOUTH`` = 2 pi/3: as the sheave enters, the carrier is at half its
+amplitude (cos 2pi/3 = -1/2) and still swinging outward (toward -y), the swing
+the trumpet exists to arrest; it reaches its extreme inside the trumpet. On
+the calibrated reference the findings hold for phases 2pi/3 -0.36/+0.34 rad
+(tests/test_findings.py checks +-0.25). See docs/model.md, section 5.
 """
 from __future__ import annotations
 
-from envs.physics.chain import locked_hanger
+import math
+
+from envs.physics.chain import linear_modes, locked_hanger
 from envs.physics.params import load_scenario, parameter_set
+
+SWING_AMPLITUDE = 0.2                    # rad, of the carrier
+PHASE_AT_MOUTH = 2.0 * math.pi / 3.0   # rad, lowest mode, when the sheave reaches the mouth
 
 # name -> (title, overrides of the reference set)
 STUDY_ENTRIES = {
@@ -22,8 +43,22 @@ STUDY_ENTRIES = {
 }
 
 
-def study_scenario(name: str, contact: str = "rigid", overrides=None):
-    """The validated scenario of one study entry, in the given contact model."""
+def phase_at_start(scenario, phase_at_mouth: float = PHASE_AT_MOUTH) -> float:
+    """The swing phase at t = 0 that gives the lowest mode ``phase_at_mouth``
+    when the sheave reaches the mouth (free linear swing)."""
+    d = scenario.data
+    omega1 = linear_modes(d["vehicle"])[0][0]
+    return phase_at_mouth - omega1 * d["approach"] / d["speed"]
+
+
+def study_scenario(name: str, contact: str = "rigid", overrides=None,
+                   phase_at_mouth: float = PHASE_AT_MOUTH):
+    """The validated scenario of one study entry, in the given contact model.
+
+    ``overrides`` (dotted keys) are applied over the entry's own; the swing
+    phase is then set by the study convention for the resulting vehicle,
+    speed and approach, unless ``overrides`` name a ``swing`` key themselves.
+    """
     _, over = STUDY_ENTRIES[name]
     if over == "locked":
         base = parameter_set("reference")
@@ -32,5 +67,12 @@ def study_scenario(name: str, contact: str = "rigid", overrides=None):
         over = {}
     else:
         s = load_scenario(None)
-    over = {**over, "contact.model": contact, **(overrides or {})}
-    return s.replace(over)
+    overrides = dict(overrides or {})
+    own_swing = any(k == "swing" or k.startswith("swing.") for k in overrides)
+    over = {**over, "contact.model": contact}
+    if not own_swing:
+        over.update({"swing.amplitude": SWING_AMPLITUDE, "swing.phase": 0.0})
+    s = s.replace({**over, **overrides})
+    if own_swing:
+        return s
+    return s.replace({"swing.phase": phase_at_start(s, phase_at_mouth)})
