@@ -1,0 +1,174 @@
+"""Environment speed: TerminalEntry-v0 against Gymnasium's own environments,
+measured in the same process (issue 3).
+
+* single environment (``gymnasium.make``, its default wrappers, resets
+  included) steps/s against ``Pendulum-v1`` (target >= 0.25x);
+* the native vector environment at 1024 entries against Gymnasium's
+  ``CartPoleVectorEnv`` at 1024 (target >= 0.1x), autoresets included;
+* with ``--sb3``: the SB3 adapter of the native vector environment against
+  ``SubprocVecEnv`` and ``DummyVecEnv`` over ``make_vec_env`` (env steps/s).
+
+Each figure is the best of ``--repeats`` interleaved rounds (other load on
+the machine only ever slows a round down), by the wall clock and by the
+process's CPU time (robust to other load; for the multi-threaded vector
+environment it counts all its threads, so it shows the cost, not the
+parallel speed-up).
+
+    python benchmarks/env_speed.py [--seconds 2] [--repeats 3] [--sb3]
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import time
+
+import numpy as np
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+
+import gymnasium as gym  # noqa: E402
+
+import envs  # noqa: E402,F401  (registers TerminalEntry-v0)
+
+
+class Rate:
+    """Steps per second by the wall clock and by this process's CPU time (the
+    second is what other load on the machine cannot take away; for the
+    multi-threaded vector environment it counts every thread)."""
+
+    def __init__(self):
+        self.w0, self.c0, self.n = time.perf_counter(), time.process_time(), 0
+
+    def done(self, n, seconds):
+        self.n = n
+        return time.perf_counter() - self.w0 >= seconds
+
+    def result(self, per=1):
+        return (self.n * per / (time.perf_counter() - self.w0),
+                self.n * per / max(time.process_time() - self.c0, 1e-9))
+
+
+def rate_single(env, action, seconds):
+    env.reset(seed=0)
+    n, r = 0, Rate()
+    while True:
+        for _ in range(100):
+            _, _, term, trunc, _ = env.step(action)
+            if term or trunc:
+                env.reset()
+        n += 100
+        if r.done(n, seconds):
+            return r.result()
+
+
+def rate_vector(venv, actions, seconds):
+    venv.reset(seed=0)
+    n, r = 0, Rate()
+    while True:
+        venv.step(actions)
+        n += 1
+        if r.done(n, seconds):
+            return r.result()
+
+
+def rate_sb3(venv, actions, seconds):
+    venv.reset()
+    n, r = 0, Rate()
+    while True:
+        venv.step(actions)
+        n += 1
+        if r.done(n, seconds):
+            return r.result(venv.num_envs)
+
+
+def best(fns, repeats):
+    """Best (wall, cpu) rate of each function over interleaved rounds."""
+    out = [(0.0, 0.0)] * len(fns)
+    for _ in range(repeats):
+        for i, f in enumerate(fns):
+            w, c = f()
+            out[i] = (max(out[i][0], w), max(out[i][1], c))
+    return out
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--seconds", type=float, default=2.0, help="seconds per measurement round")
+    ap.add_argument("--repeats", type=int, default=3, help="interleaved rounds; the best counts")
+    ap.add_argument("--num-envs", type=int, default=1024, help="vector width of both vector envs")
+    ap.add_argument("--sb3", action="store_true", help="also compare SB3 vectorizations")
+    ap.add_argument("--sb3-envs", type=int, nargs="+", default=[8, 64], help="widths of the SB3 comparison")
+    args = ap.parse_args(argv)
+
+    import numba
+    print(f"CPU cores: {os.cpu_count()}, numba threads: {numba.get_num_threads()}, "
+          f"gymnasium {gym.__version__}")
+
+    # ---- single environment vs Pendulum-v1
+    pend = gym.make("Pendulum-v1")
+    te = gym.make("TerminalEntry-v0")
+    a_p = np.array([0.5], np.float32)
+    a_t = np.array([0.0], np.float32)
+    rate_single(te, a_t, 0.3)     # warm-up (compiled kernels load from the cache)
+    rate_single(pend, a_p, 0.3)
+    r_pend, r_te = best([lambda: rate_single(pend, a_p, args.seconds),
+                         lambda: rate_single(te, a_t, args.seconds)], args.repeats)
+    print(f"{'':34s}{'wall clock':>16s}{'CPU time':>16s}")
+    print(f"single   Pendulum-v1             {r_pend[0]:12.0f}/s  {r_pend[1]:12.0f}/s")
+    print(f"single   TerminalEntry-v0        {r_te[0]:12.0f}/s  {r_te[1]:12.0f}/s")
+    print(f"         ratio (target >= 0.25)  {r_te[0] / r_pend[0]:13.3f}  {r_te[1] / r_pend[1]:13.3f}")
+
+    # ---- vector environment vs CartPoleVectorEnv
+    from gymnasium.envs.classic_control.cartpole import CartPoleVectorEnv
+    from envs.vector import TerminalEntryVectorEnv
+    n = args.num_envs
+    cp = CartPoleVectorEnv(num_envs=n)
+    tv = TerminalEntryVectorEnv(n)
+    a_cp = np.ones(n, dtype=np.int64)
+    a_tv = np.zeros((n, 1), np.float32)
+    rate_vector(tv, a_tv, 0.5)
+    rate_vector(cp, a_cp, 0.3)
+    r_cp, r_tv = best([lambda: rate_vector(cp, a_cp, args.seconds),
+                       lambda: rate_vector(tv, a_tv, args.seconds)], args.repeats)
+    print(f"vector   CartPoleVectorEnv x{n:<5d}{r_cp[0]:12.1f}/s  {r_cp[1]:12.1f}/s   "
+          f"({r_cp[0] * n:.0f} env steps/s)")
+    print(f"vector   TerminalEntry x{n:<9d}{r_tv[0]:12.1f}/s  {r_tv[1]:12.1f}/s   "
+          f"({r_tv[0] * n:.0f} env steps/s)")
+    print(f"         ratio (target >= 0.1)   {r_tv[0] / r_cp[0]:13.4f}  {r_tv[1] / r_cp[1]:13.4f}")
+    # where the time goes: the physics alone (one compiled call, all rows, no Python)
+    from envs import core as C
+    tv.reset(seed=0)
+    act = np.ones(n, dtype=np.bool_)
+    k = 0
+    t0 = time.perf_counter()
+    while time.perf_counter() - t0 < args.seconds:
+        C.batch_step(tv._ROWS, tv._ACT, act & (tv._CODE == 0), tv._CODE)
+        k += 1
+    dt = time.perf_counter() - t0
+    print(f"         (the compiled step kernel alone: {k / dt:10.1f} steps/s x {n}; "
+          f"{dt / k / n * 1e6 * numba.get_num_threads():.1f} us per entry-step per core)")
+
+    # ---- SB3: native adapter vs SubprocVecEnv / DummyVecEnv
+    if args.sb3:
+        from stable_baselines3.common.env_util import make_vec_env
+        from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
+        from envs.vector import SB3VecEnv
+        for m in args.sb3_envs:
+            acts = np.zeros((m, 1), np.float32)
+            native = SB3VecEnv(m)
+            dummy = make_vec_env("TerminalEntry-v0", n_envs=m, vec_env_cls=DummyVecEnv)
+            sub = make_vec_env("TerminalEntry-v0", n_envs=m, vec_env_cls=SubprocVecEnv)
+            for v in (native, dummy, sub):
+                rate_sb3(v, acts, 0.3)
+            (rn, _), (rd, _), (rs, _) = best([lambda: rate_sb3(native, acts, args.seconds),
+                                              lambda: rate_sb3(dummy, acts, args.seconds),
+                                              lambda: rate_sb3(sub, acts, args.seconds)], args.repeats)
+            print(f"sb3 n={m:<5d} SB3VecEnv (native) {rn:10.0f}  DummyVecEnv {rd:10.0f}  "
+                  f"SubprocVecEnv {rs:10.0f} env steps/s (wall)   native/subproc {rn / rs:.2f}x")
+            for v in (native, dummy, sub):
+                v.close()
+
+
+if __name__ == "__main__":
+    main()

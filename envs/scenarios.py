@@ -1,0 +1,604 @@
+"""What ``reset`` draws, and the named evaluation suites.
+
+A :class:`ScenarioDistribution` describes the scenarios an episode may start
+from: line speed, carrier mass (payload), initial swing amplitude and phase,
+optionally the parameter set (hanger type) and relative variations of other
+scenario parameters (the trumpet's spring, damper lever, ...). It is a frozen,
+picklable value; drawing is :meth:`ScenarioDistribution.sample`, which uses
+only the generator it is given.
+
+The override-dict contract
+--------------------------
+``sample`` and every suite entry return a plain ``dict``:
+
+* keys are the dotted scenario keys of :meth:`Scenario.replace` / the CLI's
+  ``--set`` / ``reset(options=...)``: ``"speed"``, ``"swing.amplitude"``,
+  ``"swing.phase"``, the carrier's ``"vehicle.bodies.{nb-1}.masses.{last}.mass"``
+  (and ``...inertia`` when the inertia follows the mass), and any key of
+  ``relative``; values are Python floats, rounded to the fixed digits of
+  :data:`DIGITS` so that they print and round-trip exactly;
+* plus, **only when the distribution varies the parameter set**
+  (``params`` given), the entry ``"params"``: the name of the parameter set the
+  overrides apply to. That set then *replaces* the base scenario (the base's
+  own edits are not kept; the overrides were computed against the set).
+* Without ``"params"`` the overrides apply to the base scenario the caller
+  passed (``base``; default the ``reference`` set).
+
+:func:`build_scenario` turns an entry into a validated :class:`Scenario`
+(``entry`` is not modified)::
+
+    ov = dist.sample(env.np_random, base)       # dict of dotted overrides
+    scenario = build_scenario(ov, base)         # validated Scenario
+
+Suites and their seeds
+----------------------
+=============  ====  ======  ===================  ==============================
+suite          size  seed    draw                 phase grid class (k mod 4)
+=============  ====  ======  ===================  ==============================
+``train``      200   20101   i.i.d., as reset      0  (as every training reset)
+``validation`` 100   20202   Latin hypercube       2
+``test``       250   20303   Latin hypercube       1 or 3 (odd k)
+=============  ====  ======  ===================  ==============================
+
+Each suite draws with ``np.random.Generator(np.random.PCG64(seed))`` from
+:data:`DEFAULT_DISTRIBUTION`. The swing phase is always on the grid
+``phase = k * 1e-4`` rad, and the grid is split by residue: training resets
+(``sample`` with its default ``split="train"``) and the ``train`` suite use
+``k = 0 (mod 4)``, ``validation`` ``k = 2 (mod 4)``, ``test`` odd ``k``. So no
+test scenario can coincide with a validation scenario, a train-suite entry,
+or any scenario a training reset can ever draw, whatever the seeds: disjoint by
+construction (and :func:`check_disjoint` verifies it). The evaluation suites are
+stratified (a Latin hypercube over every continuous dimension, parameter sets
+balanced) so that 100 or 250 entries cover the ranges evenly.
+
+What a suite fixes is its draws (the uniforms, hence speeds, amplitudes,
+phases and carrier-mass *factors*); the carrier's mass in kg is the factor
+times the base set's carrier mass, so ``suite("test", base="gondola")`` is the
+same held-out design on the gondola, and re-calibrating a parameter set's
+carrier mass moves the suite's masses with it (nothing else).
+:func:`suite_fingerprint` identifies a suite with its base.
+
+Admissible swings
+-----------------
+A swing that makes the sheave reach the mouth with its centre behind a lip is
+a simulator error (MODEL.md section 6). Before the sheave reaches the mouth
+the vehicle swings freely, in its lowest mode: the sheave's transverse
+excursion is ``|sheave.distance| * sin(A |u_1|)`` with ``u_1`` the first-body
+component of the mode (last body normalized to 1). :func:`max_amplitude`
+gives the amplitude at which that reaches ``MOUTH_MARGIN`` (0.9) of the
+narrower mouth half-width; :meth:`ScenarioDistribution.validate` refuses a
+range whose top exceeds it (checked at the corners of the mass and relative
+ranges), and the suites check every entry (the bound was checked against the
+simulator: at 1.0 of it no run failed over speeds 2 to 6 m/s, carrier masses
+200 to 1600 kg and 24 phases).
+"""
+from __future__ import annotations
+
+import functools
+import hashlib
+import itertools
+import json
+import math
+from dataclasses import dataclass, field
+from typing import Any, Mapping
+
+import numpy as np
+
+from .physics.chain import linear_modes
+from .physics.params import (PARAMETER_SETS, PARAMS_DIR, Scenario, ScenarioError,
+                             load_scenario, profile_half_widths)
+from .physics.profile import wall_samples
+
+__all__ = [
+    "ScenarioDistribution", "DEFAULT_DISTRIBUTION", "SUITES", "SuiteSpec", "DIGITS",
+    "MOUTH_MARGIN", "PHASE_STEP", "SPLITS", "suite", "suite_names", "describe_suite",
+    "build_scenario", "carrier_key", "max_amplitude", "check_disjoint", "suite_fingerprint",
+    "available_parameter_sets",
+]
+
+TWO_PI = 2.0 * math.pi
+PHASE_STEP = 1e-4          # phase grid [rad]
+MOUTH_MARGIN = 0.9         # sheave excursion at the mouth / narrower mouth half-width
+# Decimal places of drawn values (relative keys: significant digits).
+DIGITS = {"speed": 3, "swing.amplitude": 4, "swing.phase": 4, "mass": 1, "inertia": 2,
+          "relative": 6}
+# Phase grid classes: phase = k * PHASE_STEP with k % modulus in residues.
+SPLITS = {"train": (4, (0,)), "validation": (4, (2,)), "test": (2, (1,))}
+
+
+# --------------------------------------------------------------------------
+# parameter sets and base scenarios
+
+@functools.lru_cache(maxsize=None)
+def _parameter_set(name: str) -> Scenario:
+    """The validated scenario of a named parameter set (cached; treat read-only)."""
+    if name not in PARAMETER_SETS:
+        raise ScenarioError("params", f"unknown parameter set {name!r}; expected one of "
+                                      f"{', '.join(PARAMETER_SETS)}")
+    path = PARAMS_DIR / f"{name}.yaml"
+    if not path.is_file():
+        raise ScenarioError("params", f"parameter set {name!r} is not available: {path} does not "
+                                      f"exist (yet); available: {', '.join(available_parameter_sets())}")
+    return load_scenario(name)
+
+
+def available_parameter_sets() -> tuple[str, ...]:
+    """The named parameter sets whose files exist."""
+    return tuple(n for n in PARAMETER_SETS if (PARAMS_DIR / f"{n}.yaml").is_file())
+
+
+def _as_base(base) -> Scenario:
+    if base is None:
+        return _parameter_set("reference")
+    if isinstance(base, Scenario):
+        return base
+    if isinstance(base, str) and base in PARAMETER_SETS:
+        return _parameter_set(base)
+    return load_scenario(base)
+
+
+def carrier_key(scenario: Scenario) -> str:
+    """Dotted key of the carrier's mass: the last mass of the last body."""
+    bodies = scenario.data["vehicle"]["bodies"]
+    nb = len(bodies)
+    return f"vehicle.bodies.{nb - 1}.masses.{len(bodies[-1]['masses']) - 1}.mass"
+
+
+def _get(data, key: str):
+    node = data
+    for part in key.split("."):
+        if isinstance(node, list):
+            if not part.isdigit() or int(part) >= len(node):
+                raise ScenarioError(key, f"index {part!r} does not exist in the base scenario")
+            node = node[int(part)]
+        elif isinstance(node, Mapping) and part in node:
+            node = node[part]
+        else:
+            raise ScenarioError(key, "not a key of the base scenario")
+    return node
+
+
+def max_amplitude(scenario: Scenario, margin: float = MOUTH_MARGIN) -> float:
+    """Largest modal swing amplitude (rad, last body) for which the freely
+    swinging sheave stays within ``margin`` of the narrower mouth half-width."""
+    d = scenario.data
+    a = abs(d["vehicle"]["sheave"]["distance"])
+    prof = d["trumpet"]["profile"]
+    wl, wr = profile_half_widths(prof)
+    _, yl, yr = wall_samples(prof["shape"], prof["stations"], wl, wr, per_segment=1)
+    w = margin * min(yl[-1], yr[-1])
+    _, U = linear_modes(d["vehicle"])
+    u1 = abs(U[0, 0])
+    if a == 0.0 or u1 == 0.0 or w >= a:
+        return math.pi / 2
+    return min(math.asin(w / a) / u1, math.pi / 2)
+
+
+def build_scenario(entry: Mapping[str, Any], base=None) -> Scenario:
+    """The validated scenario of a sample / suite entry (see the module doc)."""
+    ov = dict(entry)
+    name = ov.pop("params", None)
+    s = _parameter_set(name) if name is not None else _as_base(base)
+    return s.replace(ov)
+
+
+# --------------------------------------------------------------------------
+# the distribution
+
+def _range(key, value, *, positive=False, nonneg=False):
+    if value is None:
+        return None
+    if isinstance(value, (int, float)) and not isinstance(value, bool):
+        value = (value, value)
+    if not isinstance(value, (list, tuple)) or len(value) != 2:
+        raise ScenarioError(key, f"expected a range (low, high), got {value!r}")
+    lo, hi = value
+    for v in (lo, hi):
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+            raise ScenarioError(key, f"range bounds must be finite numbers, got {value!r}")
+    lo, hi = float(lo), float(hi)
+    if lo > hi:
+        raise ScenarioError(key, f"range low {lo:g} > high {hi:g}")
+    if positive and lo <= 0.0:
+        raise ScenarioError(key, f"range must be > 0, got low {lo:g}")
+    if nonneg and lo < 0.0:
+        raise ScenarioError(key, f"range must be >= 0, got low {lo:g}")
+    return (lo, hi)
+
+
+_RESERVED = ("speed", "swing", "params")
+
+
+@dataclass(frozen=True)
+class ScenarioDistribution:
+    """The scenarios ``reset`` draws from. Every range is ``(low, high)``,
+    drawn uniformly, or ``None`` to keep the base scenario's value.
+
+    Arguments:
+        speed: line speed [m/s] (``"speed"``).
+        carrier_mass: the carrier's mass (last mass of the last body): a factor
+            on the base set's carrier mass when ``carrier_mass_relative`` (the
+            default: 1.0 the empty carrier, 2.0 one loaded with its own mass
+            again), else kilograms.
+        carrier_mass_relative: see ``carrier_mass``.
+        carrier_inertia_follows: scale the carrier's inertia with its mass
+            (same radius of gyration); adds the ``...inertia`` key.
+        amplitude: modal swing amplitude [rad] (``"swing.amplitude"``); the
+            0.2 rad design envelope by default.
+        phase: swing phase [rad] (``"swing.phase"``), on the grid of
+            :data:`PHASE_STEP` (see the module doc); uniform over a period.
+        params: ``None`` (use the caller's base scenario) or parameter-set
+            names (``"reference"``, ``"chair"``, ``"gondola"``,
+            ``"gondola_double"``) drawn uniformly; samples then carry
+            ``"params"``.
+        relative: ``{dotted key: (low, high)}``: factors on the base value of
+            any other numeric scenario key, e.g.
+            ``{"trumpet.spring.stiffness": (0.8, 1.2), "trumpet.damper.lever": (0.9, 1.1)}``.
+    """
+
+    speed: tuple | None = (2.0, 6.0)
+    carrier_mass: tuple | None = (1.0, 2.0)
+    carrier_mass_relative: bool = True
+    carrier_inertia_follows: bool = True
+    amplitude: tuple | None = (0.05, 0.2)
+    phase: tuple | None = (0.0, TWO_PI)
+    params: tuple | None = None
+    relative: tuple = field(default=())   # normalized to ((key, low, high), ...), sorted
+
+    def __post_init__(self):
+        set_ = functools.partial(object.__setattr__, self)
+        set_("speed", _range("speed", self.speed, positive=True))
+        set_("carrier_mass", _range(f"carrier_mass", self.carrier_mass, positive=True))
+        set_("amplitude", _range("swing.amplitude", self.amplitude, nonneg=True))
+        if self.amplitude is not None and self.amplitude[1] >= math.pi / 2:
+            raise ScenarioError("swing.amplitude", f"must stay below pi/2, got high {self.amplitude[1]:g}")
+        ph = _range("swing.phase", self.phase)
+        if ph is not None:
+            if ph[1] - ph[0] < 8 * PHASE_STEP:
+                raise ScenarioError("swing.phase", f"range must be at least {8 * PHASE_STEP:g} rad wide "
+                                                   "(the split grid needs room); set an exact phase with "
+                                                   "reset(options=...) instead")
+        set_("phase", ph)
+        for k in ("carrier_mass_relative", "carrier_inertia_follows"):
+            if not isinstance(getattr(self, k), bool):
+                raise ScenarioError(k, f"expected true or false, got {getattr(self, k)!r}")
+        if self.params is not None:
+            names = (self.params,) if isinstance(self.params, str) else tuple(self.params)
+            if not names:
+                raise ScenarioError("params", "needs at least one parameter set (or None)")
+            for n in names:
+                if n not in PARAMETER_SETS:
+                    raise ScenarioError("params", f"unknown parameter set {n!r}; expected one of "
+                                                  f"{', '.join(PARAMETER_SETS)}")
+            if len(set(names)) != len(names):
+                raise ScenarioError("params", f"repeated parameter set in {names!r}")
+            set_("params", names)
+        if not self.carrier_mass_relative and self.params is not None and len(self.params) > 1 \
+                and self.carrier_mass is not None:
+            raise ScenarioError("carrier_mass", "an absolute carrier mass range cannot serve several "
+                                                "parameter sets; use carrier_mass_relative=True")
+        rel = self.relative
+        items = rel.items() if isinstance(rel, Mapping) else rel
+        out = []
+        for item in items:
+            if isinstance(rel, Mapping):
+                key, r = item
+            else:
+                if not isinstance(item, (list, tuple)) or len(item) != 3:
+                    raise ScenarioError("relative", f"expected (key, low, high) entries, got {item!r}")
+                key, r = item[0], item[1:]
+            if not isinstance(key, str) or not key:
+                raise ScenarioError("relative", f"expected a dotted scenario key, got {key!r}")
+            if key.split(".")[0] in _RESERVED:
+                raise ScenarioError(key, "is set by the distribution's own ranges (speed, swing, "
+                                         "params); not a relative key")
+            lo, hi = _range(key, r, positive=True)
+            out.append((key, lo, hi))
+        if len({k for k, _, _ in out}) != len(out):
+            raise ScenarioError("relative", "repeated key")
+        set_("relative", tuple(sorted(out)))
+
+    # ------------------------------------------------------------------ config
+    def to_dict(self) -> dict:
+        """Plain data (YAML/JSON-ready); :meth:`from_dict` inverts it exactly."""
+        return {
+            "speed": None if self.speed is None else list(self.speed),
+            "carrier_mass": None if self.carrier_mass is None else list(self.carrier_mass),
+            "carrier_mass_relative": self.carrier_mass_relative,
+            "carrier_inertia_follows": self.carrier_inertia_follows,
+            "amplitude": None if self.amplitude is None else list(self.amplitude),
+            "phase": None if self.phase is None else list(self.phase),
+            "params": None if self.params is None else list(self.params),
+            "relative": {k: [lo, hi] for k, lo, hi in self.relative},
+        }
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any] | None) -> "ScenarioDistribution":
+        data = dict(data or {})
+        known = cls.__dataclass_fields__
+        for k in data:
+            if k not in known:
+                raise ScenarioError(str(k), f"unknown distribution key (known: {', '.join(known)})")
+        return cls(**data)
+
+    # -------------------------------------------------------------- checking
+    def _bases(self, base):
+        if self.params is None:
+            return [(None, _as_base(base))]
+        return [(n, _parameter_set(n)) for n in self.params]
+
+    def validate(self, base=None) -> None:
+        """Check the ranges against the base (or each parameter set); raise
+        :class:`ScenarioError` naming the key at fault. ``base``: anything
+        :func:`load_scenario` takes, ignored when ``params`` is given."""
+        for name, s in self._bases(base):
+            where = f" (parameter set {name!r})" if name else ""
+            info = _base_info(s, self)
+            ck = info["carrier_key"]
+            # every corner of the vehicle- and geometry-changing ranges
+            dims = []
+            if self.carrier_mass is not None:
+                dims.append([(ck, self._carrier_value(info, u)) for u in (0.0, 1.0)])
+            for (key, lo, hi), b in zip(self.relative, info["relative_base"]):
+                dims.append([(key, _round_sig(b * lo)), (key, _round_sig(b * hi))])
+            if self.speed is not None:
+                dims.append([("speed", self.speed[0]), ("speed", self.speed[1])])
+            amp = self.amplitude[1] if self.amplitude is not None else None
+            for corner in itertools.product(*dims) if dims else [()]:
+                ov = dict(corner)
+                if self.carrier_inertia_follows and self.carrier_mass is not None:
+                    ov[info["inertia_key"]] = info["inertia"] * ov[ck] / info["mass"]
+                try:
+                    sc = s.replace(ov)
+                except ScenarioError as e:
+                    raise ScenarioError(e.key, f"{e.reason} at a corner of the distribution{where}: "
+                                               f"{ov}") from None
+                if amp is not None:
+                    amax = max_amplitude(sc)
+                    if amp > amax:
+                        raise ScenarioError(
+                            "swing.amplitude",
+                            f"high {amp:g} rad exceeds {amax:.4g} rad, the largest swing whose sheave stays "
+                            f"within {MOUTH_MARGIN:g} of the mouth half-width{where} at {ov or 'the base'}")
+
+    def _carrier_value(self, info, u):
+        lo, hi = self.carrier_mass
+        if self.carrier_mass_relative:
+            lo, hi = lo * info["mass"], hi * info["mass"]
+        return _uniform((lo, hi), u, DIGITS["mass"])
+
+    # -------------------------------------------------------------- drawing
+    @property
+    def ndims(self) -> int:
+        """Uniforms one draw takes from the generator (``rng.random(ndims)``)."""
+        return 5 + len(self.relative)
+
+    def sample(self, rng: np.random.Generator, base=None, split: str = "train") -> dict:
+        """One scenario as dotted overrides (the contract in the module doc).
+
+        Takes exactly one ``rng.random(self.ndims)`` from ``rng`` and nothing
+        from any other source. ``base``: the scenario the overrides apply to
+        when ``params`` is None (default ``reference``; a :class:`Scenario` is
+        cheapest). ``split``: the phase grid class, ``"train"`` for training
+        resets (see the module doc)."""
+        if not isinstance(rng, np.random.Generator):
+            raise TypeError(f"rng must be a numpy.random.Generator, got {type(rng).__name__}")
+        u = rng.random(self.ndims).tolist()     # Python floats: entries hold plain floats
+        return self._entry(u, self._choose(u[0]), base, split)
+
+    def _choose(self, u0):
+        if self.params is None:
+            return None
+        return self.params[min(int(u0 * len(self.params)), len(self.params) - 1)]
+
+    def _entry(self, u, name, base, split) -> dict:
+        s = _parameter_set(name) if name is not None else _as_base(base)
+        info = _base_info(s, self)
+        out = {}
+        if name is not None:
+            out["params"] = name
+        if self.speed is not None:
+            out["speed"] = _uniform(self.speed, u[1], DIGITS["speed"])
+        if self.carrier_mass is not None:
+            m = self._carrier_value(info, u[2])
+            out[info["carrier_key"]] = m
+            if self.carrier_inertia_follows:
+                out[info["inertia_key"]] = round(info["inertia"] * m / info["mass"], DIGITS["inertia"])
+        if self.amplitude is not None:
+            out["swing.amplitude"] = _uniform(self.amplitude, u[3], DIGITS["swing.amplitude"])
+        if self.phase is not None:
+            out["swing.phase"] = _grid_phase(self.phase, u[4], split)
+        for j, ((key, lo, hi), b) in enumerate(zip(self.relative, info["relative_base"])):
+            out[key] = _round_sig(b * (lo + u[5 + j] * (hi - lo)))
+        return out
+
+
+def _uniform(r, u, digits):
+    lo, hi = r
+    return min(max(round(lo + u * (hi - lo), digits), lo), hi) if lo != hi else lo
+
+
+def _round_sig(v):
+    return float(f"{v:.{DIGITS['relative']}g}")
+
+
+def _grid_phase(r, u, split):
+    if split not in SPLITS:
+        raise ValueError(f"split must be one of {', '.join(SPLITS)}, got {split!r}")
+    m, residues = SPLITS[split]
+    lo, hi = r
+    klo = math.ceil(lo / PHASE_STEP - 1e-9)
+    khi = math.floor(hi / PHASE_STEP + 1e-9)
+    if hi - lo >= TWO_PI - 1e-12 and khi * PHASE_STEP >= hi - 1e-12:
+        khi -= 1                       # a full period: hi is lo again
+    ks = []
+    for r0 in residues:
+        k0 = klo + ((r0 - klo) % m)
+        ks.append((k0, (khi - k0) // m + 1))
+    total = sum(n for _, n in ks)
+    i = min(int(u * total), total - 1)
+    for k0, n in ks:
+        if i < n:
+            return round((k0 + m * i) * PHASE_STEP, DIGITS["swing.phase"])
+        i -= n
+    raise AssertionError("unreachable")
+
+
+def _base_info(s: Scenario, dist: ScenarioDistribution) -> dict:
+    ck = carrier_key(s)
+    carrier = _get(s.data, ck.rsplit(".", 1)[0])
+    rel = []
+    for key, lo, hi in dist.relative:
+        if key in (ck, ck[:-len("mass")] + "inertia"):
+            raise ScenarioError(key, "the carrier's mass and inertia follow carrier_mass; not a relative key")
+        v = _get(s.data, key)
+        if isinstance(v, bool) or not isinstance(v, (int, float)):
+            raise ScenarioError(key, f"a relative range needs a numeric key; the base value is {v!r}")
+        rel.append(float(v))
+    return {"carrier_key": ck, "inertia_key": ck[:-len("mass")] + "inertia",
+            "mass": float(carrier["mass"]), "inertia": float(carrier.get("inertia", 0.0)),
+            "relative_base": rel}
+
+
+DEFAULT_DISTRIBUTION = ScenarioDistribution()
+
+
+# --------------------------------------------------------------------------
+# suites
+
+@dataclass(frozen=True)
+class SuiteSpec:
+    name: str
+    size: int
+    seed: int
+    split: str               # phase grid class (see SPLITS)
+    stratified: bool         # Latin hypercube (True) or i.i.d. like reset (False)
+    purpose: str
+    distribution: ScenarioDistribution = DEFAULT_DISTRIBUTION
+
+
+SUITES = {
+    "train": SuiteSpec("train", 200, 20101, "train", False,
+                       "a reproducible sample of the training distribution (i.i.d., as reset draws)"),
+    "validation": SuiteSpec("validation", 100, 20202, "validation", True,
+                            "model selection and early stopping"),
+    "test": SuiteSpec("test", 250, 20303, "test", True,
+                      "the held-out set every reported comparison uses"),
+}
+
+
+def suite_names() -> tuple[str, ...]:
+    return tuple(SUITES)
+
+
+def _spec(name) -> SuiteSpec:
+    if name not in SUITES:
+        raise ScenarioError("suite", f"unknown suite {name!r}; expected one of {', '.join(SUITES)}")
+    return SUITES[name]
+
+
+def _draw_suite(spec: SuiteSpec, base) -> list[dict]:
+    dist = spec.distribution
+    rng = np.random.Generator(np.random.PCG64(spec.seed))
+    n = spec.size
+    if not spec.stratified:
+        return [dist.sample(rng, base, spec.split) for _ in range(n)]
+    # Latin hypercube: one stratum per entry and dimension, randomly paired
+    dims = dist.ndims
+    U = np.empty((n, dims))
+    for j in range(dims):
+        U[:, j] = (rng.permutation(n) + rng.random(n)) / n
+    names = [None] * n
+    if dist.params is not None:
+        k = len(dist.params)
+        names = [dist.params[i] for i in rng.permutation(np.arange(n) % k)]
+    return [dist._entry(U[i].tolist(), names[i], base, spec.split) for i in range(n)]
+
+
+def _check_entries(name, entries, base):
+    for i, e in enumerate(entries):
+        try:
+            s = build_scenario(e, base)
+        except ScenarioError as err:
+            raise ScenarioError(err.key, f"suite {name!r} entry {i}: {err.reason}") from None
+        a = s.data["swing"].get("amplitude")
+        if a is not None and a > max_amplitude(s):
+            raise ScenarioError("swing.amplitude", f"suite {name!r} entry {i}: amplitude {a:g} exceeds the "
+                                                   f"mouth's {max_amplitude(s):.4g}")
+
+
+@functools.lru_cache(maxsize=64)
+def _suite_cached(name, base_json):
+    spec = _spec(name)
+    base = Scenario(json.loads(base_json))     # already validated
+    spec.distribution.validate(base)
+    entries = _draw_suite(spec, base)
+    _check_entries(name, entries, base)
+    return json.dumps(entries)
+
+
+def suite(name: str, base=None) -> list[dict]:
+    """The entries of a named suite: dicts of dotted overrides (module doc),
+    identical on every run and machine; the caller gets its own copy.
+    ``base``: the scenario they apply to (anything :func:`load_scenario`
+    takes; default ``reference``): the carrier key and the relative carrier
+    mass follow it. Every entry is validated (cached per suite and base)."""
+    _spec(name)
+    b = _as_base(base)
+    return json.loads(_suite_cached(name, json.dumps(b.data, sort_keys=True)))
+
+
+def suite_fingerprint(name: str, base=None) -> str:
+    """sha256 (first 16 hex digits) of the suite's canonical JSON."""
+    return hashlib.sha256(json.dumps(suite(name, base), sort_keys=True).encode()).hexdigest()[:16]
+
+
+def _key(entry) -> str:
+    return json.dumps(entry, sort_keys=True)
+
+
+def check_disjoint(names=("train", "validation", "test"), base=None) -> None:
+    """Raise ValueError if two of the suites share a scenario (or one repeats)."""
+    seen = {}
+    for n in names:
+        for i, e in enumerate(suite(n, base)):
+            k = _key(e)
+            if k in seen:
+                raise ValueError(f"suite {n!r} entry {i} equals {seen[k][0]!r} entry {seen[k][1]}")
+            seen[k] = (n, i)
+
+
+def describe_suite(name: str, base=None, rows: int | None = None) -> str:
+    """A text table of a suite (header with size, seed, purpose; one line per
+    entry, or the first ``rows``; then min/max per column)."""
+    spec = _spec(name)
+    entries = suite(name, base)
+    cols = []
+    for e in entries:
+        for k in e:
+            if k not in cols:
+                cols.append(k)
+    short = {k: k.replace("vehicle.bodies.", "b").replace(".masses.", ".m").replace("swing.", "")
+             for k in cols}
+    head = [f"suite {name!r}: {len(entries)} scenarios, seed {spec.seed} (PCG64), "
+            f"{'Latin hypercube' if spec.stratified else 'i.i.d.'}, phase class {spec.split!r}",
+            f"  {spec.purpose}; fingerprint {suite_fingerprint(name, base)}"]
+    widths = {k: max(len(short[k]), 10) for k in cols}
+    line = "  ".join(["   #"] + [short[k].rjust(widths[k]) for k in cols])
+    body = [line, "-" * len(line)]
+
+    def fmt(v, k):
+        return (v if isinstance(v, str) else f"{v:.10g}").rjust(widths[k])
+
+    for i, e in enumerate(entries[: rows if rows is not None else len(entries)]):
+        body.append("  ".join([f"{i:4d}"] + [fmt(e.get(k, ""), k) for k in cols]))
+    if rows is not None and rows < len(entries):
+        body.append(f"  ... {len(entries) - rows} more")
+    body.append("-" * len(line))
+    for label, f in (("min", min), ("max", max)):
+        vals = []
+        for k in cols:
+            xs = [e[k] for e in entries if k in e and not isinstance(e[k], str)]
+            vals.append(fmt(f(xs), k) if xs else "".rjust(widths[k]))
+        body.append("  ".join([label.rjust(4)] + vals))
+    return "\n".join(head + body)

@@ -1,0 +1,340 @@
+"""TerminalEntry-v0: semi-active damping of a ropeway terminal's entry trumpet."""
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+import gymnasium as gym
+
+from . import core as C
+from .physics import layout as Lo
+from .physics.run import SimulationError, state_text
+
+
+def action_value(action) -> float:
+    """The action as a float; NaN / infinite / wrongly shaped -> ValueError."""
+    if type(action) is np.ndarray and action.shape == (1,):
+        a = float(action[0])
+    else:
+        arr = np.asarray(action, dtype=np.float64)
+        if arr.size != 1:
+            raise ValueError(f"action: expected one value (shape (1,)), got shape {arr.shape}")
+        a = float(arr.reshape(-1)[0])
+    if not math.isfinite(a):
+        raise ValueError(f"action: must be finite, got {a!r} (the damper command cannot be NaN or infinite)")
+    return a
+
+
+class TerminalEntryEnv(gym.Env):
+    r"""A detachable ropeway vehicle enters a terminal; the agent sets the
+    semi-active damper of the hinged entry trumpet every control step.
+
+    ## Description
+
+    The vehicle (grip, hanger and carrier: a chain of 1, 2 or 3 pendulum
+    bodies, ``rigid``, ``articulated`` or ``double_articulated``) arrives at
+    line speed with a transverse swing. Its guide sheave enters the entry
+    trumpet, a funnel hinged at its narrow end and held by a spring and a
+    damper, and then the fixed guide rail. The trumpet and the rail catch the
+    swing through a compliant contact (the sheave's tyre). The damper is
+    semi-active: it can only dissipate, and its coefficient ``d`` is what the
+    agent sets, between ``trumpet.damper.min`` and ``trumpet.damper.max``,
+    through an actuator with a first-order lag. The designer's objective is to
+    take as much swing energy out of the vehicle as possible while keeping the
+    peak contact force (trumpet and rail) low. The physics is the project's
+    simulator (``envs.physics``, model contract in MODEL.md): the same
+    compiled integrator as ``envs.physics.run.simulate``, substeps of
+    ``numerics.dt`` (0.25 ms) inside each control step, peaks over every
+    substep. Internally everything is float64; observations are float32.
+
+    ## Action Space
+
+    ``Box(-1, 1, (1,), float32)``: the damper command, mapped
+    **logarithmically** onto the damper range,
+    ``d_cmd = d_min * (d_max / d_min) ** ((a + 1) / 2)``
+    (reference set: -1 -> 500, 0 -> 6325, +1 -> 80000 N s/m). The range spans
+    a factor 160 and the trumpet's response depends on ``d`` through its
+    ratio to the other forces (its time constant ``I_T / (d x_d^2)``), so equal
+    action steps should be equal *ratios* of ``d``; a linear map would squeeze
+    the whole lower decade (500 to 8000 N s/m, where the reference set's
+    passive setting lies) into [-1, -0.8]. Actions outside [-1, 1] are
+    clipped to it; a NaN or infinite action raises ``ValueError``. The
+    actuator follows the command with time constant ``actuator_tau``
+    (``d`` lags exactly, also inside the step); it starts each episode at
+    the scenario's passive ``trumpet.damper.coefficient``.
+
+    ## Observation Space
+
+    ``Box(float32)`` of one fixed length whatever the hanger (absent bodies
+    read 0; the hanger type is one-hot). All values are normalized by fixed
+    scales (the same for every scenario, so the agent sees physical
+    differences between scenarios). Position ``s = (x_S + L) / L``: the grip's
+    position along the trumpet (``x_S`` the sheave's x, ``L`` the trumpet
+    length): below 0 in the approach, 0 at the mouth, 1 at the hinge, above 1
+    on the rail. Bounds: every normalized channel is clipped to [-100, 100]
+    (a valid entry stays far inside), forces and speed to [0, 100], the
+    damper channel is in [-1, 1] and the hanger code in [0, 1].
+
+    ``observation="full"`` (16 values):
+
+    | Num | Observation                                  | Scale / encoding            |
+    |-----|----------------------------------------------|-----------------------------|
+    | 0-2 | vehicle angles phi_1..phi_3                  | / 0.2 rad (0 if absent)     |
+    | 3-5 | vehicle rates dphi_1..dphi_3                 | / 1 rad/s (0 if absent)     |
+    | 6   | trumpet angle phi_T                          | / 0.02 rad                  |
+    | 7   | trumpet rate dphi_T                          | / 0.2 rad/s                 |
+    | 8   | grip position along the trumpet s            | (x_S + L) / L               |
+    | 9   | line speed                                   | / 3 m/s                     |
+    | 10  | damper coefficient now (actuator state)      | inverse action map, [-1, 1] |
+    | 11  | contact force F_N (trumpet + rail) now       | / F_ref                     |
+    | 12  | running peak of F_N (every substep)          | / F_ref                     |
+    | 13-15 | hanger rigid / articulated / double_articulated | one-hot                  |
+
+    ``observation="sensors"`` (9 values, what a terminal can measure):
+
+    | Num | Observation                                  | Scale / encoding            |
+    |-----|----------------------------------------------|-----------------------------|
+    | 0   | trumpet angle phi_T (encoder)                | / 0.02 rad                  |
+    | 1   | trumpet rate dphi_T                          | / 0.2 rad/s                 |
+    | 2   | contact force F_N (load cells, trumpet+rail) | / F_ref                     |
+    | 3   | peak-hold of the load-cell force             | / F_ref                     |
+    | 4   | grip position along the trumpet s            | (x_S + L) / L               |
+    | 5   | line speed                                   | / 3 m/s                     |
+    | 6-8 | hanger type (known configuration)            | one-hot                     |
+
+    Channels 0-5 may carry Gaussian noise (``sensor_noise``, std in the
+    normalized units above, one number or six) and a delay of whole control
+    steps (``sensor_delay``); the hanger code carries neither. The running
+    peak is in both modes because the reward depends on it.
+
+    ## Rewards
+
+    Per step, with ``E = E_vehicle + E_contact`` (the vehicle's energy with
+    the tyre's spring energy, so that the return does not depend on where in
+    a bounce against the rail the episode ends) and ``F_peak`` the running
+    peak contact force over every physics substep (trumpet and rail)::
+
+        r = w_E * (E_before - E_after) / E_ref - w_F * (F_peak_after - F_peak_before) / F_ref
+
+    so the episode return is exactly the designer's objective
+    ``w_E * (energy taken out of the vehicle) / E_ref - w_F * (peak contact force) / F_ref``
+    (``info["summary"]["objective"]`` on the last step). ``E_ref`` is the
+    vehicle's energy at the 0.2 rad design swing of its lowest mode (per
+    scenario: it follows the carrier mass), so the energy term is the
+    fraction of a design swing taken out. ``F_ref = 50 kN`` (argument
+    ``reference_force``, the same for every scenario so that peaks compare
+    across scenarios) is the order of the reference entry's passive peak
+    (51.5 kN at its passive 2200 N s/m), so the peak term is about 1 for an
+    entry as hard as the reference. The default weights ``w_E = w_F = 1``
+    (argument ``reward_weights``) say: taking a whole design swing's energy
+    out is worth one reference load. Both terms are then O(1) over the
+    default distribution (random actions: energy term -3 to +0.4, peak term
+    0 to -1.8), and over the damper range they mostly pull apart (more
+    damping lowers the peak of a hard entry but lets the rope drive pump
+    more energy into the swing), so neither dominates. Energy removed can be
+    negative: the rope drive does work through the sloped walls. The terms
+    are in ``info`` every step: ``reward_energy``, ``reward_peak``,
+    ``energy_removed`` [J], ``peak_rise`` [N].
+
+    ## Starting State
+
+    ``reset`` draws a scenario from ``distribution`` with ``self.np_random``
+    (default: line speed 2 to 6 m/s, carrier mass 1 to 2 times the set's,
+    swing amplitude 0.05 to 0.2 rad and any phase; see
+    ``envs.scenarios.ScenarioDistribution``), then applies
+    ``reset(options={...})``: dotted scenario keys as in the CLI's ``--set``
+    (``{"speed": 4.0, "vehicle.bodies.1.masses.0.mass": 600.0,
+    "swing.phase": 1.0}``), set exactly; ``"params"`` selects a parameter set
+    (then the draw is not used). Unknown or invalid keys raise
+    ``ScenarioError`` (a ``ValueError``) naming the key. At t = 0 the sheave
+    is ``approach`` before the mouth, the trumpet at rest, the vehicle in its
+    initial swing.
+
+    ## Episode End
+
+    * Termination: the sheave leaves the fixed rail (x = ``rail_length``),
+      at exactly the time the simulator's run ends (the last control step is
+      cut there). The final ``info["summary"]`` carries the episode summary:
+      ``peak_contact_force`` (total, ``_trumpet``, ``_rail``),
+      ``energy_transferred``, ``residual_swing``, ``contact_time``,
+      ``damper_work`` and more, and ``objective``.
+    * Termination with ``info["status"] == "mouth_outside"``: the sheave
+      reached the mouth behind a lip (the mouth too narrow for the swing: a
+      scenario error the default distribution excludes).
+    * No truncation: an entry lasts (length + approach + rail) / speed, about
+      200 steps at 3 m/s. A non-finite state raises ``SimulationError``.
+      Stepping after the end raises ``RuntimeError``.
+
+    ## Arguments
+
+    ```python
+    import envs, gymnasium as gym
+    env = gym.make("TerminalEntry-v0", params="gondola", observation="sensors")
+    ```
+
+    * ``params``: the parameter set (``"reference"``, ``"chair"``,
+      ``"gondola"``, ``"gondola_double"``), a scenario YAML path or a dict
+      merged over ``reference``. Default ``reference`` (compliant contact).
+    * ``distribution``: ``"default"`` (the training distribution,
+      ``envs.scenarios.DEFAULT_DISTRIBUTION``), a suite name (``"train"``,
+      ``"validation"``, ``"test"``: draws one of its entries uniformly), a
+      ``ScenarioDistribution`` or a mapping of its ranges, or ``None``
+      (always the ``params`` scenario itself).
+    * ``control_dt``: control step [s], default 0.01; a whole number of
+      ``numerics.dt``.
+    * ``actuator_tau``: actuator time constant [s], default 0.015; 0 is an
+      ideal damper.
+    * ``observation``: ``"full"`` or ``"sensors"``.
+    * ``sensor_noise``: std of the sensor channels (normalized units), 0.
+    * ``sensor_delay``: delay of the sensor channels [s], a whole number of
+      control steps, 0.
+    * ``reward_weights``: ``{"energy": w_E, "peak": w_F}``, default 1 and 1.
+    * ``reference_force``: ``F_ref`` [N], default 5e4.
+    * ``render_mode``: ``None``, ``"rgb_array"`` or ``"human"``: top view of
+      the trumpet (rest and current position), the sheave and its path, and
+      the contact-force trace.
+
+    Invalid arguments raise ``ValueError`` / ``ScenarioError`` naming the
+    argument or key.
+
+    ## Version History
+
+    * v0: initial version (compliant contact, logarithmic action map,
+      observation modes ``full`` and ``sensors``).
+    """
+
+    metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 100}
+
+    def __init__(self, params=None, distribution="default", control_dt=C.DEFAULT_CONTROL_DT,
+                 actuator_tau=C.DEFAULT_TAU, observation="full", sensor_noise=0.0, sensor_delay=0.0,
+                 reward_weights=None, reference_force=C.DEFAULT_F_REF, render_mode=None):
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"render_mode: expected None, 'human' or 'rgb_array', got {render_mode!r}")
+        self.core = C.EnvCore(params, distribution, control_dt, actuator_tau, observation,
+                              sensor_noise, sensor_delay, reward_weights, reference_force)
+        self.render_mode = render_mode
+        self.metadata = {**self.metadata, "render_fps": max(1, int(round(1.0 / self.core.control_dt)))}
+        self.action_space = self.core.action_space
+        self.observation_space = self.core.observation_space
+        self.scenario = None
+        self.overrides = {}
+        self._rows = np.zeros((1, C.ROW_SIZE))     # the entry's arrays, one row (envs.core)
+        self._bind()
+        self._buf = self.core.new_sensor_buffer(1)
+        self._code = None
+        self._renderer = None
+
+    def _bind(self):
+        """Named views of the row (rebuilt after unpickling: pickle copies views apart)."""
+        self._row = self._rows[0]
+        v = C.row_views(self._row)
+        self._p, self._aux, self._y, self._ctl = v["p"], v["aux"], v["y"], v["ctl"]
+        self._stats, self._cs, self._terms = v["stats"], v["cs"], v["terms"]
+        self._obs64 = self._rows[:, C.O_OBS:C.O_OBS + self.core.obs_dim]
+        self._obs_row = self._obs64[0]
+
+    _VIEWS = ("_row", "_p", "_aux", "_y", "_ctl", "_stats", "_cs", "_terms", "_obs64", "_obs_row")
+
+    def __getstate__(self):
+        return {k: v for k, v in self.__dict__.items() if k not in self._VIEWS}
+
+    def __setstate__(self, state):
+        self.__dict__.update(state)
+        self._bind()
+
+    # ------------------------------------------------------------------
+    def _rng_of(self, row):
+        return self.np_random
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        super().reset(seed=seed)
+        drawn = self.core.draw(self.np_random)
+        s = self.core.scenario(drawn, options)
+        self.scenario = s
+        self.overrides = {**drawn, **(options or {})}
+        self._p[:], self._y[:], self._aux[:] = self.core.entry(s)
+        C.row_reset(self._row)
+        if self.core.sensor_model:
+            self.core.sensor_reset(self._buf, (0,), self._obs64, self._rng_of)
+        self._code = C.CODE_RUNNING
+        if self.render_mode is not None:
+            self._render_reset()
+        info = {"t": 0.0, "E_ref": float(self._aux[C.A_EREF]), "F_ref": self.core.f_ref,
+                "damper": float(self._ctl[C.K_D]), "overrides": self.overrides}
+        return self._obs_row.astype(np.float32), info
+
+    def step(self, action):
+        if self._code != C.CODE_RUNNING:
+            raise RuntimeError("the episode has ended (or reset() was not called): call reset()")
+        a = action_value(action)
+        code = C.row_step(self._row, a)
+        if code == C.CODE_NONFINITE:
+            self._code = code
+            raise SimulationError("the simulation blew up (non-finite state) after "
+                                  + state_text(self._ctl[C.K_T], self._y, self.scenario.nbodies))
+        self._code = code
+        if self.core.sensor_model:
+            self.core.sensor_step(self._buf, (0,), self._obs64, self._rng_of, self._ctl[C.K_STEP:C.K_STEP + 1])
+        r, r_e, r_p, de, dpeak, d, dcmd, fn = self._terms.tolist()
+        info = {"t": float(self._ctl[C.K_T]), "damper": d, "damper_command": dcmd, "contact_force": fn,
+                "reward_energy": r_e, "reward_peak": r_p, "energy_removed": de, "peak_rise": dpeak}
+        terminated = code != C.CODE_RUNNING
+        if terminated:
+            info["status"] = C.STATUS_NAMES[code]
+            info["summary"] = self.episode_summary()
+        if self.render_mode is not None:
+            self._render_update()
+        return self._obs_row.astype(np.float32), r, terminated, False, info
+
+    # ------------------------------------------------------------------
+    def episode_summary(self) -> dict:
+        """The summary of the episode so far (complete once it has terminated)."""
+        return self.core.summary(self.scenario, self._p, self._aux, self._y, self._ctl, self._stats,
+                                 self._code)
+
+    def damper_coefficient(self, action) -> float:
+        """The damper command [N s/m] an action maps to in the current scenario."""
+        p = self._p if self.scenario is not None else self.core.entry(self.core.base)[0]
+        return float(C.action_to_damper(action_value(action), p[Lo.P_DMIN], p[Lo.P_DMAX]))
+
+    def damper_action(self, d: float) -> float:
+        """The action whose command is ``d`` [N s/m] (inverse of the action map)."""
+        p = self._p if self.scenario is not None else self.core.entry(self.core.base)[0]
+        return float(C.damper_to_action(float(d), p[Lo.P_DMIN], p[Lo.P_DMAX]))
+
+    @property
+    def state(self) -> np.ndarray:
+        """(t, physics state vector, layout S_*) copy, float64."""
+        return np.concatenate([[self._ctl[C.K_T]], self._y])
+
+    # ------------------------------------------------------------------
+    def _render_reset(self):
+        from .render import Renderer
+        if self._renderer is None:
+            self._renderer = Renderer(self.scenario)
+        self._renderer.reset(0.0, self._y, scenario=self.scenario, contact_sample=self._cs,
+                             d=float(self._ctl[C.K_D]))
+        if self.render_mode == "human":
+            self._renderer.show()
+
+    def _render_update(self):
+        self._renderer.update(self._ctl[C.K_T], self._y, self._cs, float(self._ctl[C.K_D]))
+        if self.render_mode == "human":
+            self._renderer.show()
+
+    def render(self):
+        if self.render_mode is None:
+            gym.logger.warn("render() called without a render_mode; pass render_mode='rgb_array' or 'human'")
+            return None
+        if self._renderer is None:
+            raise RuntimeError("call reset() before render()")
+        if self.render_mode == "rgb_array":
+            return self._renderer.frame()
+        self._renderer.show()
+        return None
+
+    def close(self):
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
