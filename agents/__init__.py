@@ -1,0 +1,144 @@
+"""Controllers of the trumpet damper: one interface for all (``agents.base``).
+
+``make_agent(spec, env)`` builds and binds a controller from a spec string:
+
+==========================  ==================================================
+spec                        controller
+==========================  ==================================================
+``passive:5000``            fixed coefficient [N s/m] (``passive``: the
+                            scenario's nominal ``trumpet.damper.coefficient``)
+``best-passive``            the fixed coefficient tuned on ``train``
+``asymmetric-passive``      tuned deflect / return coefficients
+``balance``                 balance logic (Rakheja & Sankar), tuned gain, off state
+``force-limit``             force limiting, tuned force limit
+``skyhook``                 skyhook on the vehicle's swing (full state), tuned
+                            c_sky and off state
+``oracle``                  ``agents.oracle.OracleController`` (lazy import)
+``sb3:PATH.zip``            ``agents.policy.load_sb3_agent(PATH, env)``
+==========================  ==================================================
+
+Tuned laws take their parameters from ``models/baselines/tuned.json``
+(written by ``python -m agents.tuning``); a spec may override them:
+``balance:gain=1.5``, ``force-limit:8000``, ``asymmetric-passive:2000,9000``.
+"""
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+from .base import Controller, ObservationView, Plant, plant_of
+from .passive import AsymmetricPassive, Passive
+from .semi_active import BalanceLogic, ForceLimit, Skyhook
+
+__all__ = ["make_agent", "known_agents", "load_tuned", "tuned_params", "TUNED_PATH", "Controller",
+           "ObservationView", "Plant", "Passive", "AsymmetricPassive", "BalanceLogic", "ForceLimit",
+           "Skyhook", "TUNED_LAWS"]
+
+ROOT = Path(__file__).resolve().parents[1]
+TUNED_PATH = ROOT / "models" / "baselines" / "tuned.json"
+
+# tuned name -> (class, parameter names in order)
+TUNED_LAWS = {
+    "best-passive": (Passive, ("coefficient",)),
+    "asymmetric-passive": (AsymmetricPassive, ("d_deflect", "d_return")),
+    "balance": (BalanceLogic, ("gain", "d_off")),
+    "force-limit": (ForceLimit, ("force_limit",)),
+    "skyhook": (Skyhook, ("c_sky", "d_off")),
+}
+_KNOWN = ("passive:D", "best-passive", "asymmetric-passive", "balance", "force-limit", "skyhook",
+          "oracle", "sb3:PATH.zip")
+
+
+def known_agents() -> tuple[str, ...]:
+    """The spec forms :func:`make_agent` accepts."""
+    return _KNOWN
+
+
+def load_tuned(path=None) -> dict:
+    """The tuned-parameter file (``models/baselines/tuned.json``) as a dict."""
+    p = Path(path) if path is not None else TUNED_PATH
+    if not p.is_file():
+        raise FileNotFoundError(f"tuned parameters: {p} does not exist; run `python -m agents.tuning` "
+                                "to tune the baselines")
+    try:
+        data = json.loads(p.read_text())
+    except (OSError, ValueError) as e:
+        raise ValueError(f"tuned parameters: {p} is not valid JSON ({e})") from None
+    if not isinstance(data, dict) or not isinstance(data.get("controllers"), dict):
+        raise ValueError(f"tuned parameters: {p} has no 'controllers' table")
+    return data
+
+
+def tuned_params(name: str, path=None) -> dict:
+    """The tuned parameters (physical units) of one tuned law."""
+    data = load_tuned(path)
+    entry = data["controllers"].get(name)
+    if not isinstance(entry, dict) or not isinstance(entry.get("params"), dict):
+        raise ValueError(f"tuned parameters: no entry for {name!r} in {path or TUNED_PATH}; "
+                         f"run `python -m agents.tuning --only {name}`")
+    return dict(entry["params"])
+
+
+def _parse_args(name, arg, names):
+    """'1.5' / 'gain=1.5' / '2000,9000' -> {param: float}."""
+    out = {}
+    if not arg:
+        return out
+    for i, part in enumerate(p.strip() for p in arg.split(",")):
+        if "=" in part:
+            k, v = (x.strip() for x in part.split("=", 1))
+        else:
+            if i >= len(names):
+                raise ValueError(f"agent {name!r}: too many values in {arg!r} (parameters: {', '.join(names)})")
+            k, v = names[i], part
+        if k not in names:
+            raise ValueError(f"agent {name!r}: unknown parameter {k!r} (parameters: {', '.join(names)})")
+        try:
+            x = float(v)
+        except ValueError:
+            raise ValueError(f"agent {name!r}: {k}={v!r} is not a number") from None
+        if not math.isfinite(x) or x <= 0:
+            raise ValueError(f"agent {name!r}: {k} must be a finite number > 0, got {v!r}")
+        out[k] = x
+    return out
+
+
+def make_agent(spec: str, env=None, *, tuned_path=None) -> Controller:
+    """Build the controller named by ``spec`` and bind it to ``env`` (an
+    environment, vector environment, SB3 VecEnv or observation space; None:
+    the default environment). Unknown names raise ``ValueError`` with a
+    one-line message that lists the known ones."""
+    if not isinstance(spec, str) or not spec.strip():
+        raise ValueError(f"agent: expected a spec string, got {spec!r}; known: {', '.join(_KNOWN)}")
+    spec = spec.strip()
+    name, _, arg = spec.partition(":")
+    name = name.strip().lower()
+    if name == "sb3":
+        if not arg:
+            raise ValueError("agent 'sb3': give the model file, sb3:PATH.zip")
+        from .policy import load_sb3_agent
+        return load_sb3_agent(arg, env)
+    if name == "oracle":
+        from .oracle import OracleController
+        ctrl = OracleController(env, arg) if arg else OracleController(env)
+        return ctrl
+    target = env if env is not None else Plant.reference("full")
+    if name == "passive":
+        plant = plant_of(target)
+        if arg:
+            d = _parse_args(name, arg, ("coefficient",)).get("coefficient")
+        else:
+            d = plant.d_nominal
+        ctrl = Passive(d)
+        ctrl.name = f"passive:{d:g}"
+        return ctrl.bind(target)
+    if name in TUNED_LAWS:
+        cls, names = TUNED_LAWS[name]
+        over = _parse_args(name, arg, names)
+        params = {} if len(over) == len(names) else tuned_params(name, tuned_path)
+        params.update(over)
+        ctrl = cls(**{k: params[k] for k in names})
+        ctrl.name = name
+        return ctrl.bind(target)
+    raise ValueError(f"unknown agent {spec!r}; known: {', '.join(_KNOWN)}")
