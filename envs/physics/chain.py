@@ -113,7 +113,7 @@ def pack_chain(p: np.ndarray, vehicle: dict) -> None:
 # --------------------------------------------------------------------------
 # compiled kernels
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def mass_matrix(p, y, M):
     nb = int(p[P_NB])
     for i in range(nb):
@@ -122,7 +122,7 @@ def mass_matrix(p, y, M):
         M[i, i] += p[P_IDIAG + i]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def generalized_forces(p, y, Q):
     """Q without contact: centripetal coupling, gravity, joint and rope torques.
     Returns the power dissipated by the joint and rope-torsion dampers."""
@@ -146,7 +146,50 @@ def generalized_forces(p, y, Q):
     return loss
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
+def mass_and_forces(p, y, M, Q):
+    """mass_matrix and generalized_forces in one pass, with each sine and cosine
+    of an angle difference computed once (cos(0) = 1, and cos / sin of
+    phi_j - phi_i taken as +cos / -sin of phi_i - phi_j, exact in IEEE
+    arithmetic), so the results are the same to the last bit.
+    Returns the joint and rope damper power, as generalized_forces does."""
+    nb = int(p[P_NB])
+    c01 = s01 = c02 = s02 = c12 = s12 = 0.0
+    if nb >= 2:
+        c01 = math.cos(y[S_PHI] - y[S_PHI + 1])
+        s01 = math.sin(y[S_PHI] - y[S_PHI + 1])
+    if nb >= 3:
+        c02 = math.cos(y[S_PHI] - y[S_PHI + 2])
+        s02 = math.sin(y[S_PHI] - y[S_PHI + 2])
+        c12 = math.cos(y[S_PHI + 1] - y[S_PHI + 2])
+        s12 = math.sin(y[S_PHI + 1] - y[S_PHI + 2])
+    # row-major (i, j): cos and sin of phi_i - phi_j (tuples: no allocation)
+    CD = (1.0, c01, c02, c01, 1.0, c12, c02, c12, 1.0)
+    SD = (0.0, s01, s02, -s01, 0.0, s12, -s02, -s12, 0.0)
+    for i in range(nb):
+        for j in range(nb):
+            M[i, j] = CD[3 * i + j] * p[P_C + 3 * i + j]
+        M[i, i] += p[P_IDIAG + i]
+    for i in range(nb):
+        qi = -math.sin(y[S_PHI + i]) * p[P_GM + i]
+        for j in range(nb):
+            if j != i:
+                qi -= p[P_C + 3 * i + j] * SD[3 * i + j] * y[S_DPHI + j] ** 2
+        Q[i] = qi
+    loss = 0.0
+    for j in range(nb - 1):
+        rel = y[S_PHI + j + 1] - y[S_PHI + j]
+        drel = y[S_DPHI + j + 1] - y[S_DPHI + j]
+        tau = p[P_JK + j] * rel + p[P_JC + j] * drel
+        Q[j] += tau
+        Q[j + 1] -= tau
+        loss += p[P_JC + j] * drel * drel
+    Q[0] -= p[P_ROPE_K] * y[S_PHI] + p[P_ROPE_C] * y[S_DPHI]
+    loss += p[P_ROPE_C] * y[S_DPHI] ** 2
+    return loss
+
+
+@njit(cache=True, error_model="numpy")
 def solve_small(nb, M, b, x):
     """x = M^-1 b for a symmetric positive definite M of size 1, 2 or 3."""
     if nb == 1:
@@ -170,7 +213,7 @@ def solve_small(nb, M, b, x):
         x[2] = (Cc * b[0] + E * b[1] + F * b[2]) / det
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def vehicle_energy(p, y):
     """Transverse kinetic + gravity (from the hanging rest) + joint and rope springs."""
     nb = int(p[P_NB])

@@ -13,12 +13,13 @@ import math
 from numba import njit
 
 from .layout import (C_ECON, C_FL, C_FN, C_FR, C_FRAIL, C_FX, C_FY, C_GAPL,
-                     C_GAPR, C_PLOSS, C_QPHI1, C_QT, C_SIG, P_CC, P_K, P_SHEAVE_A,
-                     P_SPEED, P_X0, S_DPHI, S_DPHIT, S_PHI, S_PHIT)
+                     C_GAPR, C_PLOSS, C_QPHI1, C_QT, C_SIG, P_CC, P_COEF, P_COEF_SIDE,
+                     P_K, P_SHEAVE_A, P_SHEAVE_R, P_SPEED, P_WMIN, P_X0, S_DPHI,
+                     S_DPHIT, S_PHI, S_PHIT)
 from .profile import segment_of, side_contact
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def sheave_centre(p, t, y):
     """(X, Y, dY) of the sheave centre: X prescribed by the rope."""
     a = p[P_SHEAVE_A]
@@ -26,7 +27,7 @@ def sheave_centre(p, t, y):
     return X, a * math.sin(y[S_PHI]), a * math.cos(y[S_PHI]) * y[S_DPHI]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def contact_jacobian(p, y, nx, ny, qxi, qeta, on_rail):
     """(J_phi1, J_T): the gap rate is speed*n_x + J_phi1 dphi_1 + J_T dphi_T,
     and J^T F_N is the generalized contact force."""
@@ -41,18 +42,45 @@ def contact_jacobian(p, y, nx, ny, qxi, qeta, on_rail):
     return j1, -(nx * vx + ny * vy)
 
 
-@njit(cache=True)
-def compliant_sample(p, t, y, out):
-    """Contact forces of the compliant model at (t, y), written into ``out``."""
+CULL_MARGIN = 1e-9   # [m] a side is culled only when its gap is surely above this
+
+
+@njit(cache=True, error_model="numpy")
+def far_bound(p, side, X, Y, cT, sT):
+    """A lower bound of one side's gap, exact and cheap: the trumpet wall lies
+    in the half-plane e >= w_min (side frame) and the rail on e = w(0), so a
+    centre below both is at least that far from the side's boundary."""
+    sigma = 1.0 if side == 0 else -1.0
+    pe = sigma * (X * sT + Y * cT)
+    lb_t = p[P_WMIN + side] - pe
+    lb_r = p[P_COEF + side * P_COEF_SIDE] - sigma * Y
+    return min(lb_t, lb_r) - p[P_SHEAVE_R]
+
+
+@njit(cache=True, error_model="numpy")
+def compliant_sample(p, t, y, out, cull=False):
+    """Contact forces of the compliant model at (t, y), written into ``out``.
+
+    With ``cull`` a side whose gap is bounded away from 0 (far_bound) skips the
+    closest-point search: its forces are the same (0), and its gap entry holds
+    that lower bound instead of the exact gap. The integrator culls; anything
+    that reports gaps does not."""
     X, Y, dY = sheave_centre(p, t, y)
     cT = math.cos(y[S_PHIT])
     sT = math.sin(y[S_PHIT])
+    a = p[P_SHEAVE_A]
+    c1 = math.cos(y[S_PHI])
     k = p[P_K]
     c = p[P_CC]
     speed = p[P_SPEED]
     for i in range(out.shape[0]):
         out[i] = 0.0
     for side in range(2):
+        if cull:
+            lb = far_bound(p, side, X, Y, cT, sT)
+            if lb > CULL_MARGIN:
+                out[C_GAPL + side] = lb
+                continue
         gap, nx, ny, qxi, qeta, on_rail, feature, dist = side_contact(p, side, X, Y, cT, sT)
         out[C_GAPL + side] = gap
         if gap >= 0.0:
@@ -60,7 +88,12 @@ def compliant_sample(p, t, y, out):
         # which feature touches: the integrator refines steps where it changes
         seg = 0 if on_rail else segment_of(p, qxi)
         out[C_SIG] += (1.0 + on_rail + 2.0 * feature + 16.0 * seg) * (1.0 if side == 0 else 256.0)
-        j1, jT = contact_jacobian(p, y, nx, ny, qxi, qeta, on_rail)
+        # contact_jacobian, with the cosines and sines already at hand
+        j1 = ny * a * c1
+        if on_rail:
+            jT = 0.0
+        else:
+            jT = -(nx * (qxi * sT + qeta * cT) + ny * (qxi * cT - qeta * sT))
         gdot = speed * nx + j1 * y[S_DPHI] + jT * y[S_DPHIT]
         delta = -gap
         ddelta = -gdot

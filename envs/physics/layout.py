@@ -39,7 +39,8 @@ P_TEND = 39         # time at which the sheave passes the rail end
 P_ST = 40                                   # stations (MAX_STATIONS)
 P_COEF = P_ST + MAX_STATIONS                # per side, per segment: a, b, c, d
 P_COEF_SIDE = 4 * MAX_SEGMENTS
-P_SIZE = P_COEF + 2 * P_COEF_SIDE
+P_WMIN = P_COEF + 2 * P_COEF_SIDE           # per side: lowest wall value over [0, length]
+P_SIZE = P_WMIN + 2
 
 SHAPE_POLYLINE = 0
 SHAPE_SPLINE = 1

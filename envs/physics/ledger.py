@@ -7,12 +7,12 @@ from . import layout as Lo
 from .chain import vehicle_energy
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def trumpet_energy(p, y):
     return 0.5 * p[Lo.P_IT] * y[Lo.S_DPHIT] ** 2 + 0.5 * p[Lo.P_KT] * y[Lo.S_PHIT] ** 2
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def balance(p, y, e_contact):
     """E_vehicle + E_trumpet + E_contact + W_damper + W_joints + W_contact - W_rope:
     constant along an exact trajectory."""

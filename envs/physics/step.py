@@ -23,18 +23,17 @@ import numpy as np
 from numba import njit, prange
 
 from . import layout as Lo
-from .chain import generalized_forces, mass_matrix, solve_small
+from .chain import mass_and_forces, solve_small
 from .contact import compliant_sample
 from .profile import wall_eval
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def rhs(p, t, y, dy, M, Q, acc, cs):
     """Derivatives of the B sub-flow (no trumpet damper)."""
     nb = int(p[Lo.P_NB])
-    compliant_sample(p, t, y, cs)
-    mass_matrix(p, y, M)
-    joint_loss = generalized_forces(p, y, Q)
+    compliant_sample(p, t, y, cs, True)
+    joint_loss = mass_and_forces(p, y, M, Q)
     Q[0] += cs[Lo.C_QPHI1]
     solve_small(nb, M, Q, acc)
     for i in range(3):
@@ -47,17 +46,23 @@ def rhs(p, t, y, dy, M, Q, acc, cs):
     dy[Lo.S_WR] = -cs[Lo.C_FX] * p[Lo.P_SPEED]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def damper_flow(p, y, d, h):
     """Exact flow of the trumpet damper alone over h; books its work."""
     lam = d * p[Lo.P_XD2] / p[Lo.P_IT]
+    damper_decay(p, y, math.exp(-lam * h))
+
+
+@njit(cache=True, error_model="numpy")
+def damper_decay(p, y, f):
+    """damper_flow with its decay factor f = exp(-lambda h) given."""
     v0 = y[Lo.S_DPHIT]
-    v1 = v0 * math.exp(-lam * h)
+    v1 = v0 * f
     y[Lo.S_DPHIT] = v1
     y[Lo.S_WD] += 0.5 * p[Lo.P_IT] * (v0 * v0 - v1 * v1)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def step(p, t, y, d, h, work):
     """Advance y (in place) from t to t + h at damper coefficient d."""
     M = work[0:9].reshape((3, 3))
@@ -71,7 +76,9 @@ def step(p, t, y, d, h, work):
     k3 = work[o + 2 * n:o + 3 * n]
     k4 = work[o + 3 * n:o + 4 * n]
     yt = work[o + 4 * n:o + 5 * n]
-    damper_flow(p, y, d, 0.5 * h)
+    # both half-steps of the damper share one decay factor
+    f = math.exp(-(d * p[Lo.P_XD2] / p[Lo.P_IT]) * (0.5 * h))
+    damper_decay(p, y, f)
     rhs(p, t, y, k1, M, Q, acc, cs)
     for i in range(n):
         yt[i] = y[i] + 0.5 * h * k1[i]
@@ -84,13 +91,13 @@ def step(p, t, y, d, h, work):
     rhs(p, t + h, yt, k4, M, Q, acc, cs)
     for i in range(n):
         y[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
-    damper_flow(p, y, d, 0.5 * h)
+    damper_decay(p, y, f)
 
 
 WORK_SIZE = 15 + Lo.C_SIZE + 5 * Lo.N_ODE
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def mouth_check(p, t, y):
     """True if the sheave centre is behind a lip as it crosses the mouth line."""
     a = p[Lo.P_SHEAVE_A]
@@ -105,7 +112,7 @@ def mouth_check(p, t, y):
     return eta > wl or eta < -wr
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def record(p, t, y, cs, stats, h):
     """Update the running statistics with the contact sample at the end of a step."""
     F = cs[Lo.C_FN]
@@ -136,7 +143,7 @@ def record(p, t, y, cs, stats, h):
         stats[Lo.R_PHIT_AT_MAX] = y[Lo.S_PHIT]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def lagged(d0, d_cmd, tau, s):
     """Damper coefficient s seconds after d0 under a first-order lag to d_cmd."""
     if tau <= 0.0:
@@ -147,7 +154,7 @@ def lagged(d0, d_cmd, tau, s):
 REFINE = 16   # substeps of a step across which the touching feature changes
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def advance(p, t, y, d0, d_cmd, tau, t_stop, h_max, stats, work, last):
     """Advance one entry from t to min(t_stop, t_end) in equal steps <= h_max.
 
@@ -170,7 +177,7 @@ def advance(p, t, y, d0, d_cmd, tau, t_stop, h_max, stats, work, last):
     cs = work[15:15 + Lo.C_SIZE]
     L = p[Lo.P_LEN]
     t0 = t
-    compliant_sample(p, t, y, cs)
+    compliant_sample(p, t, y, cs, True)
     sig0 = cs[Lo.C_SIG]
     for k in range(n):
         for i in range(Lo.S_SIZE):
@@ -180,7 +187,7 @@ def advance(p, t, y, d0, d_cmd, tau, t_stop, h_max, stats, work, last):
         xi_before = -(p[Lo.P_X0] + p[Lo.P_SPEED] * tk)
         step(p, tk, y, lagged(d0, d_cmd, tau, (k + 0.5) * h), h, work)
         t = t0 + (k + 1) * h
-        compliant_sample(p, t, y, cs)
+        compliant_sample(p, t, y, cs, True)
         if cs[Lo.C_SIG] != sig0 and math.isfinite(cs[Lo.C_SIG]):
             for i in range(Lo.S_SIZE):
                 y[i] = last[i]
@@ -188,7 +195,7 @@ def advance(p, t, y, d0, d_cmd, tau, t_stop, h_max, stats, work, last):
             for m in range(REFINE):
                 ts = tk + m * hs
                 step(p, ts, y, lagged(d0, d_cmd, tau, k * h + (m + 0.5) * hs), hs, work)
-                compliant_sample(p, ts + hs, y, cs)
+                compliant_sample(p, ts + hs, y, cs, True)
                 record(p, ts + hs, y, cs, stats, hs)
         else:
             record(p, t, y, cs, stats, h)
@@ -204,7 +211,7 @@ def advance(p, t, y, d0, d_cmd, tau, t_stop, h_max, stats, work, last):
     return Lo.OK, t, lagged(d0, d_cmd, tau, n * h)
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, error_model="numpy", parallel=True)
 def advance_batch(P, T, Y, D0, Dcmd, tau, t_stop, h_max, STATS, WORK, LAST, STATUS):
     """advance() over a batch of entries (rows), each with its own parameters."""
     for b in prange(P.shape[0]):

@@ -1,0 +1,40 @@
+"""Shared fixtures of the physics tests (small: paths and base scenarios).
+
+Exact figures are never taken from configs/params/reference.yaml (it may be
+re-calibrated): tests build on the shared test vectors, whose YAML files give
+every key, or on explicit scenarios.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from envs.physics.params import NUMERICS_DEFAULTS, load_scenario
+
+# The shared contract's vectors (../shared/vectors next to the repository) when
+# present, else the copy in tests/vectors (a clean clone on its own).
+VECTORS_DIR = Path(__file__).resolve().parents[2] / "shared" / "vectors"
+if not (VECTORS_DIR / "README.md").is_file():
+    VECTORS_DIR = Path(__file__).resolve().parent / "vectors"
+VECTOR_NAMES = ("v1_articulated_400kg_3ms", "v2_rigid_250kg_5ms_spline_r006",
+                "v3_double_500kg_2ms_asym")
+DEFAULT_DT = NUMERICS_DEFAULTS["dt"]   # the compliant integrator's documented default step
+
+
+def vector_scenario(name: str, overrides=None):
+    """A test vector's scenario (every key given), compliant, at the default step."""
+    s = load_scenario(VECTORS_DIR / f"{name}.yaml")
+    return s.replace({"numerics.dt": DEFAULT_DT, **(overrides or {})})
+
+
+@pytest.fixture(scope="session")
+def v1():
+    """The articulated 400 kg / 3 m/s entry of test vector v1 (polyline, point sheave)."""
+    return vector_scenario(VECTOR_NAMES[0])
+
+
+@pytest.fixture(scope="session")
+def v3():
+    """Test vector v3: double articulated hanger, asymmetric profile, 2 m/s."""
+    return vector_scenario(VECTOR_NAMES[2])
