@@ -15,8 +15,8 @@ import pytest
 from envs.physics import layout as Lo
 from envs.physics.chain import locked_hanger
 from envs.physics.pack import initial_state, pack
-from envs.physics.params import load_scenario
-from envs.physics.run import SimulationError, simulate
+from envs.physics.params import Scenario, ScenarioError, load_scenario
+from envs.physics.run import SimulationError, simulate, simulate_compliant
 from envs.physics.step import advance, new_work
 
 from conftest import DEFAULT_DT
@@ -155,13 +155,24 @@ def test_mouth_check_either_side(v1):
         simulate(s)
 
 
+def test_step_too_coarse_for_a_stiff_joint_is_refused(v1):
+    """A step far too large for a very stiff hanger joint is refused before
+    anything runs, naming numerics.dt."""
+    with pytest.raises(ScenarioError, match="numerics.dt") as e:
+        v1.replace({"vehicle.joints.0.stiffness": 1e10, "numerics.dt": 1e-3})
+    assert "hanger chain" in str(e.value)
+
+
 def test_blow_up_reports_time_and_last_finite_state(v1):
-    """A step far too large for a very stiff hanger joint (1e10 N m/rad:
-    omega h ~ 6 at 1 ms, while the tyre is resolved) diverges; the run stops
-    with the time and a finite state."""
-    s = v1.replace({"vehicle.joints.0.stiffness": 1e10, "numerics.dt": 1e-3, "output.dt": 0.1})
+    """Past validation (the Scenario built directly from data, as no input path
+    does), that step diverges (omega h ~ 6 at 1 ms); the run stops with the time
+    and a finite state, never NaN rows."""
+    data = v1.to_dict()
+    data["vehicle"]["joints"][0]["stiffness"] = 1e10
+    data["numerics"]["dt"] = 1e-3
+    data["output"]["dt"] = 0.1
     with pytest.raises(SimulationError, match="blew up") as e:
-        simulate(s)
+        simulate_compliant(Scenario(data))
     msg = str(e.value)
     assert "t = " in msg
     for name in ("phi_1", "phi_2", "dphi_1", "dphi_2", "phi_T", "dphi_T"):

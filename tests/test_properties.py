@@ -5,8 +5,8 @@ tyre stiffness (1e6..1e7 N/m) and damping, profile shape and stations,
 asymmetric half-widths, sheave radius. For every run: no non-finite value in
 the output, no tensile force, force only with penetration, ledger balanced to
 1e-3 of max(initial vehicle energy, the largest stored energy of the run, a
-10 J floor) wherever the step resolves
-the tyre against the vehicle (TYRE_RESOLVED). A scenario whose sheave
+10 J floor). Scenarios the fixed step cannot resolve are refused by params
+(discarded here). A scenario whose sheave
 reaches the mouth behind a lip must raise SimulationError saying so (those
 examples are then discarded); no other error is allowed.
 """
@@ -15,11 +15,9 @@ from __future__ import annotations
 import math
 
 import numpy as np
-import pytest
 from hypothesis import HealthCheck, Phase, assume, given, settings
 from hypothesis import strategies as st
 
-from envs.physics.chain import chain_constants, stiffness_matrix
 from envs.physics.params import ScenarioError
 from envs.physics.run import SimulationError, simulate
 
@@ -28,51 +26,10 @@ from conftest import vector_scenario
 HANGERS = {1: "rigid", 2: "articulated", 3: "double_articulated"}
 E_FLOOR = 10.0     # [J]
 BALANCE_TOL = 1e-3
-# Explicit RK4 is stable for h * |eigenvalue| below ~2.8 (real axis). The
-# trumpet damper is integrated exactly, but the hanger-joint dampers and springs
-# are explicit: a lower body with little rotational inertia about its joint
-# (point masses close to the pivot) makes them stiff. Such a vehicle may blow
-# up at the default step, and then it must say so (SimulationError).
-RK4_SAFE = 2.0
-
-
-# The ledger's accuracy at the fixed step needs the tyre resolved against the
-# vehicle's effective mass at the sheave, m = 1 / (a^2 (M^-1)_11): a 10 kg point
-# mass 6 cm below the rope with the sheave at 0.25 m (m ~ 0.6 kg, tyre ~220 Hz)
-# chatters between the walls and its residual is 3 % of the energy at the
-# default step (converging at 4th-5th order: 0.56, 0.019, 0.0008 J at dt, dt/2,
-# dt/4). Realistic vehicles have m of tonnes (h omega ~ 1e-2).
-TYRE_RESOLVED = 0.2
-
-
-def tyre_vehicle_h(s) -> float:
-    """h * sqrt(k / m_eff) of the tyre against the vehicle at the sheave."""
-    C, I, _ = chain_constants(s.data["vehicle"])
-    a = s.data["vehicle"]["sheave"]["distance"]
-    m_eff = 1.0 / (a * a * np.linalg.inv(C + np.diag(I))[0, 0])
-    return s.data["numerics"]["dt"] * math.sqrt(s.data["contact"]["stiffness"] / m_eff)
-
-
-def chain_stiffness_h(s) -> float:
-    """h * the largest rate of the linearized chain (joint/rope damping and
-    stiffness, gravity) at the scenario's step: above ~2.8 RK4 is unstable."""
-    veh = s.data["vehicle"]
-    C, I, Gm = chain_constants(veh)
-    M = C + np.diag(I)
-    K = stiffness_matrix(veh, Gm)
-    nb = len(I)
-    D = np.zeros((nb, nb))
-    for j, jt in enumerate(veh["joints"]):
-        c = jt["damping"]
-        D[j, j] += c
-        D[j + 1, j + 1] += c
-        D[j, j + 1] -= c
-        D[j + 1, j] -= c
-    D[0, 0] += veh["rope_torsion"]["damping"]
-    Minv = np.linalg.inv(M)
-    lam_d = np.abs(np.linalg.eigvals(Minv @ D)).max()
-    omega = math.sqrt(np.abs(np.linalg.eigvals(Minv @ K)).max())
-    return s.data["numerics"]["dt"] * max(lam_d, omega)
+# Scenarios whose fixed step cannot resolve the tyre (against the trumpet and
+# the vehicle in series) or the hanger chain's fastest rate are refused by
+# params (the numerics.dt checks) before anything runs: every scenario that is
+# admitted must run without blowing up and balance its ledger.
 
 
 def mass(lo_d, hi_d):
@@ -149,15 +106,10 @@ def run_or_discard(over):
         s = base.replace(over)
     except ScenarioError:          # e.g. a spline wall dipping to <= 0: refused, not simulated
         assume(False)
-    stiff = chain_stiffness_h(s) > RK4_SAFE
     try:
         return s, simulate(s)
     except SimulationError as e:
-        msg = str(e)
-        if stiff and "blew up" in msg:
-            assert "t = " in msg and "nan" not in msg.lower()
-        else:
-            assert "outside the channel" in msg, msg
+        assert "outside the channel" in str(e), str(e)
         assume(False)
 
 
@@ -184,10 +136,6 @@ def test_random_scenarios(over):
         assert np.all(np.diff(c[w]) >= 0.0), w
 
 
-@pytest.mark.xfail(strict=False, reason=(
-    "compliant ledger at the default step exceeds 1e-3 on some random scenarios: e.g. a "
-    "150 kg rigid vehicle at 6.75 m/s on a 5.75 m near-parallel polyline trumpet, residual "
-    "7.1 J of 90.8 J (7.8 %); light chattering vehicles ~1e-3..4e-2. Reported in issue 2."))
 @settings(max_examples=60, phases=[Phase.explicit, Phase.reuse, Phase.generate], **SETTINGS)
 @given(scenarios())
 def test_random_scenarios_ledger(over):
@@ -198,5 +146,6 @@ def test_random_scenarios_ledger(over):
     # relative to the energy in play: the rope can pump the swing well above
     # E_vehicle(0)
     scale = max(c["E_vehicle"][0], (c["E_vehicle"] + c["E_trumpet"] + c["E_contact"]).max(), E_FLOOR)
-    if tyre_vehicle_h(s) <= TYRE_RESOLVED:
-        assert np.abs(b - b[0]).max() <= BALANCE_TOL * scale, (np.abs(b - b[0]).max(), scale)
+    # scenarios whose step cannot resolve the tyre or the chain are refused by
+    # params (numerics.dt checks), so every admitted one must balance
+    assert np.abs(b - b[0]).max() <= BALANCE_TOL * scale, (np.abs(b - b[0]).max(), scale)

@@ -288,21 +288,60 @@ def profile_half_widths(p):
     return wl, wr
 
 
+# The compliant integrator (RK4 inside a Strang splitting) must resolve the
+# fastest modes of the scenario. Limits on h * rate: the tyre's contact mode
+# (accuracy of the ledger, MODEL.md section 10), its damping and the chain's
+# own rates (RK4's real-axis stability ends at 2.78).
+TYRE_STEP_LIMIT = 0.5
+TYRE_DAMPING_LIMIT = 2.0
+CHAIN_STEP_LIMIT = 2.0
+
+
 def _validate_step(s):
-    """The compliant step must resolve the fastest contact mode: the tyre against
-    the trumpet's smallest effective mass (at the mouth, I_T / length^2)."""
+    """Refuse a compliant step too coarse for the scenario's fastest modes.
+
+    The tyre acts between the trumpet (effective mass I_T / length^2 at the
+    mouth, its smallest) and the vehicle (1 / (a^2 (M^-1)_11) at the sheave);
+    the contact mode's mass is the two in series. The chain's rates are the
+    eigenvalues of M^-1 D (joint and rope dampers) and sqrt of those of
+    M^-1 K, linearized about the hanging rest."""
+    if s["contact"]["model"] != "compliant":
+        return
+    import numpy as np  # local: validation is the only numeric work here
+    from .chain import chain_constants, stiffness_matrix
+
     t = s["trumpet"]
-    length = t["profile"]["stations"][-1]
-    m_min = t["inertia"] / length ** 2
+    v = s["vehicle"]
     c = s["contact"]
-    omega = math.sqrt(c["stiffness"] / m_min)
     h = s["numerics"]["dt"]
-    if h * omega > 1.0:
-        raise ScenarioError("numerics.dt", f"{h:g} s does not resolve the tyre contact against the trumpet "
-                            f"mouth (omega = {omega:.4g} rad/s): must be below {1.0 / omega:.3g} s")
-    if h * c["damping"] / m_min > 2.0:
+    C, I, Gm = chain_constants(v)
+    M = C + np.diag(I)
+    Minv = np.linalg.inv(M)
+    a = v["sheave"]["distance"]
+    m_trumpet = t["inertia"] / t["profile"]["stations"][-1] ** 2
+    m_vehicle = 1.0 / (a * a * Minv[0, 0]) if a != 0.0 else math.inf
+    m_c = 1.0 / (1.0 / m_trumpet + 1.0 / m_vehicle)
+    omega = math.sqrt(c["stiffness"] / m_c)
+    if h * omega > TYRE_STEP_LIMIT:
+        raise ScenarioError("numerics.dt", f"{h:g} s does not resolve the tyre contact (omega = {omega:.4g} rad/s "
+                            f"against an effective mass of {m_c:.4g} kg): must be at most "
+                            f"{TYRE_STEP_LIMIT / omega:.3g} s")
+    if h * c["damping"] / m_c > TYRE_DAMPING_LIMIT:
         raise ScenarioError("numerics.dt", f"{h:g} s is too large for contact.damping = {c['damping']:g} N s/m "
-                            f"against the trumpet mouth: must be below {2.0 * m_min / c['damping']:.3g} s")
+                            f"against an effective mass of {m_c:.4g} kg: must be at most "
+                            f"{TYRE_DAMPING_LIMIT * m_c / c['damping']:.3g} s")
+    nb = len(I)
+    D = np.zeros((nb, nb))
+    for j, jt in enumerate(v["joints"]):
+        D[j:j + 2, j:j + 2] += jt["damping"] * np.array([[1.0, -1.0], [-1.0, 1.0]])
+    D[0, 0] += v["rope_torsion"]["damping"]
+    K = stiffness_matrix(v, Gm)
+    rate = max(np.abs(np.linalg.eigvals(Minv @ D)).max(),
+               math.sqrt(np.abs(np.linalg.eigvals(Minv @ K)).max()))
+    if h * rate > CHAIN_STEP_LIMIT:
+        raise ScenarioError("numerics.dt", f"{h:g} s is too large for the hanger chain, whose fastest rate is "
+                            f"{rate:.4g} 1/s (joint or rope damping/stiffness against a small inertia): "
+                            f"must be at most {CHAIN_STEP_LIMIT / rate:.3g} s")
 
 
 def _validate_swing(s):

@@ -29,6 +29,7 @@ F_LIP = 3        # mouth lip: a free end
 F_RAIL = 4       # rail interior
 F_RAIL_START = 5 # rail end at x = 0 (follows the rail)
 F_RAIL_END = 6   # far end of the rail: a free end
+RAIL_END_TOL = 1e-9  # [m] the far end acts as a free end only beyond the run's end
 
 
 def segment_coefficients(shape: str, stations, half_width) -> np.ndarray:
@@ -262,7 +263,7 @@ def side_contact(p, side, X, Y, cT, sT):
     rx = min(max(X, 0.0), Lr)
     rd = math.sqrt((X - rx) ** 2 + (ye - w0) ** 2)
     if rd < dist:   # equally close: the trumpet
-        if X > Lr:
+        if X > Lr + RAIL_END_TOL:   # the run ends at X = Lr (up to rounding): the rail holds there
             rfeat = F_RAIL_END
             rsign = 1.0
         else:
