@@ -288,3 +288,42 @@ def test_best_passive_optimizer_beats_the_sweep_and_does_not_start_from_it():
         assert entry["bound_check"]["coefficient"] in (pl.d_min, pl.d_max)
     # the optimum is a point of the passive family on the same sample
     assert Objective(entries, Passive).mean(entry["params"]["coefficient"]) == pytest.approx(best, abs=1e-12)
+
+
+def test_sb3_agent_round_trip_and_normalization(tmp_path):
+    """sb3:PATH gives the saved model's own actions, on observations normalized
+    with the VecNormalize statistics saved beside it."""
+    import pickle
+
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
+
+    from eval_helpers import save_random_ppo
+    from training.evaluate import make_env
+
+    path = tmp_path / "model.zip"
+    save_random_ppo(path)
+    env = make_env({})
+    venv = VecNormalize(DummyVecEnv([lambda: make_env({})]), norm_reward=False)
+    venv.reset()
+    for _ in range(20):
+        venv.step(np.zeros((1, 1), dtype=np.float32))
+    with open(tmp_path / "vecnormalize.pkl", "wb") as f:
+        pickle.dump(venv, f)
+    agent = make_agent(f"sb3:{path}", env)
+    model = PPO.load(path, device="cpu")
+    obs = np.stack([env.reset(seed=i)[0] for i in range(4)])
+    want, _ = model.predict(venv.normalize_obs(obs), deterministic=True)
+    got, _ = agent.predict(obs)
+    np.testing.assert_array_equal(got, np.clip(want, -1, 1).astype(np.float32))
+    assert agent.params()["normalized"]
+
+
+def test_sb3_agent_bad_files(tmp_path):
+    env = gym.make("TerminalEntry-v0")
+    with pytest.raises(ValueError, match="no such model file"):
+        make_agent(f"sb3:{tmp_path / 'missing.zip'}", env)
+    bad = tmp_path / "bad.zip"
+    bad.write_bytes(b"not a zip")
+    with pytest.raises(ValueError, match="not a Stable-Baselines3 model"):
+        make_agent(f"sb3:{bad}", env)
