@@ -17,6 +17,8 @@ import sys
 COMMANDS = {
     "simulate": "training.commands.simulate",
     "study": "training.commands.study",
+    "evaluate": "training.commands.evaluate",
+    "benchmark": "training.commands.benchmark",
 }
 
 EXIT_OK, EXIT_FAILED, EXIT_USAGE, EXIT_INTERRUPTED = 0, 1, 2, 130
