@@ -16,7 +16,7 @@ No Gymnasium import here except the space classes.
 from __future__ import annotations
 
 import math
-from typing import Any, Mapping
+from typing import Mapping
 
 import numpy as np
 from gymnasium import spaces
@@ -27,8 +27,8 @@ from .physics.chain import initial_swing, vehicle_energy
 from .physics.contact import compliant_sample
 from .physics.pack import initial_state, pack
 from .physics.params import HANGERS, Scenario, ScenarioError, load_scenario
-from .physics.run import residual_swing
-from .physics.step import WORK_SIZE, advance, new_work
+from .physics.run import run_summary
+from .physics.step import WORK_SIZE, advance
 
 # --------------------------------------------------------------------------
 # constants of the environment
@@ -547,23 +547,13 @@ class EnvCore:
         compliant_sample(p, ctl[K_T], y, cs)
         ev = float(vehicle_energy(p, y))
         ec = float(cs[Lo.C_ECON])
-        energy = float(ctl[K_E0] - (ev + ec))
+        e_end = ev + ec
+        energy = float(ctl[K_E0] - e_end)
         peak = float(stats[Lo.R_PEAK])
         return {
             "status": STATUS_NAMES[int(code)],
             "t": float(ctl[K_T]),
-            "peak_contact_force": peak,
-            "peak_contact_force_trumpet": float(stats[Lo.R_PEAK_TRUMPET]),
-            "peak_contact_force_rail": float(stats[Lo.R_PEAK_RAIL]),
-            "time_of_peak": float(stats[Lo.R_T_PEAK]),
-            "impulse": float(stats[Lo.R_IMPULSE]),
-            "contact_time": float(stats[Lo.R_CONTACT_TIME]),
-            "rail_contact_time": float(stats[Lo.R_RAIL_TIME]),
-            "n_contacts": int(stats[Lo.R_N_CONTACTS]),
-            "max_trumpet_angle": float(stats[Lo.R_MAX_PHIT]),
-            "energy_transferred": energy,
-            "damper_work": float(y[Lo.S_WD]),
-            "residual_swing": residual_swing(p, {"E_vehicle": [ev], "E_contact": [ec]}, s.nbodies),
+            **run_summary(p, s.nbodies, stats, float(ctl[K_E0]), e_end, y[Lo.S_WD]),
             "E_ref": float(aux[A_EREF]),
             "F_ref": float(aux[A_FREF]),
             "objective": objective(energy, peak, aux[A_EREF], aux[A_FREF], aux[A_WE], aux[A_WP]),

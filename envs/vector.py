@@ -33,7 +33,6 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from . import core as C
-from .physics import layout as Lo
 from .physics.run import SimulationError, state_text
 
 PARALLEL_MIN_ROWS = 64   # narrower batches step on one thread (thread start-up costs more)

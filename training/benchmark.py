@@ -38,7 +38,6 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
-from envs.physics.params import ScenarioError
 
 from . import evaluate as E
 

@@ -13,8 +13,6 @@ from __future__ import annotations
 
 import io
 import math
-import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -24,6 +22,7 @@ from matplotlib.lines import Line2D
 
 from envs.physics.params import profile_half_widths
 from envs.physics.profile import wall_samples
+from envs.physics.run import atomic_write_bytes
 
 PLOT_FORMATS = ("png", "pdf", "svg")
 BROWN = "#8b4513"
@@ -135,26 +134,6 @@ def figure_bytes(fig: Figure, fmt: str = "png") -> bytes:
 def plot_format(path) -> str:
     fmt = Path(path).suffix.lower().lstrip(".")
     return fmt if fmt in PLOT_FORMATS else ""
-
-
-_UMASK = os.umask(0o022)
-os.umask(_UMASK)
-
-
-def atomic_write_bytes(path, data: bytes) -> None:
-    """Write a file whole or not at all (temporary file + rename)."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(data)
-        os.chmod(tmp, 0o666 & ~_UMASK)  # mkstemp makes 0600; give the usual mode
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
 
 
 def save_entry_plot(result, path, name: str = "", title: str = "") -> None:

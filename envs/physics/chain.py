@@ -42,7 +42,6 @@ def chain_constants(vehicle: dict):
 
 def stiffness_matrix(vehicle: dict, Gm: np.ndarray) -> np.ndarray:
     """Linearized stiffness about the hanging rest: gravity, joint and rope springs."""
-    nb = len(Gm)
     K = np.diag(Gm.astype(float))
     for j, jt in enumerate(vehicle["joints"]):
         k = jt["stiffness"]

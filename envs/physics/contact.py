@@ -12,8 +12,8 @@ import math
 
 from numba import njit
 
-from .layout import (C_ECON, C_FL, C_FN, C_FR, C_FRAIL, C_FX, C_FY, C_GAPL,
-                     C_GAPR, C_PLOSS, C_QPHI1, C_QT, C_SIG, P_CC, P_COEF, P_COEF_SIDE,
+from .layout import (C_ECON, C_FL, C_FN, C_FRAIL, C_FX, C_FY, C_GAPL,
+                     C_PLOSS, C_QPHI1, C_QT, C_SIG, P_CC, P_COEF, P_COEF_SIDE,
                      P_K, P_SHEAVE_A, P_SHEAVE_R, P_SPEED, P_WMIN, P_X0, S_DPHI,
                      S_DPHIT, S_PHI, S_PHIT)
 from .profile import segment_of, side_contact

@@ -18,7 +18,7 @@ import numpy as np
 from numba import njit
 from scipy.interpolate import CubicSpline
 
-from .layout import (MAX_SEGMENTS, P_COEF, P_COEF_SIDE, P_LEN, P_NST, P_RAIL,
+from .layout import (P_COEF, P_COEF_SIDE, P_LEN, P_NST, P_RAIL,
                      P_SHAPE, P_SHEAVE_R, P_ST, P_WMIN, SHAPE_SPLINE)
 
 # feature codes of a closest point

@@ -59,20 +59,27 @@ _UMASK = os.umask(0o022)
 os.umask(_UMASK)
 
 
-def atomic_write_text(path, text: str) -> None:
-    """Write a file whole or not at all (temporary file + rename)."""
+def atomic_write_bytes(path, data: bytes) -> None:
+    """Write a file whole or not at all: temporary file in the same folder,
+    fsync, rename (a kill at any moment leaves the old file or the new one)."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     try:
-        with os.fdopen(fd, "w") as f:
-            f.write(text)
+        with os.fdopen(fd, "wb") as f:
+            f.write(data)
+            f.flush()
+            os.fsync(f.fileno())
         os.chmod(tmp, 0o666 & ~_UMASK)  # mkstemp makes 0600; give the usual mode
         os.replace(tmp, path)
     except BaseException:
         if os.path.exists(tmp):
             os.unlink(tmp)
         raise
+
+
+def atomic_write_text(path, text: str) -> None:
+    atomic_write_bytes(path, text.encode())
 
 
 def write_csv(path, columns: dict, names, nbodies: int) -> None:
@@ -147,11 +154,11 @@ def raise_status(status, t, y, s: Scenario):
         raise SimulationError(f"the simulation blew up (non-finite state) after {state_text(t, y, s.nbodies)}")
 
 
-def summarize(s: Scenario, columns: dict, stats: np.ndarray) -> dict:
-    """Summary figures of a run (trumpet and rail peaks apart)."""
-    e0 = columns["E_vehicle"][0] + columns["E_contact"][0]
-    e1 = columns["E_vehicle"][-1] + columns["E_contact"][-1]
-    p = pack(s)
+def run_summary(p, nbodies: int, stats: np.ndarray, e_start: float, e_end: float,
+                damper_work: float) -> dict:
+    """Summary figures of a run or an episode from its running statistics and
+    the vehicle's energy (E_vehicle + E_contact) at its start and end; peaks of
+    the trumpet and the rail apart. Shared by run.simulate and the environment."""
     return {
         "peak_contact_force": float(stats[Lo.R_PEAK]),
         "peak_contact_force_trumpet": float(stats[Lo.R_PEAK_TRUMPET]),
@@ -159,18 +166,27 @@ def summarize(s: Scenario, columns: dict, stats: np.ndarray) -> dict:
         "time_of_peak": float(stats[Lo.R_T_PEAK]),
         "impulse": float(stats[Lo.R_IMPULSE]),
         "contact_time": float(stats[Lo.R_CONTACT_TIME]),
+        "rail_contact_time": float(stats[Lo.R_RAIL_TIME]),
         "n_contacts": int(stats[Lo.R_N_CONTACTS]),
         "max_trumpet_angle": float(stats[Lo.R_MAX_PHIT]),
-        "energy_transferred": float(e0 - e1),
-        "damper_work": float(columns["W_damper"][-1]),
-        "residual_swing": residual_swing(p, columns, s.nbodies),
-        "max_balance_residual": float(np.max(np.abs(columns["balance_residual"]))),
+        "energy_transferred": float(e_start - e_end),
+        "damper_work": float(damper_work),
+        "residual_swing": residual_swing(p, e_end, nbodies),
     }
 
 
-def residual_swing(p, columns, nb) -> float:
+def summarize(s: Scenario, columns: dict, stats: np.ndarray) -> dict:
+    """Summary figures of a simulated run (run_summary and the ledger's largest residual)."""
+    e0 = columns["E_vehicle"][0] + columns["E_contact"][0]
+    e1 = columns["E_vehicle"][-1] + columns["E_contact"][-1]
+    out = run_summary(pack(s), s.nbodies, stats, e0, e1, columns["W_damper"][-1])
+    out["max_balance_residual"] = float(np.max(np.abs(columns["balance_residual"])))
+    return out
+
+
+def residual_swing(p, energy: float, nb: int) -> float:
     """Swing amplitude (of the last body, on the lowest mode) whose energy equals
-    the vehicle's energy at the end: 0.5 omega_1^2 (u^T M u) A^2 = E."""
+    ``energy`` (the vehicle's at the end): 0.5 omega_1^2 (u^T M u) A^2 = E."""
     C = p[Lo.P_C:Lo.P_C + 9].reshape(3, 3)[:nb, :nb]
     M0 = C + np.diag(p[Lo.P_IDIAG:Lo.P_IDIAG + nb])
     K = np.diag(p[Lo.P_GM:Lo.P_GM + nb]).astype(float)
@@ -182,7 +198,7 @@ def residual_swing(p, columns, nb) -> float:
     w2, U = eigh(K, M0)
     u = U[:, 0] / U[-1, 0]
     e_unit = 0.5 * w2[0] * float(u @ M0 @ u)   # energy of unit amplitude
-    e = max(columns["E_vehicle"][-1] + columns["E_contact"][-1], 0.0)
+    e = max(float(energy), 0.0)
     return math.sqrt(e / e_unit)
 
 
