@@ -19,6 +19,8 @@ COMMANDS = {
     "study": "training.commands.study",
     "evaluate": "training.commands.evaluate",
     "benchmark": "training.commands.benchmark",
+    "train": "training.commands.train",
+    "tune": "training.commands.tune",
 }
 
 EXIT_OK, EXIT_FAILED, EXIT_USAGE, EXIT_INTERRUPTED = 0, 1, 2, 130

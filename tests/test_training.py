@@ -1,0 +1,203 @@
+"""Training (issue 5): the train CLI and its run folder, save/load round trip,
+exact resume (in-process) and resume after SIGKILL, the rl_zoo3 entry point,
+two Optuna workers on one study, bad input. Fast: a few hundred steps each."""
+from __future__ import annotations
+
+import json
+import os
+import pickle
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+pytest.importorskip("stable_baselines3")
+
+from training import train as T  # noqa: E402
+from training.cli import main  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+EXE = shutil.which("terminal-entry", path=str(Path(sys.executable).parent)) or shutil.which("terminal-entry")
+SMALL = ["--n-envs", "4", "--eval-freq", "256", "--eval-episodes", "4", "--checkpoint-freq", "256",
+         "--no-progress-bar"]
+
+
+def _env():
+    env = dict(os.environ)
+    env.setdefault("OMP_NUM_THREADS", "1")
+    return env
+
+
+def _no_temp_files(folder: Path):
+    return [p for p in folder.rglob("*") if p.name.endswith(".tmp")]
+
+
+@pytest.fixture(scope="module")
+def ppo_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("train") / "ppo_run"
+    assert main(["train", "--algo", "ppo", "--timesteps", "600", "--seed", "1", "--out", str(out), *SMALL]) == 0
+    return out
+
+
+def test_cli_run_folder(ppo_run):
+    for f in ("config.yml", "args.json", "model.zip", "vecnormalize.pkl", "best/model.zip",
+              "best/vecnormalize.pkl", "evaluations.csv", "evaluations.npz", "monitor.csv", "status.json",
+              "checkpoints/latest"):
+        assert (ppo_run / f).is_file(), f
+    assert list((ppo_run / "tb").rglob("events.out.tfevents*"))
+    cfg = yaml.safe_load((ppo_run / "config.yml").read_text())["TerminalEntry-v0"]
+    assert cfg["n_envs"] == 4 and cfg["n_timesteps"] == 600 and cfg["normalize"] is True
+    args = json.loads((ppo_run / "args.json").read_text())
+    assert args["algo"] == "ppo" and args["seed"] == 1 and args["eval_suite"] == "validation"
+    status = json.loads((ppo_run / "status.json").read_text())
+    assert status["finished"] and status["num_timesteps"] >= 600
+    ev = np.load(ppo_run / "evaluations.npz")
+    assert ev["results"].shape[1] == 4 and len(ev["timesteps"]) >= 2
+    assert not _no_temp_files(ppo_run)
+
+
+def test_save_load_identical_actions(ppo_run):
+    from stable_baselines3 import PPO
+    from agents import make_agent
+    from envs.vector import SB3VecEnv
+    env = SB3VecEnv(4)
+    env.seed(5)
+    obs = env.reset()
+    for _ in range(30):
+        obs, *_ = env.step(np.random.default_rng(0).uniform(-1, 1, (4, 1)))
+    vn = pickle.loads((ppo_run / "vecnormalize.pkl").read_bytes())
+    model = PPO.load(ppo_run / "model.zip", device="cpu")
+    a_ref, _ = model.predict(vn.normalize_obs(obs), deterministic=True)
+    agent = make_agent(f"sb3:{ppo_run / 'model.zip'}", env)
+    a, _ = agent.predict(obs, deterministic=True)
+    np.testing.assert_array_equal(np.clip(a_ref, -1, 1), a)
+    # a second save / load round trip of the model changes nothing
+    model.save(ppo_run / "copy" / "model.zip")
+    shutil.copy(ppo_run / "vecnormalize.pkl", ppo_run / "copy" / "vecnormalize.pkl")
+    a2, _ = make_agent(f"sb3:{ppo_run / 'copy' / 'model.zip'}", env).predict(obs)
+    np.testing.assert_array_equal(a, a2)
+
+
+@pytest.mark.parametrize("algo,total", [("ppo", 2048), ("sac", 600)])
+def test_resume_is_exact(tmp_path, algo, total):
+    """Resuming from an earlier checkpoint reproduces the uninterrupted run bit for bit."""
+    import torch
+    from stable_baselines3.common.save_util import load_from_zip_file
+    cfg = T.resolve_config(algo, T.load_config(algo), 4, total)
+    if algo == "ppo":
+        cfg["n_steps"] = 128
+    else:
+        cfg["learning_starts"] = 100
+    a, b = tmp_path / "a", tmp_path / "b"
+    T.prepare_run(algo, cfg, a, 2, eval_freq=total // 2, eval_episodes=4, checkpoint_freq=total // 4)
+    T.train_run(a, progress_bar=False, tensorboard=False)
+    shutil.copytree(a, b)
+    cks = sorted(T.list_checkpoints(b), key=T._ckpt_steps)
+    assert len(cks) >= 2
+    (b / "checkpoints" / "latest").write_text(cks[0].name)
+    for c in cks[1:]:
+        shutil.rmtree(c)
+    (b / "model.zip").unlink()
+    st = T.train_run(b, resume=True, progress_bar=False, tensorboard=False)
+    assert st["resumed_from"] == cks[0].name
+    pa = load_from_zip_file(a / "model.zip")[1]["policy"]
+    pb = load_from_zip_file(b / "model.zip")[1]["policy"]
+    assert all(torch.equal(pa[k], pb[k]) for k in pa)
+    assert (a / "evaluations.csv").read_text() == (b / "evaluations.csv").read_text()
+    rows = lambda p: [line.split(",")[:2] for line in (p / "monitor.csv").read_text().splitlines()[2:]]  # noqa: E731
+    assert rows(a) == rows(b)
+
+
+def test_resume_after_sigkill(tmp_path):
+    assert EXE, "the terminal-entry console script is not installed (pip install -e .)"
+    out = tmp_path / "killed"
+    total = 40_000
+    cmd = [EXE, "train", "--algo", "ppo", "--timesteps", str(total), "--out", str(out), "--n-envs", "4",
+           "--eval-freq", "0", "--checkpoint-freq", "1024", "--no-progress-bar"]
+    p = subprocess.Popen(cmd, env=_env(), stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    t0 = time.time()
+    try:
+        while not (out / "checkpoints" / "latest").is_file():
+            assert p.poll() is None, p.stderr.read().decode()
+            assert time.time() - t0 < 90, "no checkpoint within 90 s"
+            time.sleep(0.05)
+        time.sleep(0.3)               # somewhere in the middle of the next rollouts / checkpoint writes
+    finally:
+        p.send_signal(signal.SIGKILL)
+        p.wait()
+    assert p.returncode == -signal.SIGKILL
+    killed_at = T.latest_checkpoint(out)
+    assert killed_at is not None
+    r = subprocess.run([EXE, "train", "--resume", str(out), "--timesteps", "6000", "--no-progress-bar"],
+                       env=_env(), capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    assert "resumed from ckpt_" in r.stdout
+    status = json.loads((out / "status.json").read_text())
+    assert status["finished"] and status["num_timesteps"] >= 6000 and status["total_timesteps"] == 6000
+    # every file intact: loads, no temporary left behind
+    from stable_baselines3 import PPO
+    assert PPO.load(out / "model.zip", device="cpu").num_timesteps == status["num_timesteps"]
+    pickle.loads((out / "vecnormalize.pkl").read_bytes())
+    for ck in T.list_checkpoints(out):
+        pickle.loads((ck / "state.pkl").read_bytes())
+        PPO.load(ck / "model.zip", device="cpu")
+    assert not _no_temp_files(out)
+    lines = (out / "monitor.csv").read_text().splitlines()
+    assert lines[0].startswith("#") and lines[1] == "r,l,t" and all(len(x.split(",")) == 3 for x in lines[2:])
+
+
+def test_rl_zoo3_entry_point(tmp_path):
+    pytest.importorskip("rl_zoo3")
+    r = subprocess.run([sys.executable, "-m", "rl_zoo3.train", "--algo", "sac", "--env", "TerminalEntry-v0",
+                        "--gym-packages", "envs", "-conf", str(ROOT / "configs" / "sac.yml"), "-n", "300",
+                        "--log-folder", str(tmp_path), "--eval-freq", "-1", "-params", "learning_starts:100"],
+                       cwd=ROOT, env=_env(), capture_output=True, text=True, timeout=180)
+    assert r.returncode == 0, r.stderr[-2000:]
+    run = tmp_path / "sac" / "TerminalEntry-v0_1"
+    assert (run / "TerminalEntry-v0.zip").is_file()
+    assert (run / "TerminalEntry-v0" / "vecnormalize.pkl").is_file()
+
+
+def test_two_tuning_workers_share_a_study(tmp_path):
+    optuna = pytest.importorskip("optuna")
+    storage = f"sqlite:///{tmp_path / 'study.db'}"
+    cmd = [EXE, "tune", "--algo", "ppo", "--trials", "8", "--storage", storage, "--study-name", "t",
+           "--timesteps", "256", "--eval-freq", "128", "--eval-episodes", "4", "--n-envs", "4",
+           "--root", str(tmp_path / "trials")]
+    procs = [subprocess.Popen(cmd, env=_env(), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+             for _ in range(2)]
+    for p in procs:
+        _, err = p.communicate(timeout=150)
+        assert p.returncode == 0, err[-2000:]
+    study = optuna.load_study(study_name="t", storage=storage)
+    finished = [t for t in study.trials if t.state in (optuna.trial.TrialState.COMPLETE,
+                                                       optuna.trial.TrialState.PRUNED)]
+    assert len(finished) >= 8
+    workers = {t.user_attrs["worker"] for t in study.trials}
+    assert len(workers) == 2, workers          # both processes ran trials of the one study
+
+
+def _one_line_exit2(argv, capsys):
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1, err
+    return err[0]
+
+
+def test_bad_inputs(tmp_path, capsys):
+    assert "unknown algorithm" in _one_line_exit2(["train", "--algo", "dqn", "--out", str(tmp_path / "x")], capsys)
+    bad = tmp_path / "bad.yml"
+    bad.write_text("TerminalEntry-v0:\n  n_timesteps: 100\n  policy: MlpPolicy\n  buffer_size: 1000\n")
+    line = _one_line_exit2(["train", "--algo", "ppo", "--config", str(bad), "--out", str(tmp_path / "y")], capsys)
+    assert "config.buffer_size" in line and "PPO does not take" in line
+    (tmp_path / "notarun").mkdir()
+    assert "is not a run folder" in _one_line_exit2(["train", "--resume", str(tmp_path / "notarun")], capsys)
+    assert "is not a run folder" in _one_line_exit2(["train", "--resume", str(tmp_path / "missing")], capsys)
+    assert "unknown algorithm" in _one_line_exit2(["tune", "--algo", "dqn"], capsys)
+    assert not (tmp_path / "x").exists() and not (tmp_path / "y").exists()

@@ -1,0 +1,105 @@
+"""Train a Stable-Baselines3 policy on TerminalEntry-v0 (training/train.py).
+
+Hyperparameters come from an RL Baselines3 Zoo file keyed by the environment id
+(default configs/ALGO.yml); --timesteps and --n-envs override its n_timesteps
+and n_envs. The run goes to runs/ALGO/TerminalEntry-v0_SEED/ (or --out DIR):
+config.yml (resolved), args.json, model.zip + vecnormalize.pkl, best/ (best
+on the validation suite), evaluations.csv/.npz, monitor.csv, checkpoints/,
+tb/ (TensorBoard), status.json. Evaluations run deterministically on the
+validation suite's entries (reset options; never the test suite).
+
+--resume RUN_DIR continues a run (killed or finished short) from its latest
+checkpoint to its total timesteps (or a new --timesteps total), exactly as the
+uninterrupted run would have gone on.
+
+Exit status: 0 done; 2 bad input (unknown algorithm, a config key the algorithm
+does not take, a resume folder that is not a run, an existing run without
+--resume; one line, nothing runs); 1 a run that stopped; 130 interrupted (the
+last checkpoint stays; resume it).
+"""
+from __future__ import annotations
+
+from envs.physics.params import ScenarioError
+
+from . import check_output_dir
+
+HELP = "train a Stable-Baselines3 policy (PPO, SAC, TD3, A2C); resumable; validation-suite evaluations"
+
+
+def _int(option, minimum=1):
+    def parse(text):
+        try:
+            v = int(float(text))
+        except ValueError:
+            raise ScenarioError(option, f"expected an integer, got {text!r}") from None
+        if v < minimum:
+            raise ScenarioError(option, f"expected an integer >= {minimum}, got {v}")
+        return v
+    return parse
+
+
+def add_arguments(p) -> None:
+    p.add_argument("--algo", metavar="ALGO", help="ppo, sac, td3 or a2c (required unless --resume)")
+    p.add_argument("--config", metavar="FILE", help="zoo-format YAML (default: configs/ALGO.yml)")
+    p.add_argument("--timesteps", metavar="N", help="total timesteps (default: the config's n_timesteps)")
+    p.add_argument("--seed", default="0", metavar="S", help="random seed (default 0)")
+    p.add_argument("--n-envs", metavar="K", help="parallel environment rows (default: the config's n_envs)")
+    p.add_argument("--resume", metavar="RUN_DIR", help="continue this run from its latest checkpoint")
+    p.add_argument("--out", metavar="DIR", help="run folder (default: runs/ALGO/TerminalEntry-v0_SEED/)")
+    p.add_argument("--eval-freq", metavar="N", help="timesteps between validation evaluations "
+                                                     "(default 50000; 0: none)")
+    p.add_argument("--eval-episodes", metavar="N", help="validation entries per evaluation (default: all 100)")
+    p.add_argument("--checkpoint-freq", metavar="N", help="timesteps between checkpoints (default 20000; 0: none)")
+    p.add_argument("--torch-threads", default="1", metavar="T", help="torch threads (default 1)")
+    p.add_argument("--no-progress-bar", action="store_true", help="no progress bar")
+    p.add_argument("--verbose", action="store_true", help="SB3's training log on stdout")
+
+
+def run(args) -> int:
+    from pathlib import Path
+    from .. import train as T
+
+    timesteps = _int("--timesteps")(args.timesteps) if args.timesteps is not None else None
+    threads = _int("--torch-threads")(args.torch_threads)
+    if args.resume:
+        run_dir = Path(args.resume)
+        targs, _ = T.read_run(run_dir)               # not a run -> exit 2
+        if args.algo is not None and args.algo.lower() != targs["algo"]:
+            raise ScenarioError("--algo", f"the run in {str(run_dir)!r} is {targs['algo']}, not {args.algo}")
+        for opt in ("config", "n_envs", "out", "eval_freq", "eval_episodes", "checkpoint_freq"):
+            if getattr(args, opt) is not None:
+                raise ScenarioError("--" + opt.replace("_", "-"), "cannot change with --resume "
+                                    "(the run's own settings are used)")
+        resume = True
+    else:
+        if not args.algo:
+            raise ScenarioError("--algo", "required (ppo, sac, td3 or a2c), or --resume RUN_DIR")
+        algo = args.algo.lower()
+        T.algo_class(algo)
+        seed = _int("--seed", 0)(args.seed)
+        n_envs = _int("--n-envs")(args.n_envs) if args.n_envs is not None else None
+        eval_freq = _int("--eval-freq", 0)(args.eval_freq) if args.eval_freq is not None else T.DEFAULT_EVAL_FREQ
+        eval_episodes = _int("--eval-episodes")(args.eval_episodes) if args.eval_episodes is not None else None
+        ckpt_freq = (_int("--checkpoint-freq", 0)(args.checkpoint_freq) if args.checkpoint_freq is not None
+                     else T.DEFAULT_CHECKPOINT_FREQ)
+        cfg = T.resolve_config(algo, T.load_config(algo, args.config), n_envs, timesteps)
+        if eval_episodes is not None:
+            from ..evaluate import suite_entries
+            suite_entries("validation", eval_episodes)   # more than the suite holds -> exit 2
+        run_dir = check_output_dir(args.out if args.out else T.default_run_dir(algo, seed), "--out")
+        if T.is_run(run_dir):
+            raise ScenarioError("--out", f"{str(run_dir)!r} already holds a run; continue it with "
+                                         "--resume, or choose another --out / --seed")
+        T.prepare_run(algo, cfg, run_dir, seed, eval_freq, eval_episodes, ckpt_freq,
+                      extra={"config_file": str(args.config or T.default_config_path(algo))})
+        resume = False
+        timesteps = None
+    st = T.train_run(run_dir, resume=resume, total_timesteps=timesteps, progress_bar=not args.no_progress_bar,
+                     torch_threads=threads, verbose=1 if args.verbose else 0)
+    best = st["best_validation_mean_return"]
+    print(f"{st['algo']}: {st['num_timesteps']} timesteps"
+          + (f" (resumed from {st['resumed_from']})" if st["resumed_from"] else "")
+          + (f", {st['steps_per_s_this_session']:.0f} steps/s" if st["steps_per_s_this_session"] else "")
+          + (f", best validation mean return {best:.4f}" if best is not None else "")
+          + f"; wrote {run_dir}")
+    return 0

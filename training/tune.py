@@ -1,0 +1,126 @@
+"""Hyperparameter search with Optuna, the study in shared storage.
+
+``tune(algo, trials, storage, study_name, ...)`` runs trials in this process
+until the study holds ``trials`` finished (complete or pruned) trials; any
+number of such processes, on one machine or several, work on one study when
+they name the same storage:
+
+* ``sqlite:///runs/tune/study.db`` (default): one machine, several processes
+  (SQLite locks the file; a 60 s busy timeout);
+* ``journal:PATH``: Optuna's append-only journal file (one machine or a
+  shared file system that supports file locks);
+* ``postgresql://USER:PASS@HOST/DB``: several machines (needs ``psycopg2``);
+  any SQLAlchemy URL Optuna takes works.
+
+A trial samples hyperparameters on top of ``configs/ALGO.yml``, trains for
+``timesteps`` with ``training.train`` (no checkpoints), evaluates on the
+``validation`` suite every ``eval_freq`` timesteps (reported to the pruner:
+median pruning after the first trials) and returns the last validation mean
+return. Each trial's run folder is ``runs/tune/STUDY/trial_N``.
+"""
+from __future__ import annotations
+
+import os
+from pathlib import Path
+from typing import Mapping
+
+from envs.physics.params import ScenarioError
+
+from . import train as T
+
+DEFAULT_STORAGE = "sqlite:///runs/tune/study.db"
+
+
+def make_storage(url: str):
+    import optuna
+    if url.startswith("journal:"):
+        from optuna.storages.journal import JournalFileBackend, JournalStorage
+        path = Path(url[len("journal:"):])
+        path.parent.mkdir(parents=True, exist_ok=True)
+        return JournalStorage(JournalFileBackend(str(path)))
+    if url.startswith("sqlite:///"):
+        Path(url[len("sqlite:///"):]).parent.mkdir(parents=True, exist_ok=True)
+        return optuna.storages.RDBStorage(url, engine_kwargs={"connect_args": {"timeout": 60}})
+    if "://" in url:
+        return optuna.storages.RDBStorage(url, heartbeat_interval=60, grace_period=180)
+    raise ScenarioError("--storage", f"expected sqlite:///PATH, journal:PATH or a database URL, got {url!r}")
+
+
+def sample(trial, algo: str) -> dict:
+    """Zoo-format overrides for one trial."""
+    if algo in ("ppo", "a2c"):
+        n_steps = trial.suggest_categorical("n_steps", [64, 128, 256, 512])
+        out = {"n_steps": n_steps,
+               "gamma": trial.suggest_categorical("gamma", [0.98, 0.99, 0.995, 0.999]),
+               "gae_lambda": trial.suggest_categorical("gae_lambda", [0.9, 0.95, 0.98]),
+               "learning_rate": trial.suggest_float("learning_rate", 1e-4, 3e-3, log=True),
+               "ent_coef": trial.suggest_float("ent_coef", 1e-8, 1e-2, log=True)}
+        width = trial.suggest_categorical("width", [64, 128, 256])
+        log_std = trial.suggest_float("log_std_init", -2.0, 0.0)
+        out["policy_kwargs"] = f"dict(net_arch=dict(pi=[{width}, {width}], vf=[{width}, {width}]), log_std_init={log_std})"
+        if algo == "ppo":
+            out["batch_size"] = trial.suggest_categorical("batch_size", [64, 128, 256, 512])
+            out["n_epochs"] = trial.suggest_categorical("n_epochs", [5, 10, 20])
+            out["clip_range"] = trial.suggest_categorical("clip_range", [0.1, 0.2, 0.3])
+        return out
+    out = {"gamma": trial.suggest_categorical("gamma", [0.98, 0.99, 0.995]),
+           "learning_rate": trial.suggest_float("learning_rate", 1e-4, 3e-3, log=True),
+           "batch_size": trial.suggest_categorical("batch_size", [128, 256, 512]),
+           "tau": trial.suggest_categorical("tau", [0.005, 0.01, 0.02])}
+    width = trial.suggest_categorical("width", [64, 128, 256])
+    out["policy_kwargs"] = f"dict(net_arch=[{width}, {width}])"
+    if algo == "td3":
+        out["noise_std"] = trial.suggest_float("noise_std", 0.05, 0.4)
+    return out
+
+
+def objective_for(algo: str, base: Mapping, timesteps: int, eval_freq: int, eval_episodes: int | None,
+                  root: Path, n_envs: int | None, progress: bool):
+    import optuna
+
+    def objective(trial):
+        import socket
+        trial.set_user_attr("worker", f"{socket.gethostname()}:{os.getpid()}")
+        cfg = T.resolve_config(algo, {**base, **sample(trial, algo)}, n_envs, timesteps)
+        run_dir = root / f"trial_{trial.number}"
+        T.prepare_run(algo, cfg, run_dir, seed=trial.number, eval_freq=eval_freq, eval_episodes=eval_episodes,
+                      checkpoint_freq=0, extra={"study_trial": trial.number})
+        last = {"value": None}
+
+        def on_eval(k, step, mean):
+            last["value"] = mean
+            trial.report(mean, k)
+            return trial.should_prune()
+
+        st = T.train_run(run_dir, progress_bar=progress, on_eval=on_eval, tensorboard=False)
+        if st["stopped_early"]:
+            raise optuna.TrialPruned()
+        if last["value"] is None:     # no evaluation happened: evaluate the final policy
+            rows = T.evaluate_policy_on_suite(st["model"], T._vecnormalize_of(st["model"].get_env()),
+                                              "validation", eval_episodes)
+            last["value"] = float(sum(r["return"] for r in rows) / len(rows))
+        return last["value"]
+    return objective
+
+
+def tune(algo: str, trials: int, storage: str = DEFAULT_STORAGE, study_name: str | None = None,
+         timesteps: int = 100_000, eval_freq: int = 25_000, eval_episodes: int | None = 50,
+         n_envs: int | None = None, config=None, root="runs/tune", progress: bool = False, seed: int = 0):
+    """Run trials in this process until the study has ``trials`` finished ones."""
+    import optuna
+    from optuna.study import MaxTrialsCallback
+    from optuna.trial import TrialState
+    base = T.load_config(algo, config)
+    T.resolve_config(algo, base, n_envs, timesteps)
+    name = study_name or f"{algo}-{T.ENV_ID}"
+    st = make_storage(storage)
+    sampler = optuna.samplers.TPESampler(seed=seed + os.getpid() % 10_000, n_startup_trials=5)
+    pruner = optuna.pruners.MedianPruner(n_startup_trials=5, n_warmup_steps=1)
+    study = optuna.create_study(study_name=name, storage=st, load_if_exists=True, direction="maximize",
+                                sampler=sampler, pruner=pruner)
+    finished = (TrialState.COMPLETE, TrialState.PRUNED)
+    if len(study.get_trials(deepcopy=False, states=finished)) < trials:
+        study.optimize(objective_for(algo, base, timesteps, eval_freq, eval_episodes,
+                                     Path(root) / name, n_envs, progress),
+                       callbacks=[MaxTrialsCallback(trials, states=finished)], gc_after_trial=True)
+    return study
