@@ -51,16 +51,16 @@ import os
 import pickle
 import random
 import shutil
-import sys
 import tempfile
 import time
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Mapping
 
 import numpy as np
 import yaml
 
 from envs.physics.params import ScenarioError
+from envs.physics.run import atomic_write_bytes, atomic_write_text
 
 ENV_ID = "TerminalEntry-v0"
 ALGOS = ("ppo", "sac", "td3", "a2c")
@@ -74,31 +74,6 @@ ZOO_UNSUPPORTED = ("frame_stack", "env_wrapper", "callback", "vec_env_wrapper", 
 RUN_FILES = ("args.json", "config.yml")
 DEFAULT_EVAL_FREQ = 50_000
 DEFAULT_CHECKPOINT_FREQ = 20_000
-
-
-# --------------------------------------------------------------------------
-# atomic files
-
-def atomic_write_bytes(path, data: bytes) -> None:
-    """Write ``data`` whole or not at all (temporary file, fsync, rename)."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(data)
-            f.flush()
-            os.fsync(f.fileno())
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-
-
-def atomic_write_text(path, text: str) -> None:
-    atomic_write_bytes(path, text.encode())
 
 
 def _model_bytes(model) -> bytes:
