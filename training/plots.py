@@ -139,3 +139,29 @@ def plot_format(path) -> str:
 def save_entry_plot(result, path, name: str = "", title: str = "") -> None:
     fmt = plot_format(path) or "png"
     atomic_write_bytes(path, figure_bytes(entry_figure(result, name, title), fmt))
+
+
+def learning_curve_figure(runs: dict, reference: dict | None = None) -> Figure:
+    """Validation return against timesteps, one line per run.
+
+    ``runs``: label -> evaluations.csv path (training/train.py's columns);
+    ``reference``: label -> a constant return drawn as a dashed line
+    (e.g. best-passive on the same validation suite)."""
+    import csv
+
+    fig = Figure(figsize=(7.5, 4.2), dpi=110)
+    FigureCanvasAgg(fig)
+    ax = fig.add_subplot(1, 1, 1)
+    for label, path in runs.items():
+        with open(path) as f:
+            rows = list(csv.DictReader(f))
+        ax.plot([float(r["timesteps"]) for r in rows], [float(r["mean_return"]) for r in rows],
+                marker="o", ms=3, label=label)
+    for label, value in (reference or {}).items():
+        ax.axhline(value, ls="--", color="k", lw=1, label=label)
+    ax.set_xlabel("timesteps")
+    ax.set_ylabel("mean return on the validation suite")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    return fig
