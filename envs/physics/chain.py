@@ -113,45 +113,12 @@ def pack_chain(p: np.ndarray, vehicle: dict) -> None:
 # compiled kernels
 
 @njit(cache=True, error_model="numpy")
-def mass_matrix(p, y, M):
-    nb = int(p[P_NB])
-    for i in range(nb):
-        for j in range(nb):
-            M[i, j] = math.cos(y[S_PHI + i] - y[S_PHI + j]) * p[P_C + 3 * i + j]
-        M[i, i] += p[P_IDIAG + i]
-
-
-@njit(cache=True, error_model="numpy")
-def generalized_forces(p, y, Q):
-    """Q without contact: centripetal coupling, gravity, joint and rope torques.
-    Returns the power dissipated by the joint and rope-torsion dampers."""
-    nb = int(p[P_NB])
-    for i in range(nb):
-        qi = -math.sin(y[S_PHI + i]) * p[P_GM + i]
-        for j in range(nb):
-            if j != i:
-                qi -= p[P_C + 3 * i + j] * math.sin(y[S_PHI + i] - y[S_PHI + j]) * y[S_DPHI + j] ** 2
-        Q[i] = qi
-    loss = 0.0
-    for j in range(nb - 1):
-        rel = y[S_PHI + j + 1] - y[S_PHI + j]
-        drel = y[S_DPHI + j + 1] - y[S_DPHI + j]
-        tau = p[P_JK + j] * rel + p[P_JC + j] * drel
-        Q[j] += tau
-        Q[j + 1] -= tau
-        loss += p[P_JC + j] * drel * drel
-    Q[0] -= p[P_ROPE_K] * y[S_PHI] + p[P_ROPE_C] * y[S_DPHI]
-    loss += p[P_ROPE_C] * y[S_DPHI] ** 2
-    return loss
-
-
-@njit(cache=True, error_model="numpy")
 def mass_and_forces(p, y, M, Q):
-    """mass_matrix and generalized_forces in one pass, with each sine and cosine
-    of an angle difference computed once (cos(0) = 1, and cos / sin of
-    phi_j - phi_i taken as +cos / -sin of phi_i - phi_j, exact in IEEE
-    arithmetic), so the results are the same to the last bit.
-    Returns the joint and rope damper power, as generalized_forces does."""
+    """M(phi) and Q(phi, dphi) without contact (centripetal coupling, gravity,
+    joint and rope torques) in one pass, each sine and cosine of an angle
+    difference computed once (cos / sin of phi_j - phi_i taken as +cos / -sin
+    of phi_i - phi_j, exact in IEEE arithmetic).
+    Returns the power dissipated by the joint and rope-torsion dampers."""
     nb = int(p[P_NB])
     c01 = s01 = c02 = s02 = c12 = s12 = 0.0
     if nb >= 2:

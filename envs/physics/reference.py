@@ -90,7 +90,7 @@ from numba import njit
 from scipy.integrate import solve_ivp
 
 from . import layout as Lo
-from .chain import generalized_forces, mass_matrix, solve_small, vehicle_energy
+from .chain import mass_and_forces, solve_small, vehicle_energy
 from .contact import contact_jacobian, sheave_centre
 from .ledger import trumpet_energy
 from .pack import initial_state, pack
@@ -238,8 +238,7 @@ def free_dynamics(p, y, acc, u):
     Q = np.zeros(3)
     e1 = np.zeros(3)
     e1[0] = 1.0
-    mass_matrix(p, y, M)
-    loss = generalized_forces(p, y, Q)
+    loss = mass_and_forces(p, y, M, Q)
     for i in range(3):
         acc[i] = 0.0
         u[i] = 0.0
