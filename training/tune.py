@@ -31,8 +31,24 @@ from . import train as T
 DEFAULT_STORAGE = "sqlite:///runs/tune/study.db"
 
 
-def make_storage(url: str):
+def _rdb_storage(url: str, attempts: int = 8, **kwargs):
+    """RDBStorage, tolerant of workers that start together on a new database:
+    each creates the schema if it is missing, and the loser of that race gets
+    an integrity or locking error; the schema is there on the next try."""
+    import time
+
     import optuna
+    from sqlalchemy.exc import IntegrityError, OperationalError
+    for k in range(attempts):
+        try:
+            return optuna.storages.RDBStorage(url, **kwargs)
+        except (IntegrityError, OperationalError):
+            if k == attempts - 1:
+                raise
+            time.sleep(0.2 * (k + 1))
+
+
+def make_storage(url: str):
     if url.startswith("journal:"):
         from optuna.storages.journal import JournalFileBackend, JournalStorage
         path = Path(url[len("journal:"):])
@@ -40,9 +56,9 @@ def make_storage(url: str):
         return JournalStorage(JournalFileBackend(str(path)))
     if url.startswith("sqlite:///"):
         Path(url[len("sqlite:///"):]).parent.mkdir(parents=True, exist_ok=True)
-        return optuna.storages.RDBStorage(url, engine_kwargs={"connect_args": {"timeout": 60}})
+        return _rdb_storage(url, engine_kwargs={"connect_args": {"timeout": 60}})
     if "://" in url:
-        return optuna.storages.RDBStorage(url, heartbeat_interval=60, grace_period=180)
+        return _rdb_storage(url, heartbeat_interval=60, grace_period=180)
     raise ScenarioError("--storage", f"expected sqlite:///PATH, journal:PATH or a database URL, got {url!r}")
 
 
