@@ -176,36 +176,34 @@ def _run_row(row, A, k0, snap, fmax):
     return code, k - k0
 
 
+@njit(cache=True)
+def _run_batch_row(b, SNAP, START, A, BASE_F, RET, F, CODE, NSTEP, empty):
+    """Row b: start from SNAP[START[b]] with schedule A[b]; the forces of the
+    steps before START[b] are the base's (BASE_F)."""
+    row = SNAP[START[b]].copy()
+    k0 = START[b]
+    for k in range(k0):
+        F[b, k] = BASE_F[k]
+    code, ns = _run_row(row, A[b], k0, empty, F[b])
+    CODE[b] = code
+    NSTEP[b] = ns
+    RET[b] = _return_of(row)
+
+
 @njit(cache=True, parallel=True)
 def _run_batch(SNAP, START, A, BASE_F, RET, F, CODE, NSTEP):
-    """Rows b: start from SNAP[START[b]] with schedule A[b]; the forces of the
-    steps before START[b] are the base's (BASE_F)."""
-    nb = A.shape[0]
+    """_run_batch_row over every row, in parallel."""
     empty = np.zeros((0, SNAP.shape[1]))
-    for b in prange(nb):
-        row = SNAP[START[b]].copy()
-        k0 = START[b]
-        for k in range(k0):
-            F[b, k] = BASE_F[k]
-        code, ns = _run_row(row, A[b], k0, empty, F[b])
-        CODE[b] = code
-        NSTEP[b] = ns
-        RET[b] = _return_of(row)
+    for b in prange(A.shape[0]):
+        _run_batch_row(b, SNAP, START, A, BASE_F, RET, F, CODE, NSTEP, empty)
 
 
 @njit(cache=True)
 def _run_batch_serial(SNAP, START, A, BASE_F, RET, F, CODE, NSTEP):
-    nb = A.shape[0]
+    """_run_batch_row over every row, on this thread (cheaper for few rows)."""
     empty = np.zeros((0, SNAP.shape[1]))
-    for b in range(nb):
-        row = SNAP[START[b]].copy()
-        k0 = START[b]
-        for k in range(k0):
-            F[b, k] = BASE_F[k]
-        code, ns = _run_row(row, A[b], k0, empty, F[b])
-        CODE[b] = code
-        NSTEP[b] = ns
-        RET[b] = _return_of(row)
+    for b in range(A.shape[0]):
+        _run_batch_row(b, SNAP, START, A, BASE_F, RET, F, CODE, NSTEP, empty)
 
 
 # --------------------------------------------------------------------------

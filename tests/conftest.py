@@ -38,3 +38,19 @@ def v1():
 def v3():
     """Test vector v3: double articulated hanger, asymmetric profile, 2 m/s."""
     return vector_scenario(VECTOR_NAMES[2])
+
+
+def cli(capsys, *argv):
+    """Run the terminal-entry command in-process: (exit status, stdout, stderr)."""
+    from training.cli import main
+    rc = main([str(a) for a in argv])
+    out, err = capsys.readouterr()
+    return rc, out, err
+
+
+def read_csv(path):
+    """(header, rows) of a CSV file, as strings."""
+    import csv
+    with open(path, newline="") as f:
+        rows = list(csv.reader(f))
+    return rows[0], rows[1:]

@@ -29,16 +29,7 @@ SUMMARY_FIELDS = ["peak_contact_force_trumpet", "peak_contact_force_rail", "impu
 NARROW_MOUTH = ["--set", "swing.amplitude=1.2", "--set", "vehicle.sheave.distance=1.0"]
 
 
-def cli(capsys, *argv):
-    rc = main([str(a) for a in argv])
-    out, err = capsys.readouterr()
-    return rc, out, err
-
-
-def read_csv(path):
-    with open(path, newline="") as f:
-        rows = list(csv.reader(f))
-    return rows[0], rows[1:]
+from conftest import cli, read_csv  # noqa: E402  (shared test helpers)
 
 
 def column(header, rows, name):

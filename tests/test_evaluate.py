@@ -7,33 +7,21 @@ tests do not depend on ``models/baselines/tuned.json``.
 """
 from __future__ import annotations
 
-import csv
 import json
 import math
-import zipfile
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 from training import evaluate as E
-from training.cli import main
 from training.stats import bootstrap_ci, paired_difference_ci
 
 REF = "best-passive:3000"      # a reference that needs no tuned file
 TUNED = Path(__file__).resolve().parents[1] / "models" / "baselines" / "tuned.json"
 
 
-def cli(capsys, *argv):
-    rc = main([str(a) for a in argv])
-    out, err = capsys.readouterr()
-    return rc, out, err
-
-
-def read_csv(path):
-    with open(path, newline="") as f:
-        rows = list(csv.reader(f))
-    return rows[0], rows[1:]
+from conftest import cli, read_csv  # noqa: E402  (shared test helpers)
 
 
 # --------------------------------------------------------------------------
