@@ -207,11 +207,13 @@ def tune_asymmetric(entries, plant: Plant, start: float, env_kwargs=None, maxfev
 
 
 def tune_law(name: str, entries, env_kwargs=None, best_passive: float | None = None,
-             scan_points: int = 9, xatol: float = 1e-2, maxfev: int = 60):
+             scan_points: int = 9, xatol: float = 1e-2, maxfev: int = 60, diagnostics: bool = True):
     """One semi-active law's entry. One parameter: bounded Brent on its log
     over :data:`LAW_BOUNDS` plus a log scan of that range as a diagnostic;
     two: bounded Nelder-Mead in log space from the documented start (initial
-    steps ln 4), so the result is at least as good as the start."""
+    steps ln 4), so the result is at least as good as the start.
+    ``diagnostics=False`` skips the scan and the original-law check (the
+    design search re-tunes a law per candidate and needs only the result)."""
     spec = LAW_BOUNDS[name]
     cls = _CLASSES[name]
     names = [p[0] for p in spec]
@@ -225,11 +227,12 @@ def tune_law(name: str, entries, env_kwargs=None, best_passive: float | None = N
         xs = [float(res.x)]
         best = float(-res.fun)
         n_opt = len(obj.calls)
-        scan_x = np.geomspace(spec[0][1], spec[0][2], scan_points)
-        scan = [obj.mean(v) for v in scan_x]
-        extra["scan"] = {"values": scan_x.tolist(), "returns": scan,
-                         "optimum_ge_every_point": bool(best >= max(scan)),
-                         "note": "diagnostic only: the result is the optimizer's"}
+        if diagnostics:
+            scan_x = np.geomspace(spec[0][1], spec[0][2], scan_points)
+            scan = [obj.mean(v) for v in scan_x]
+            extra["scan"] = {"values": scan_x.tolist(), "returns": scan,
+                             "optimum_ge_every_point": bool(best >= max(scan)),
+                             "note": "diagnostic only: the result is the optimizer's"}
         method = "scipy.optimize.minimize_scalar(method='bounded')"
         start = "the method's own golden-section points"
     else:
@@ -258,15 +261,16 @@ def tune_law(name: str, entries, env_kwargs=None, best_passive: float | None = N
         method = "scipy.optimize.minimize(method='Nelder-Mead', bounds)"
         start = {**start, "initial_step": "ln 4 per coordinate"}
         # diagnostic: the original law (off state d_min), its first parameter tuned alone
-        pn0, lo0, hi0, _ = spec[0]
-        orig = Objective(entries, lambda v: cls(v), env_kwargs)
-        r0 = optimize.minimize_scalar(orig.neg_log, bounds=(math.log(lo0), math.log(hi0)),
-                                      method="bounded", options={"xatol": xatol, "maxiter": 30})
-        extra["original_law"] = {
-            "note": "diagnostic: d_off = d_min as in the source, only " + pn0 + " tuned "
-                    "(bounded Brent on its log); not used",
-            "params": {pn0: float(math.exp(r0.x)), "d_off": None}, "mean_return": float(-r0.fun),
-            "nfev": int(r0.nfev)}
+        if diagnostics:
+            pn0, lo0, hi0, _ = spec[0]
+            orig = Objective(entries, lambda v: cls(v), env_kwargs)
+            r0 = optimize.minimize_scalar(orig.neg_log, bounds=(math.log(lo0), math.log(hi0)),
+                                          method="bounded", options={"xatol": xatol, "maxiter": 30})
+            extra["original_law"] = {
+                "note": "diagnostic: d_off = d_min as in the source, only " + pn0 + " tuned "
+                        "(bounded Brent on its log); not used",
+                "params": {pn0: float(math.exp(r0.x)), "d_off": None}, "mean_return": float(-r0.fun),
+                "nfev": int(r0.nfev)}
     params = {n_: float(math.exp(x)) for n_, x in zip(names, xs)}
     hit = [n_ for n_, x, (lo, hi) in zip(names, xs, bounds) if min(x - lo, hi - x) < 10 * xatol]
     return {

@@ -92,7 +92,7 @@ from .physics.profile import wall_samples
 __all__ = [
     "ScenarioDistribution", "DEFAULT_DISTRIBUTION", "SUITES", "SuiteSpec", "DIGITS",
     "MOUTH_MARGIN", "PHASE_STEP", "SPLITS", "suite", "suite_names", "describe_suite",
-    "build_scenario", "carrier_key", "max_amplitude", "check_disjoint", "suite_fingerprint",
+    "build_scenario", "carrier_key", "value_at", "max_amplitude", "check_disjoint", "suite_fingerprint",
     "available_parameter_sets",
 ]
 
@@ -144,7 +144,9 @@ def carrier_key(scenario: Scenario) -> str:
     return f"vehicle.bodies.{nb - 1}.masses.{len(bodies[-1]['masses']) - 1}.mass"
 
 
-def _get(data, key: str):
+def value_at(data, key: str):
+    """The value at dotted ``key`` of scenario data (a dict); a ScenarioError
+    naming the key when it does not exist."""
     node = data
     for part in key.split("."):
         if isinstance(node, list):
@@ -446,12 +448,12 @@ def _grid_phase(r, u, split):
 
 def _base_info(s: Scenario, dist: ScenarioDistribution) -> dict:
     ck = carrier_key(s)
-    carrier = _get(s.data, ck.rsplit(".", 1)[0])
+    carrier = value_at(s.data, ck.rsplit(".", 1)[0])
     rel = []
     for key, lo, hi in dist.relative:
         if key in (ck, ck[:-len("mass")] + "inertia"):
             raise ScenarioError(key, "the carrier's mass and inertia follow carrier_mass; not a relative key")
-        v = _get(s.data, key)
+        v = value_at(s.data, key)
         if isinstance(v, bool) or not isinstance(v, (int, float)):
             raise ScenarioError(key, f"a relative range needs a numeric key; the base value is {v!r}")
         rel.append(float(v))

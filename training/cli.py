@@ -21,6 +21,7 @@ COMMANDS = {
     "benchmark": "training.commands.benchmark",
     "train": "training.commands.train",
     "tune": "training.commands.tune",
+    "design": "training.commands.design",
 }
 
 EXIT_OK, EXIT_FAILED, EXIT_USAGE, EXIT_INTERRUPTED = 0, 1, 2, 130

@@ -1,0 +1,204 @@
+"""Design studies (issue 6): Pareto tools, the search, its storage, the CLI."""
+from __future__ import annotations
+
+import csv
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from conftest import cli  # noqa: E402  (shared test helpers)
+from training import design as D
+from training.pareto import hypervolume, non_dominated, reference_point
+
+pytest.importorskip("optuna")
+
+STIFF = "trumpet.spring.stiffness=2000:40000:log"
+DAMP = "trumpet.damper.coefficient=500:80000:log"
+
+
+# --------------------------------------------------------------------------
+# Pareto front and hypervolume
+
+def test_non_dominated_and_hypervolume_known_values():
+    p = np.array([[1.0, 3.0], [2.0, 2.0], [3.0, 1.0], [2.5, 2.5], [np.nan, 0.0]])
+    assert non_dominated(p).tolist() == [True, True, True, False, False]
+    # staircase under (4, 4): 3*1 + 2*1 + 1*1
+    assert hypervolume(p, [4.0, 4.0]) == pytest.approx(6.0)
+    # 3-D: two boxes with ref (2, 2, 2): 1 + 1 - overlap 0.5*... computed by inclusion-exclusion
+    q = np.array([[0.0, 1.0, 1.0], [1.0, 0.0, 0.5]])
+    v1 = 2 * 1 * 1
+    v2 = 1 * 2 * 1.5
+    overlap = 1 * 1 * 1          # [1,2] x [1,2] x [1,2]
+    assert hypervolume(q, [2.0, 2.0, 2.0]) == pytest.approx(v1 + v2 - overlap)
+    assert hypervolume(np.empty((0, 2)), [1.0, 1.0]) == 0.0
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.lists(st.tuples(st.floats(0, 1), st.floats(0, 1), st.floats(0, 1)), min_size=1, max_size=12))
+def test_hypervolume_matches_monte_carlo_and_ignores_dominated(points):
+    p = np.array(points)
+    ref = np.array([1.1, 1.1, 1.1])
+    hv = hypervolume(p, ref)
+    assert hv == pytest.approx(hypervolume(p[non_dominated(p)], ref), abs=1e-12)
+    u = np.random.default_rng(0).random((20000, 3)) * 1.1
+    dominated = (p[None, :, :] <= u[:, None, :]).all(axis=2).any(axis=1)
+    assert hv == pytest.approx(dominated.mean() * 1.1 ** 3, abs=0.03)
+
+
+# --------------------------------------------------------------------------
+# the design space: what is refused
+
+@pytest.mark.parametrize("vary, key", [
+    ("trumpet.spring.stiffnes=1:2", "trumpet.spring.stiffnes"),        # unknown key
+    ("trumpet.spring.stiffness=-1000:5000", "trumpet.spring.stiffness"),  # outside physical sense
+    ("trumpet.spring.stiffness=5000:5000", "trumpet.spring.stiffness"),   # LOW >= HIGH
+    ("trumpet.profile.shape=0:1", "trumpet.profile.shape"),              # not numeric
+    ("speed=1:6", "speed"),                                               # set by the suite
+])
+def test_design_space_refuses_bad_keys_and_ranges(vary, key):
+    with pytest.raises(D.ScenarioError) as e:
+        D.DesignSpace.build([D.parse_vary(vary)])
+    assert e.value.key == key
+
+
+def test_cli_bad_input_exits_2_with_one_line(capsys, tmp_path):
+    cases = [
+        (["--vary", "trumpet.spring.stiffnes=1:2"], "trumpet.spring.stiffnes"),
+        (["--vary", "trumpet.spring.stiffness=-5:10"], "trumpet.spring.stiffness"),
+        (["--vary", "trumpet.spring.stiffness=9:3"], "LOW must be below HIGH"),
+        (["--vary", STIFF, "--episodes", "0"], "empty"),
+        (["--vary", STIFF, "--suite", "nope"], "--suite"),
+        (["--vary", STIFF, "--objective", "comfort"], "--objective"),
+        ([], "--vary"),
+    ]
+    for extra, text in cases:
+        rc, _, err = cli(capsys, "design", *extra, "--out", tmp_path / "o")
+        assert rc == 2, (extra, err)
+        assert len(err.strip().splitlines()) == 1 and text in err, err
+    assert not (tmp_path / "o").exists()
+
+
+# --------------------------------------------------------------------------
+# the multi-objective sampler against a dense grid
+
+def test_nsga2_front_reaches_the_dense_grid_front(tmp_path):
+    """Two keys, small enough to grid-search: NSGA-II's front has at least
+    0.98 of the hypervolume of a 15 x 15 grid's, same reference point."""
+    from envs import scenarios as sc
+    from training.evaluate import Evaluator
+    space = D.DesignSpace.build([D.parse_vary(STIFF), D.parse_vary(DAMP)])
+    entries = sc.suite("train", space.base)[:4]
+    objectives = ("peak_mean", "energy_out")
+    ev = Evaluator(1, progress=False)
+    grid = []
+    for s in space.variables[0].grid(15):
+        for c in space.variables[1].grid(15):
+            m = D.evaluate_design(space, {space.keys[0]: s, space.keys[1]: c}, entries, "passive", ev).metrics
+            grid.append([m[o] for o in objectives])
+    grid = D.minimized(np.array(grid), objectives)
+    job = D.search_job(space, entries, objectives, "passive", 100, f"sqlite:///{tmp_path / 's.db'}", "hv",
+                       "train", seed=0, population=20)
+    study = D.run_search(job)
+    rows = D.trial_table(study, space, objectives)
+    assert sum(r["state"] == "complete" for r in rows) == 100
+    found = D.front_points(rows, objectives)
+    ref = reference_point(grid, found)
+    ratio = hypervolume(found, ref) / hypervolume(grid, ref)
+    print(f"hypervolume NSGA-II / grid = {ratio:.4f}")
+    assert ratio >= 0.98
+
+
+# --------------------------------------------------------------------------
+# shared storage: two workers, kill and resume, the whole report
+
+def _design_cmd(out, trials, *extra):
+    return [sys.executable, "-m", "training.cli", "design", "--vary", STIFF, "--vary", DAMP, "--episodes", "2",
+            "--trials", str(trials), "--population", "8", "--out", str(out), "--no-progress", *extra]
+
+
+def _study(out):
+    import optuna
+    return optuna.load_study(study_name="design", storage=f"sqlite:///{out / 'study.db'}")
+
+
+def _rows(path):
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def test_two_workers_share_one_study_and_the_report_is_complete(tmp_path):
+    out = tmp_path / "two"
+    policy = "sb3:models/ppo/TerminalEntry-v0_1/model.zip"
+    r = subprocess.run(_design_cmd(out, 16, "--workers", "2", "--map-points", "2", "--rigid-episodes", "1",
+                                   "--compare", "force-limit", "--tune-episodes", "2", "--policy", policy),
+                       capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr[-2000:]
+    trials = _rows(out / "trials.csv")
+    assert len(trials) >= 16
+    workers = {t["worker"] for t in trials}
+    assert len(workers) == 2, workers                         # both processes contributed
+    # one front over the union of both workers' trials
+    feas = [t for t in trials if t["feasible"] == "True"]
+    pts = D.minimized(np.array([[float(t["peak_mean"]), float(t["energy_out"])] for t in feas]),
+                      ("peak_mean", "energy_out"))
+    assert [t["pareto"] == "True" for t in feas] == non_dominated(pts).tolist()
+    for name in ("pareto.csv", "pareto.png", "pareto.json", "designs.json", "design_D1.yaml", "sensitivity.csv",
+                 "sensitivity.png", "rigid_check.csv", "semi_active.csv", "entry_D1.png", "summary.md"):
+        assert (out / name).is_file(), name
+    designs = json.loads((out / "designs.json").read_text())
+    from envs.physics.params import load_scenario
+    d1 = load_scenario(out / "design_D1.yaml")                # a valid scenario file
+    assert d1.data["trumpet"]["spring"]["stiffness"] == pytest.approx(
+        designs["D1"]["values"]["trumpet.spring.stiffness"])
+    comp = _rows(out / "semi_active.csv")
+    base = {c["controller"]: c for c in comp if c["design"] == "base"}
+    assert {"passive", "best-passive", "force-limit", policy} <= set(base)
+    assert base[policy]["note"] == "" and base[policy]["return"] != ""   # the reference mounting: in distribution
+    d1_policy = [c for c in comp if c["design"] == "D1" and c["controller"] == policy]
+    assert d1_policy and d1_policy[0]["note"].startswith("not run")
+    # best-passive re-tuned per mounting is at least as good as the mounting's own damper
+    assert float(base["best-passive"]["return"]) >= float(base["passive"]["return"]) - 1e-9
+    assert len(_rows(out / "sensitivity.csv")) == 4
+    rigid = _rows(out / "rigid_check.csv")
+    assert rigid and all(float(x["peak_rigid"]) > 0 for x in rigid if x["rigid_status"] == "ok")
+
+
+def test_a_killed_search_resumes_from_its_storage(tmp_path):
+    from optuna.trial import TrialState
+    out = tmp_path / "kill"
+    cmd = _design_cmd(out, 30, "--map-points", "0", "--rigid-episodes", "0", "--compare", "none")
+    p = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+    deadline = time.time() + 300
+    before = []
+    while time.time() < deadline:
+        time.sleep(0.5)
+        if (out / "study.db").exists():
+            try:
+                before = [t for t in _study(out).trials if t.state == TrialState.COMPLETE]
+            except Exception:        # the study is being created
+                continue
+            if len(before) >= 5:
+                break
+    os.killpg(p.pid, signal.SIGKILL)
+    p.wait()
+    assert 5 <= len(before) < 30
+    killed = {t.number: t.params for t in _study(out).trials if t.state == TrialState.COMPLETE}
+    r = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr[-2000:]
+    study = _study(out)
+    done = [t for t in study.trials if t.state in (TrialState.COMPLETE, TrialState.PRUNED)]
+    assert len(done) == 30
+    after = {t.number: t.params for t in study.trials if t.state == TrialState.COMPLETE}
+    assert all(after[n] == prm for n, prm in killed.items())   # the trials before the kill are kept
+    assert not [t for t in study.trials if t.state == TrialState.RUNNING]   # the killed one is failed
+    # a resume with other settings is refused
+    r = subprocess.run(_design_cmd(out, 30, "--objective", "peak_p95,energy_out"), capture_output=True, text=True)
+    assert r.returncode == 2 and "other settings" in r.stderr
