@@ -200,4 +200,53 @@ def test_bad_inputs(tmp_path, capsys):
     assert "is not a run folder" in _one_line_exit2(["train", "--resume", str(tmp_path / "notarun")], capsys)
     assert "is not a run folder" in _one_line_exit2(["train", "--resume", str(tmp_path / "missing")], capsys)
     assert "unknown algorithm" in _one_line_exit2(["tune", "--algo", "dqn"], capsys)
-    assert not (tmp_path / "x").exists() and not (tmp_path / "y").exists()
+    assert "--init-action" in _one_line_exit2(["train", "--algo", "ppo", "--init-action", "skyhook",
+                                                "--out", str(tmp_path / "z")], capsys)
+    assert "outside the damper range" in _one_line_exit2(["train", "--algo", "ppo", "--init-action", "passive:1e9",
+                                                          "--out", str(tmp_path / "z")], capsys)
+    assert not (tmp_path / "x").exists() and not (tmp_path / "y").exists() and not (tmp_path / "z").exists()
+
+
+@pytest.mark.parametrize("algo", ["ppo", "sac", "td3"])
+def test_init_action_starts_the_policy_at_the_damper(tmp_path, algo):
+    """set_initial_action: a fresh policy's deterministic action is the given
+    one whatever the observation; --init-action records it in the run and
+    the run starts there (one short update later it is still close)."""
+    from agents import tuned_params
+    from envs.core import damper_to_action
+    from envs.vector import SB3VecEnv
+    rng = np.random.default_rng(0)
+    fresh = T.algo_class(algo)("MlpPolicy", SB3VecEnv(2), seed=0, device="cpu")
+    T.set_initial_action(fresh, 0.746)
+    obs = rng.normal(size=(64, fresh.observation_space.shape[0])).astype(np.float32)
+    assert np.abs(fresh.predict(obs, deterministic=True)[0] - 0.746).max() < 2e-3
+    out = tmp_path / algo
+    assert main(["train", "--algo", algo, "--timesteps", "1", "--init-action", "best-passive", "--out", str(out),
+                 "--n-envs", "2", "--eval-freq", "0", "--checkpoint-freq", "0", "--no-progress-bar"]) == 0
+    init = json.loads((out / "args.json").read_text())["init_action"]
+    d = tuned_params("best-passive")["coefficient"]
+    assert init["coefficient"] == d and init["action"] == pytest.approx(damper_to_action(d, 500.0, 80000.0))
+    model = T.algo_class(algo).load(out / "model.zip", device="cpu")
+    assert np.abs(model.predict(obs, deterministic=True)[0] - init["action"]).max() < 0.1
+
+
+def test_benchmark_retrain_reproduces_the_committed_model(tmp_path, ppo_run, capsys):
+    """benchmark --retrain trains every exported model again from its
+    config and seed; on CPU the retrained model is the exported one."""
+    import torch as th
+    models = tmp_path / "models"
+    T.export_model(ppo_run, models / "ppo" / "TerminalEntry-v0_1")
+    out = tmp_path / "bench"
+    assert main(["benchmark", "--quick", "--no-oracle", "--retrain", "--models", str(models), "--workers", "1",
+                 "--out", str(out)]) == 0
+    new = out / "models" / "ppo" / "TerminalEntry-v0_1"
+    assert sorted(p.name for p in new.iterdir()) == sorted(p.name for p in (models / "ppo" / "TerminalEntry-v0_1").iterdir())
+    a = T.algo_class("ppo").load(models / "ppo" / "TerminalEntry-v0_1" / "model.zip", device="cpu").policy.state_dict()
+    b = T.algo_class("ppo").load(new / "model.zip", device="cpu").policy.state_dict()
+    assert all(th.equal(a[k], b[k]) for k in a)
+    assert str(new) in (out / "benchmark.md").read_text()
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    capsys.readouterr()
+    assert "no trained model folders" in _one_line_exit2(["benchmark", "--quick", "--retrain", "--models", str(empty),
+                                                          "--out", str(tmp_path / "b2")], capsys)

@@ -18,6 +18,7 @@ from typing import Mapping, Sequence
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
+from matplotlib.ticker import NullFormatter
 
 from envs.physics.params import ScenarioError, load_scenario
 from envs.physics.run import SimulationError, atomic_write_bytes, atomic_write_text
@@ -86,7 +87,7 @@ def pareto_figure(rows, objectives, chosen=(), title: str = "") -> Figure:
     ax.plot(_shown(a, [r[a] for r in front]), _shown(b, [r[b] for r in front]), "-o", color="#1f3fbf", ms=4,
             label=f"Pareto front ({len(front)})", zorder=3)
     for k, r in enumerate(chosen, 1):
-        ax.annotate(f"D{k}", (_shown(a, [r[a]])[0], _shown(b, [r[b]])[0]), xytext=(6, -10),
+        ax.annotate(f"D{k}", (_shown(a, [r[a]])[0], _shown(b, [r[b]])[0]), xytext=(8, 10 - 12 * k),
                     textcoords="offset points", fontsize=9, weight="bold")
         ax.plot(_shown(a, [r[a]]), _shown(b, [r[b]]), "s", color="#ff7f0e", ms=8, mfc="none", zorder=4)
     ax.set_xlabel(LABELS[a] + f" ({METRICS[a][0]})")
@@ -130,10 +131,10 @@ def heatmap_figure(grid: Mapping, keys, metrics=("peak_mean", "energy_out", "ret
             ax.plot(np.asarray(x)[ii], np.asarray(y)[jj], "x", color="r", ms=6)
         ax.set_xlabel(keys[0])
         ax.set_ylabel(keys[1])
-        if logs[0]:
-            ax.set_xscale("log")
-        if logs[1]:
-            ax.set_yscale("log")
+        for axis, log in ((ax.xaxis, logs[0]), (ax.yaxis, logs[1])):
+            if log:
+                (ax.set_xscale if axis is ax.xaxis else ax.set_yscale)("log")
+                axis.set_minor_formatter(NullFormatter())     # decade labels only: no overlapping digits
         ax.set_title(f"{METRICS[m][1]} ({METRICS[m][0]})", fontsize=9)
     fig.tight_layout()
     return fig

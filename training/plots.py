@@ -141,27 +141,32 @@ def save_entry_plot(result, path, name: str = "", title: str = "") -> None:
     atomic_write_bytes(path, figure_bytes(entry_figure(result, name, title), fmt))
 
 
-def learning_curve_figure(runs: dict, reference: dict | None = None) -> Figure:
-    """Validation return against timesteps, one line per run.
+def learning_curve_figure(groups: dict, reference: dict | None = None) -> Figure:
+    """Validation return against timesteps: one panel per group (e.g. per
+    algorithm), one line per run.
 
-    ``runs``: label -> evaluations.csv path (training/train.py's columns);
-    ``reference``: label -> a constant return drawn as a dashed line
-    (e.g. best-passive on the same validation suite)."""
+    ``groups``: panel title -> {label: evaluations.csv path} (training/train.py's
+    columns); ``reference``: label -> a constant return drawn as a dashed line
+    in every panel (e.g. best-passive on the same validation suite)."""
     import csv
 
-    fig = Figure(figsize=(7.5, 4.2), dpi=110)
+    n = max(1, len(groups))
+    fig = Figure(figsize=(4.6 * n, 4.0), dpi=110)
     FigureCanvasAgg(fig)
-    ax = fig.add_subplot(1, 1, 1)
-    for label, path in runs.items():
-        with open(path) as f:
-            rows = list(csv.DictReader(f))
-        ax.plot([float(r["timesteps"]) for r in rows], [float(r["mean_return"]) for r in rows],
-                marker="o", ms=3, label=label)
-    for label, value in (reference or {}).items():
-        ax.axhline(value, ls="--", color="k", lw=1, label=label)
-    ax.set_xlabel("timesteps")
-    ax.set_ylabel("mean return on the validation suite")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
+    for j, (title, runs) in enumerate(groups.items()):
+        ax = fig.add_subplot(1, n, j + 1)
+        for label, path in runs.items():
+            with open(path) as f:
+                rows = list(csv.DictReader(f))
+            ax.plot([float(r["timesteps"]) for r in rows], [float(r["mean_return"]) for r in rows],
+                    marker="o", ms=3, label=label)
+        for label, value in (reference or {}).items():
+            ax.axhline(value, ls="--", color="k", lw=1, label=label)
+        ax.set_title(title, fontsize=10)
+        ax.set_xlabel("timesteps")
+        if j == 0:
+            ax.set_ylabel("mean return, validation suite")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7)
     fig.tight_layout()
     return fig

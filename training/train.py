@@ -47,6 +47,7 @@ from __future__ import annotations
 import copy
 import io
 import json
+import math
 import os
 import pickle
 import random
@@ -574,6 +575,55 @@ def _status(run_dir, **kw):
     atomic_write_text(Path(run_dir) / "status.json", json.dumps(kw, indent=2) + "\n")
 
 
+def init_action(spec: str | None, env_kwargs: Mapping | None = None) -> dict | None:
+    """``--init-action``: ``best-passive`` (the tuned coefficient of
+    models/baselines/tuned.json) or ``passive:D`` -> the damper coefficient
+    and its action (the environment's logarithmic map), or None."""
+    if spec is None:
+        return None
+    name, _, arg = str(spec).strip().partition(":")
+    if name == "best-passive" and not arg:
+        from agents import tuned_params
+        d = float(tuned_params("best-passive")["coefficient"])
+    elif name == "passive" and arg:
+        try:
+            d = float(arg)
+        except ValueError:
+            raise ScenarioError("--init-action", f"expected passive:COEFFICIENT, got {spec!r}") from None
+    else:
+        raise ScenarioError("--init-action", f"expected best-passive or passive:COEFFICIENT, got {spec!r}")
+    from agents import Plant
+    from envs.core import EnvCore, damper_to_action
+    plant = Plant.from_core(EnvCore(**{**dict(env_kwargs or {}), "distribution": None}))
+    dmin, dmax = plant.d_min, plant.d_max
+    if not dmin <= d <= dmax:
+        raise ScenarioError("--init-action", f"coefficient {d:g} is outside the damper range [{dmin:g}, {dmax:g}]")
+    return {"spec": str(spec), "coefficient": d, "action": float(damper_to_action(d, dmin, dmax))}
+
+
+def set_initial_action(model, action: float) -> None:
+    """Make a fresh policy's mean action ``action`` (in [-1, 1]) whatever the
+    observation: the last layer's bias takes it (through the tanh squash for
+    SAC / TD3) and its weights are scaled down 100x, so that learning starts
+    from that constant damper instead of the middle of the range."""
+    import torch as th
+    a = float(np.clip(action, -0.999, 0.999))
+    pol = model.policy
+    if hasattr(pol, "action_net"):                     # PPO, A2C: Gaussian, unsquashed
+        layers, target = [pol.action_net], a
+    elif hasattr(pol, "actor") and isinstance(pol.actor.mu, th.nn.Linear):   # SAC: tanh-squashed Gaussian
+        layers, target = [pol.actor.mu], math.atanh(a)
+    else:                                              # TD3: Linear + Tanh
+        layers = [[m for m in pol.actor.mu if isinstance(m, th.nn.Linear)][-1]]
+        target = math.atanh(a)
+    with th.no_grad():
+        for layer in layers:
+            layer.weight.mul_(0.01)
+            layer.bias.fill_(target)
+    if hasattr(pol, "actor_target"):
+        pol.actor_target.load_state_dict(pol.actor.state_dict())
+
+
 def prepare_run(algo: str, cfg: Mapping, run_dir, seed: int, eval_freq: int, eval_episodes: int | None,
                 checkpoint_freq: int, env_kwargs: Mapping | None = None, extra: Mapping | None = None) -> dict:
     """Create the run folder with ``config.yml`` and ``args.json``."""
@@ -628,6 +678,8 @@ def train_run(run_dir, resume: bool = False, total_timesteps: int | None = None,
             shutil.rmtree(run_dir / "best", ignore_errors=True)
         model = cls(cfg.get("policy", "MlpPolicy"), env, seed=int(args["seed"]), device="cpu",
                     tensorboard_log=tb, verbose=verbose, **algorithm_kwargs(algo, cfg))
+        if args.get("init_action"):
+            set_initial_action(model, args["init_action"]["action"])
     cb = RunCallback(run_dir, args["eval_freq"], args.get("eval_episodes"), args["checkpoint_freq"],
                      env_kwargs=env_kwargs, state=state["callback"] if state else None, on_eval=on_eval)
     if state is not None and cb.evaluations:      # drop evaluations made after the checkpoint
@@ -656,3 +708,47 @@ def train_run(run_dir, resume: bool = False, total_timesteps: int | None = None,
     env.close()
     status["model"] = model
     return status
+
+
+# --------------------------------------------------------------------------
+# the trained models in models/ (small files) and retraining them
+
+MODEL_FILES = ("model.zip", "vecnormalize.pkl", "config.yml", "args.json", "evaluations.csv")
+
+
+def export_model(run_dir, dest) -> Path:
+    """Copy a finished run's small files (the final model, its normalization
+    statistics, the resolved config, the arguments, the validation
+    evaluations) into ``dest`` (``models/ALGO/TerminalEntry-v0_SEED``)."""
+    run_dir, dest = Path(run_dir), Path(dest)
+    st = json.loads((run_dir / "status.json").read_text()) if (run_dir / "status.json").is_file() else {}
+    if not st.get("finished"):
+        raise ScenarioError("run", f"{str(run_dir)!r} has not finished training")
+    dest.mkdir(parents=True, exist_ok=True)
+    for name in MODEL_FILES:
+        if (run_dir / name).is_file():
+            atomic_write_bytes(dest / name, (run_dir / name).read_bytes())
+    return dest
+
+
+def model_runs(models_dir) -> list[Path]:
+    """The exported model folders under ``models_dir`` (model.zip beside a run's args.json and config.yml)."""
+    root = Path(models_dir)
+    return sorted(p.parent for p in root.glob("**/model.zip") if is_run(p.parent)) if root.is_dir() else []
+
+
+def retrain_model(model_dir, run_dir, progress_bar: bool = False) -> Path:
+    """Train again, from scratch, the run a model folder was exported from:
+    same algorithm, resolved config, seed, timesteps, initial action and
+    evaluation settings, into the (new) run folder ``run_dir``; returns it.
+    On CPU the result is the same model bit for bit (SB3 and the environment
+    are deterministic given the seed)."""
+    args, cfg = read_run(model_dir)
+    run_dir = Path(run_dir)
+    if is_run(run_dir):
+        shutil.rmtree(run_dir)
+    extra = {k: args[k] for k in ("init_action", "config_file") if k in args}
+    prepare_run(args["algo"], cfg, run_dir, int(args["seed"]), int(args["eval_freq"]), args.get("eval_episodes"),
+                int(args["checkpoint_freq"]), env_kwargs=args.get("env_kwargs"), extra=extra)
+    train_run(run_dir, progress_bar=progress_bar)
+    return run_dir

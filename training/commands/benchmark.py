@@ -42,6 +42,30 @@ def add_arguments(p) -> None:
                    help="controller of the paired differences and the headroom (default: best-passive)")
     p.add_argument("--models", default="models", metavar="DIR",
                    help="where trained models are found as DIR/**/model.zip (default: models)")
+    p.add_argument("--retrain", action="store_true",
+                   help="first train every model of --models again from scratch (same config, seed and "
+                        "timesteps) into DIR/runs/, export them to DIR/models/ and benchmark those")
+
+
+def retrain_all(models_dir, out, progress: bool = True):
+    """--retrain: every exported model of ``models_dir`` trained again into
+    OUT/runs/ and exported into OUT/models/ (the committed models stay as they are)."""
+    from pathlib import Path
+
+    from envs.physics.params import ScenarioError
+
+    from .. import train as T
+    runs = T.model_runs(models_dir)
+    if not runs:
+        raise ScenarioError("--models", f"no trained model folders (model.zip with args.json and config.yml) "
+                                        f"under {str(models_dir)!r} to retrain")
+    dest_root = Path(out) / "models"
+    for k, src in enumerate(runs, 1):
+        rel = src.relative_to(models_dir)
+        print(f"retrain {k}/{len(runs)}: {rel}", file=sys.stderr)
+        run_dir = T.retrain_model(src, Path(out) / "runs" / rel, progress_bar=progress)
+        T.export_model(run_dir, dest_root / rel)
+    return dest_root
 
 
 def run(args) -> int:
@@ -51,11 +75,14 @@ def run(args) -> int:
     episodes, workers, seed, env_kwargs = parse_common(args)
     suite_entries(args.suite, episodes, env_kwargs)
     out = check_output_dir(args.out, "--out")
+    models_dir = args.models
+    if args.retrain:
+        models_dir = retrain_all(args.models, out, progress=not args.quick)
     command = "terminal-entry benchmark " + " ".join(shlex.quote(a) for a in sys.argv[2:]) \
         if len(sys.argv) > 1 and sys.argv[1] == "benchmark" else None
     res = run_benchmark(suite=args.suite, episodes=episodes, workers=workers, seed=seed, out=out,
                         env_kwargs=env_kwargs, quick=args.quick, oracle=not args.no_oracle,
-                        models_dir=args.models, command=command, reference=args.reference)
+                        models_dir=models_dir, command=command, reference=args.reference)
     failed = [c for c in res["entries"] if c.error]
     done = [c for c in res["entries"] if c.summary]
     print(f"benchmark: {len(done)} controller(s) on {res['summary']['episodes']} entries of "
