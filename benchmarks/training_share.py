@@ -20,7 +20,6 @@ import argparse
 import json
 import time
 
-import numpy as np
 
 
 def measure(algo: str, timesteps: int, n_envs: int | None, torch_threads: int, seed: int = 0) -> dict:

@@ -250,7 +250,7 @@ class ScenarioDistribution:
     def __post_init__(self):
         set_ = functools.partial(object.__setattr__, self)
         set_("speed", _range("speed", self.speed, positive=True))
-        set_("carrier_mass", _range(f"carrier_mass", self.carrier_mass, positive=True))
+        set_("carrier_mass", _range("carrier_mass", self.carrier_mass, positive=True))
         set_("amplitude", _range("swing.amplitude", self.amplitude, nonneg=True))
         if self.amplitude is not None and self.amplitude[1] >= math.pi / 2:
             raise ScenarioError("swing.amplitude", f"must stay below pi/2, got high {self.amplitude[1]:g}")

@@ -366,7 +366,6 @@ class SB3VecEnv(_sb3_vecenv_base()):
 
     def step_wait(self):
         obs, rew, term, trunc, info = self.venv.step(self._actions)
-        n = self.num_envs
         cols = [info[k].tolist() for k in STEP_INFO_KEYS]
         infos = [dict(zip(STEP_INFO_KEYS, vals)) for vals in zip(*cols)]
         if "final_obs" in info:

@@ -226,8 +226,10 @@ def tune_controller(name: str, scenario: Scenario, entries) -> dict:
     if name == "best-passive":
         d = scenario.data["trumpet"]["damper"]
         obj = Objective(entries, Passive, kw)
-        res = optimize.minimize_scalar(obj.neg_log, bounds=(math.log(d["min"]), math.log(d["max"])),
-                                       method="bounded", options={"xatol": 1e-2, "maxiter": 30})
+        optimize.minimize_scalar(obj.neg_log, bounds=(math.log(d["min"]), math.log(d["max"])),
+                                 method="bounded", options={"xatol": 1e-2, "maxiter": 30})
+        obj.mean(d["min"])          # bounded Brent never evaluates the bounds themselves
+        obj.mean(d["max"])
         k = int(np.argmax([m for _, m in obj.calls]))
         return {"coefficient": float(obj.calls[k][0][0])}
     return dict(tune_law(name, entries, kw, best_passive=coef, diagnostics=False, maxfev=40)["params"])
@@ -237,24 +239,16 @@ def evaluate_design(space: DesignSpace, values: Mapping[str, float], entries, co
                     evaluator=None, tune_entries=None, params: Mapping | None = None) -> DesignResult:
     """Run one design on ``entries`` (its controller re-tuned on
     ``tune_entries``, default ``entries``, unless ``params`` are given)."""
-    from .evaluate import Evaluator
+    from .evaluate import Evaluator, trim_cache
     scenario = space.candidate(values)
     if params is None:
         params = tune_controller(controller, scenario, tune_entries if tune_entries is not None else entries)
     spec = _spec("passive" if controller == "best-passive" else controller, params)
     ev = evaluator or Evaluator(1, progress=False)
     rows = ev.run(spec, entries, env_kwargs={"params": scenario.data})
-    _forget_environments()
+    trim_cache()
     m, failures = metrics_of(rows)
     return DesignResult({k: float(values[k]) for k in space.keys}, m, failures, rows, controller, spec, dict(params))
-
-
-def _forget_environments():
-    """The evaluator caches one environment per parameter set; a search visits
-    thousands of sets, so keep only the last few."""
-    from . import evaluate as E
-    if len(E._CACHE) > 32:
-        E._CACHE.clear()
 
 
 # --------------------------------------------------------------------------

@@ -23,7 +23,7 @@ from matplotlib.ticker import NullFormatter
 from envs.physics.params import ScenarioError, load_scenario
 from envs.physics.run import SimulationError, atomic_write_bytes, atomic_write_text
 
-from .design import LAWS, METRICS, DesignSpace, evaluate_design, tune_controller
+from .design import METRICS, DesignSpace, evaluate_design, metrics_of
 from .plots import figure_bytes, save_entry_plot
 from .stats import paired_difference_ci
 
@@ -280,7 +280,6 @@ def semi_active_comparison(space: DesignSpace, designs: Sequence[tuple[str, dict
                                     + ", ".join(outside[:4]) + (" ..." if len(outside) > 4 else "") + " differ)"})
             else:
                 rows = evaluator.run(policy, entries, env_kwargs={"params": space.candidate(values).data})
-                from .design import metrics_of
                 m, f = metrics_of(rows)
                 out.append(_comparison_row(label, policy, {}, m, f, np.array([r["return"] for r in rows]),
                                            base_ret))

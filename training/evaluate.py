@@ -331,6 +331,13 @@ def _worker_init(single_thread: bool):
             os.environ.setdefault(k, "1")
 
 
+def trim_cache(limit: int = 32) -> None:
+    """Forget this process's cached environments and controllers once there
+    are more than ``limit`` (a design search visits thousands of parameter sets)."""
+    if len(_CACHE) > limit:
+        _CACHE.clear()
+
+
 def _controller_for(spec, env_kwargs):
     ident = spec if isinstance(spec, str) else hashlib.sha256(pickle.dumps(spec)).hexdigest()
     key = (json.dumps(env_kwargs, sort_keys=True, default=str), ident)

@@ -652,7 +652,13 @@ def train_run(run_dir, resume: bool = False, total_timesteps: int | None = None,
         atomic_write_text(run_dir / "args.json", json.dumps(args, indent=2) + "\n")
     total = int(args["total_timesteps"])
     if torch_threads:
+        # one process, one CPU by default: torch's intra-op threads and the
+        # environment's Numba kernels alike (a parallel Numba region waits for
+        # every thread it starts; with a second job on the other core each
+        # small SAC / TD3 step waited for it, 5-10x slower)
+        import numba
         th.set_num_threads(int(torch_threads))
+        numba.set_num_threads(min(int(torch_threads), numba.config.NUMBA_NUM_THREADS))
     env_kwargs = dict(args.get("env_kwargs") or {})
     if resume:   # temporaries of writes a kill interrupted (never read): remove them
         for t in [p for p in run_dir.rglob(".*.tmp")]:

@@ -91,7 +91,7 @@ def sample(trial, algo: str) -> dict:
 
 
 def objective_for(algo: str, base: Mapping, timesteps: int, eval_freq: int, eval_episodes: int | None,
-                  root: Path, n_envs: int | None, progress: bool):
+                  root: Path, n_envs: int | None, progress: bool, init: Mapping | None = None):
     import optuna
 
     def objective(trial):
@@ -100,7 +100,8 @@ def objective_for(algo: str, base: Mapping, timesteps: int, eval_freq: int, eval
         cfg = T.resolve_config(algo, {**base, **sample(trial, algo)}, n_envs, timesteps)
         run_dir = root / f"trial_{trial.number}"
         T.prepare_run(algo, cfg, run_dir, seed=trial.number, eval_freq=eval_freq, eval_episodes=eval_episodes,
-                      checkpoint_freq=0, extra={"study_trial": trial.number})
+                      checkpoint_freq=0, extra={"study_trial": trial.number,
+                                                 **({"init_action": dict(init)} if init else {})})
         last = {"value": None}
 
         def on_eval(k, step, mean):
@@ -121,7 +122,8 @@ def objective_for(algo: str, base: Mapping, timesteps: int, eval_freq: int, eval
 
 def tune(algo: str, trials: int, storage: str = DEFAULT_STORAGE, study_name: str | None = None,
          timesteps: int = 100_000, eval_freq: int = 25_000, eval_episodes: int | None = 50,
-         n_envs: int | None = None, config=None, root="runs/tune", progress: bool = False, seed: int = 0):
+         n_envs: int | None = None, config=None, root="runs/tune", progress: bool = False, seed: int = 0,
+         init_action: str | None = None):
     """Run trials in this process until the study has ``trials`` finished ones."""
     import optuna
     from optuna.study import MaxTrialsCallback
@@ -137,6 +139,6 @@ def tune(algo: str, trials: int, storage: str = DEFAULT_STORAGE, study_name: str
     finished = (TrialState.COMPLETE, TrialState.PRUNED)
     if len(study.get_trials(deepcopy=False, states=finished)) < trials:
         study.optimize(objective_for(algo, base, timesteps, eval_freq, eval_episodes,
-                                     Path(root) / name, n_envs, progress),
+                                     Path(root) / name, n_envs, progress, T.init_action(init_action)),
                        callbacks=[MaxTrialsCallback(trials, states=finished)], gc_after_trial=True)
     return study

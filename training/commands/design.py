@@ -147,7 +147,7 @@ def run(args) -> int:
     space, objectives, entries, out = o["space"], o["objectives"], o["entries"], o["out"]
     progress = not args.no_progress
     try:
-        import optuna  # noqa: F401
+        import optuna  # noqa: F401  (a dependency; say so plainly if it is missing)
     except ImportError:
         raise ScenarioError("--storage", "optuna is not installed (pip install optuna)") from None
     job = D.search_job(space, entries, objectives, o["controller"], o["trials"], o["storage"], args.study_name,

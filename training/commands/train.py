@@ -52,7 +52,7 @@ def add_arguments(p) -> None:
     p.add_argument("--checkpoint-freq", metavar="N", help="timesteps between checkpoints (default 20000; 0: none)")
     p.add_argument("--init-action", metavar="SPEC", help="start the policy at a constant damper: best-passive "
                                                           "or passive:COEFFICIENT (default: the network's own init)")
-    p.add_argument("--torch-threads", default="1", metavar="T", help="torch threads (default 1)")
+    p.add_argument("--torch-threads", default="1", metavar="T", help="torch and Numba threads of the process (default 1)")
     p.add_argument("--no-progress-bar", action="store_true", help="no progress bar")
     p.add_argument("--verbose", action="store_true", help="SB3's training log on stdout")
 

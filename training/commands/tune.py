@@ -30,6 +30,8 @@ def add_arguments(p) -> None:
     p.add_argument("--eval-episodes", default="50", metavar="N", help="validation entries per evaluation (default 50)")
     p.add_argument("--n-envs", metavar="K", help="environment rows (default: the config's)")
     p.add_argument("--config", metavar="FILE", help="base zoo config (default configs/ALGO.yml)")
+    p.add_argument("--init-action", metavar="SPEC", help="every trial's policy starts at this constant damper "
+                                                          "(best-passive or passive:COEFFICIENT; see train)")
     p.add_argument("--root", default="runs/tune", metavar="DIR", help="trial run folders (default runs/tune)")
 
 
@@ -49,13 +51,15 @@ def run(args) -> int:
     kw = dict(algo=algo, trials=_int("--trials")(args.trials), storage=args.storage, study_name=args.study_name,
               timesteps=_int("--timesteps")(args.timesteps), eval_freq=_int("--eval-freq", 0)(args.eval_freq),
               eval_episodes=_int("--eval-episodes")(args.eval_episodes),
-              n_envs=_int("--n-envs")(args.n_envs) if args.n_envs else None, config=args.config, root=args.root)
+              n_envs=_int("--n-envs")(args.n_envs) if args.n_envs else None, config=args.config, root=args.root,
+              init_action=args.init_action)
     workers = _int("--workers")(args.workers)
     T.resolve_config(algo, T.load_config(algo, args.config), kw["n_envs"], kw["timesteps"])
     try:
         import optuna  # noqa: F401
     except ImportError:
         raise ScenarioError("--algo", "optuna is not installed (pip install optuna)") from None
+    T.init_action(args.init_action)                  # a bad spec: exit 2 before anything runs
     make_storage(args.storage)
     if workers == 1:
         study = tune(**kw)
