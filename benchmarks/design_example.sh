@@ -11,7 +11,7 @@ VARY=(--vary trumpet.spring.stiffness=2000:40000:log --vary trumpet.damper.coeff
 COMMON=(--suite train --episodes 64 --trials 120 --population 20 --seed 0 --no-progress)
 terminal-entry design "${VARY[@]}" "${COMMON[@]}" --map-points 9 --rigid-episodes 8 \
     --compare skyhook,balance,force-limit --tune-episodes 16 \
-    --policy sb3:models/ppo/TerminalEntry-v0_1/model.zip --out "$OUT/stiffness_damper" > /dev/null
+    --policy sb3:models/ppo_cv/TerminalEntry-v0_2/model.zip --out "$OUT/stiffness_damper" > /dev/null
 for c in 1000 10000; do
   terminal-entry design "${VARY[@]}" "${COMMON[@]}" --set vehicle.joints.0.damping=$c \
       --map-points 0 --rigid-episodes 0 --compare none --out "$OUT/hanger_damping_$c" > /dev/null

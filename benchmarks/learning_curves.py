@@ -1,10 +1,12 @@
 """Learning curves of the committed models: validation mean return against
-timesteps, one panel per algorithm, best-passive's validation return dashed.
+timesteps, one panel per model folder (models/ppo, models/sac, ...), best-passive's
+validation return dashed.
 
     python benchmarks/learning_curves.py [MODELS_DIR]     # -> MODELS_DIR/learning_curves.png
 """
 from __future__ import annotations
 
+import json
 import sys
 from pathlib import Path
 
@@ -16,11 +18,14 @@ from training.plots import learning_curve_figure
 def main(models="models") -> int:
     root = Path(models)
     groups = {}
-    for algo in ("ppo", "sac", "td3", "a2c"):
+    for folder in sorted(p for p in root.iterdir() if p.is_dir()):
         runs = {p.parent.name.replace("TerminalEntry-v0_", "seed "): p
-                for p in sorted((root / algo).glob("*/evaluations.csv"))}
-        if runs:
-            groups[algo.upper()] = runs
+                for p in sorted(folder.glob("*/evaluations.csv"))}
+        if runs:          # one panel per model family: models/ppo, models/sac, ...
+            args = json.loads((next(iter(runs.values())).parent / "args.json").read_text())
+            extras = [k.replace("_", "-") for k in ("init_action", "reward_baseline") if k in args]
+            title = f"{folder.name}: {args['algo'].upper()}, {Path(args.get('config_file', '?')).name}"
+            groups[title + ("\n--" + ", --".join(extras) + " best-passive" if extras else "")] = runs
     if not groups:
         print(f"no evaluations.csv under {root}/ALGO/*/", file=sys.stderr)
         return 1

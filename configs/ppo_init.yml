@@ -1,24 +1,27 @@
-# PPO on TerminalEntry-v0, started at the best passive damper (RL Baselines3 Zoo
-# format). Train with `terminal-entry train --algo ppo --config configs/ppo_init.yml
-# --init-action best-passive`: the policy's mean action starts at the tuned
-# constant coefficient (models/baselines/tuned.json) and explores around it
-# (log_std_init -2: a factor of about 1.4 on the coefficient), with a smaller
-# learning rate than configs/ppo.yml; gamma 0.999, so that the discounted return
-# is the episode's objective (150-250 steps): with 0.995 the energy the trumpet
-# takes out late in the entry counted 0.3-0.5 of the peak force's penalty
-# earlier, and PPO traded one for the other (validation return fell from
-# -0.625 at 250 k steps to -0.638 at 600 k). Everything else as configs/ppo.yml.
+# PPO on TerminalEntry-v0 started at the best passive damper, for a fine search
+# around it (RL Baselines3 Zoo format). Train with
+#   terminal-entry train --algo ppo --config configs/ppo_init.yml \
+#       --init-action best-passive --reward-baseline best-passive
+# --init-action: the policy's mean action starts at the tuned constant
+# coefficient (models/baselines/tuned.json); log_std_init -2 explores around it
+# by a factor of about 1.4 on the coefficient. --reward-baseline: the reward
+# minus the best passive damper's on the same scenario (training/baseline_reward.py),
+# which takes the scenario-to-scenario spread out of the advantages. gamma 0.999
+# and gae_lambda 1.0: the return the advantages estimate is the episode's
+# objective (150-250 steps), not a 20-step GAE horizon leaning on a critic that
+# cannot see the carrier mass. Learning rate 1e-4 decaying linearly to 0. The
+# run's best validation checkpoint is the one exported to models/ (docs/training.md).
 TerminalEntry-v0:
   n_envs: 16
-  n_timesteps: !!float 2e6
+  n_timesteps: !!float 4e5
   policy: 'MlpPolicy'
   normalize: true
   n_steps: 256
   batch_size: 256
   n_epochs: 10
   gamma: 0.999
-  gae_lambda: 0.95
-  learning_rate: !!float 1e-4
+  gae_lambda: 1.0
+  learning_rate: lin_1e-4
   clip_range: 0.2
   ent_coef: 0.0
   vf_coef: 0.5

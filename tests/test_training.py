@@ -250,3 +250,52 @@ def test_benchmark_retrain_reproduces_the_committed_model(tmp_path, ppo_run, cap
     capsys.readouterr()
     assert "no trained model folders" in _one_line_exit2(["benchmark", "--quick", "--retrain", "--models", str(empty),
                                                           "--out", str(tmp_path / "b2")], capsys)
+
+
+def test_reward_baseline_is_a_per_scenario_constant_and_stateless():
+    """PassiveBaselineReward: an episode's shifted return is its return minus
+    the constant damper's return on the same scenario (0 for the damper
+    itself); a wrapper rebuilt over a pickled mid-episode environment
+    continues identically (what resume relies on)."""
+    from stable_baselines3.common.vec_env import VecMonitor
+
+    from envs.vector import SB3VecEnv
+    from training.baseline_reward import PassiveBaselineReward, constant_action_rewards
+    a_bp = T.init_action("best-passive")["action"]
+    base = SB3VecEnv(3)
+    base.seed(0)
+    env = PassiveBaselineReward(VecMonitor(base), a_bp)
+    env.reset()
+    rng = np.random.default_rng(1)
+    shifted, scen = np.zeros(3), list(base.venv.scenarios)
+    policy = ["random", "passive", "random"]       # row 1 runs the damper itself
+    checked, snapshot = 0, None
+    for t in range(700):
+        act = np.where(np.array(policy)[:, None] == "passive", a_bp,
+                       rng.uniform(-1, 1, size=(3, 1))).astype(np.float32)
+        if t == 50:
+            snapshot = (pickle.dumps(base), act)
+        _, rew, done, infos = env.step(act)
+        if t == 50:
+            after = rew.copy()
+        shifted += rew
+        for r in np.flatnonzero(done):
+            bp = constant_action_rewards(base.venv.core, scen[r], a_bp).sum()
+            assert shifted[r] == pytest.approx(infos[r]["episode"]["r"] - bp, abs=1e-4)
+            if policy[r] == "passive":
+                assert abs(shifted[r]) < 1e-5
+            shifted[r] = 0.0
+            scen[r] = base.venv.scenarios[r]
+            checked += 1
+    assert checked >= 6
+    env2 = PassiveBaselineReward(VecMonitor(pickle.loads(snapshot[0])), a_bp)
+    _, rew2, _, _ = env2.step(snapshot[1])
+    assert np.array_equal(rew2, after)
+
+
+def test_export_best_checkpoint(tmp_path, ppo_run):
+    """export_model(..., "best") copies the run's best validation model and says so in args.json."""
+    dest = T.export_model(ppo_run, tmp_path / "m", "best")
+    assert (dest / "model.zip").read_bytes() == (ppo_run / "best" / "model.zip").read_bytes()
+    assert json.loads((dest / "args.json").read_text())["exported"] == "best"
+    assert (dest / "config.yml").is_file() and (dest / "evaluations.csv").is_file()

@@ -278,10 +278,11 @@ class ResumableMonitor:
 
 
 def make_training_env(cfg: Mapping, seed: int, monitor_path: Path, env_kwargs: Mapping | None = None,
-                      resume: Mapping | None = None):
-    """SB3VecEnv (native) -> VecMonitor -> VecNormalize (if the config asks);
-    ``resume``: the checkpoint's state (the pickled vector env, monitor and
-    normalization)."""
+                      resume: Mapping | None = None, reward_baseline: float | None = None):
+    """SB3VecEnv (native) -> VecMonitor -> [PassiveBaselineReward] -> VecNormalize
+    (if the config asks); ``resume``: the checkpoint's state (the pickled vector
+    env, monitor and normalization); ``reward_baseline``: the constant action
+    whose shadow rewards are subtracted (training.baseline_reward)."""
     from stable_baselines3.common.vec_env import VecNormalize
     from envs.vector import SB3VecEnv
     if resume is not None:
@@ -290,6 +291,9 @@ def make_training_env(cfg: Mapping, seed: int, monitor_path: Path, env_kwargs: M
         base = SB3VecEnv(int(cfg["n_envs"]), **dict(env_kwargs or {}))
         base.seed(seed)
     env = ResumableMonitor.make(base, monitor_path, resume["monitor"] if resume is not None else None)
+    if reward_baseline is not None:
+        from .baseline_reward import PassiveBaselineReward
+        env = PassiveBaselineReward(env, reward_baseline)
     nk = normalize_kwargs(cfg.get("normalize"))
     if nk is not None:
         if resume is not None and resume.get("vecnormalize") is not None:
@@ -575,10 +579,10 @@ def _status(run_dir, **kw):
     atomic_write_text(Path(run_dir) / "status.json", json.dumps(kw, indent=2) + "\n")
 
 
-def init_action(spec: str | None, env_kwargs: Mapping | None = None) -> dict | None:
-    """``--init-action``: ``best-passive`` (the tuned coefficient of
-    models/baselines/tuned.json) or ``passive:D`` -> the damper coefficient
-    and its action (the environment's logarithmic map), or None."""
+def init_action(spec: str | None, env_kwargs: Mapping | None = None, option: str = "--init-action") -> dict | None:
+    """``--init-action`` / ``--reward-baseline``: ``best-passive`` (the tuned
+    coefficient of models/baselines/tuned.json) or ``passive:D`` -> the damper
+    coefficient and its action (the environment's logarithmic map), or None."""
     if spec is None:
         return None
     name, _, arg = str(spec).strip().partition(":")
@@ -589,15 +593,15 @@ def init_action(spec: str | None, env_kwargs: Mapping | None = None) -> dict | N
         try:
             d = float(arg)
         except ValueError:
-            raise ScenarioError("--init-action", f"expected passive:COEFFICIENT, got {spec!r}") from None
+            raise ScenarioError(option, f"expected passive:COEFFICIENT, got {spec!r}") from None
     else:
-        raise ScenarioError("--init-action", f"expected best-passive or passive:COEFFICIENT, got {spec!r}")
+        raise ScenarioError(option, f"expected best-passive or passive:COEFFICIENT, got {spec!r}")
     from agents import Plant
     from envs.core import EnvCore, damper_to_action
     plant = Plant.from_core(EnvCore(**{**dict(env_kwargs or {}), "distribution": None}))
     dmin, dmax = plant.d_min, plant.d_max
     if not dmin <= d <= dmax:
-        raise ScenarioError("--init-action", f"coefficient {d:g} is outside the damper range [{dmin:g}, {dmax:g}]")
+        raise ScenarioError(option, f"coefficient {d:g} is outside the damper range [{dmin:g}, {dmax:g}]")
     return {"spec": str(spec), "coefficient": d, "action": float(damper_to_action(d, dmin, dmax))}
 
 
@@ -667,7 +671,9 @@ def train_run(run_dir, resume: bool = False, total_timesteps: int | None = None,
     state = None
     if ckpt is not None:
         state = pickle.loads((ckpt / "state.pkl").read_bytes())
-    env = make_training_env(cfg, int(args["seed"]), run_dir / "monitor.csv", env_kwargs, resume=state)
+    baseline = args.get("reward_baseline")
+    env = make_training_env(cfg, int(args["seed"]), run_dir / "monitor.csv", env_kwargs, resume=state,
+                            reward_baseline=baseline["action"] if baseline else None)
     tb = str(run_dir / "tb") if tensorboard else None
     if state is not None:
         model = cls.load(ckpt / "model.zip", env=env, device="cpu", force_reset=False, tensorboard_log=tb)
@@ -719,21 +725,32 @@ def train_run(run_dir, resume: bool = False, total_timesteps: int | None = None,
 # --------------------------------------------------------------------------
 # the trained models in models/ (small files) and retraining them
 
-MODEL_FILES = ("model.zip", "vecnormalize.pkl", "config.yml", "args.json", "evaluations.csv")
-
-
-def export_model(run_dir, dest) -> Path:
-    """Copy a finished run's small files (the final model, its normalization
-    statistics, the resolved config, the arguments, the validation
-    evaluations) into ``dest`` (``models/ALGO/TerminalEntry-v0_SEED``)."""
+def export_model(run_dir, dest, checkpoint: str = "final") -> Path:
+    """Copy a finished run's small files into ``dest``
+    (``models/ALGO/TerminalEntry-v0_SEED``): the model and its normalization
+    statistics (``checkpoint="final"``: the end of training; ``"best"``: the
+    run's best validation evaluation, ``best/``), the resolved config, the
+    arguments (with ``"exported"`` set to which one) and the validation
+    evaluations."""
     run_dir, dest = Path(run_dir), Path(dest)
+    if checkpoint not in ("final", "best"):
+        raise ValueError(f"checkpoint: expected 'final' or 'best', got {checkpoint!r}")
     st = json.loads((run_dir / "status.json").read_text()) if (run_dir / "status.json").is_file() else {}
     if not st.get("finished"):
         raise ScenarioError("run", f"{str(run_dir)!r} has not finished training")
+    src = run_dir / "best" if checkpoint == "best" else run_dir
+    if not (src / "model.zip").is_file():
+        raise ScenarioError("run", f"{str(run_dir)!r} has no {checkpoint} model")
     dest.mkdir(parents=True, exist_ok=True)
-    for name in MODEL_FILES:
+    for name in ("model.zip", "vecnormalize.pkl"):
+        if (src / name).is_file():
+            atomic_write_bytes(dest / name, (src / name).read_bytes())
+    for name in ("config.yml", "evaluations.csv"):
         if (run_dir / name).is_file():
             atomic_write_bytes(dest / name, (run_dir / name).read_bytes())
+    args = json.loads((run_dir / "args.json").read_text())
+    args["exported"] = checkpoint
+    atomic_write_text(dest / "args.json", json.dumps(args, indent=2) + "\n")
     return dest
 
 
@@ -753,7 +770,7 @@ def retrain_model(model_dir, run_dir, progress_bar: bool = False) -> Path:
     run_dir = Path(run_dir)
     if is_run(run_dir):
         shutil.rmtree(run_dir)
-    extra = {k: args[k] for k in ("init_action", "config_file") if k in args}
+    extra = {k: args[k] for k in ("init_action", "reward_baseline", "config_file", "exported") if k in args}
     prepare_run(args["algo"], cfg, run_dir, int(args["seed"]), int(args["eval_freq"]), args.get("eval_episodes"),
                 int(args["checkpoint_freq"]), env_kwargs=args.get("env_kwargs"), extra=extra)
     train_run(run_dir, progress_bar=progress_bar)

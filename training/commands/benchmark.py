@@ -64,7 +64,7 @@ def retrain_all(models_dir, out, progress: bool = True):
         rel = src.relative_to(models_dir)
         print(f"retrain {k}/{len(runs)}: {rel}", file=sys.stderr)
         run_dir = T.retrain_model(src, Path(out) / "runs" / rel, progress_bar=progress)
-        T.export_model(run_dir, dest_root / rel)
+        T.export_model(run_dir, dest_root / rel, T.read_run(src)[0].get("exported", "final"))
     return dest_root
 
 

@@ -52,6 +52,9 @@ def add_arguments(p) -> None:
     p.add_argument("--checkpoint-freq", metavar="N", help="timesteps between checkpoints (default 20000; 0: none)")
     p.add_argument("--init-action", metavar="SPEC", help="start the policy at a constant damper: best-passive "
                                                           "or passive:COEFFICIENT (default: the network's own init)")
+    p.add_argument("--reward-baseline", metavar="SPEC",
+                   help="train on the reward minus a constant damper's on the same scenario (best-passive or "
+                        "passive:COEFFICIENT; a control variate, training.baseline_reward; evaluations unchanged)")
     p.add_argument("--torch-threads", default="1", metavar="T", help="torch and Numba threads of the process (default 1)")
     p.add_argument("--no-progress-bar", action="store_true", help="no progress bar")
     p.add_argument("--verbose", action="store_true", help="SB3's training log on stdout")
@@ -68,7 +71,8 @@ def run(args) -> int:
         targs, _ = T.read_run(run_dir)               # not a run -> exit 2
         if args.algo is not None and args.algo.lower() != targs["algo"]:
             raise ScenarioError("--algo", f"the run in {str(run_dir)!r} is {targs['algo']}, not {args.algo}")
-        for opt in ("config", "n_envs", "out", "eval_freq", "eval_episodes", "checkpoint_freq", "init_action"):
+        for opt in ("config", "n_envs", "out", "eval_freq", "eval_episodes", "checkpoint_freq", "init_action",
+                    "reward_baseline"):
             if getattr(args, opt) is not None:
                 raise ScenarioError("--" + opt.replace("_", "-"), "cannot change with --resume "
                                     "(the run's own settings are used)")
@@ -93,9 +97,11 @@ def run(args) -> int:
             raise ScenarioError("--out", f"{str(run_dir)!r} already holds a run; continue it with "
                                          "--resume, or choose another --out / --seed")
         init = T.init_action(args.init_action)
+        baseline = T.init_action(args.reward_baseline, option="--reward-baseline")
         T.prepare_run(algo, cfg, run_dir, seed, eval_freq, eval_episodes, ckpt_freq,
                       extra={"config_file": str(args.config or T.default_config_path(algo)),
-                             **({"init_action": init} if init else {})})
+                             **({"init_action": init} if init else {}),
+                             **({"reward_baseline": baseline} if baseline else {})})
         resume = False
         timesteps = None
     st = T.train_run(run_dir, resume=resume, total_timesteps=timesteps, progress_bar=not args.no_progress_bar,
