@@ -23,9 +23,11 @@ import time
 
 
 def measure(algo: str, timesteps: int, n_envs: int | None, torch_threads: int, seed: int = 0) -> dict:
+    import numba
     import torch
     from training import train as T
     torch.set_num_threads(torch_threads)
+    numba.set_num_threads(min(torch_threads, numba.config.NUMBA_NUM_THREADS))   # as terminal-entry train
     cfg = T.resolve_config(algo, T.load_config(algo), n_envs, timesteps)
     import tempfile
     from pathlib import Path
