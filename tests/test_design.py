@@ -202,3 +202,18 @@ def test_a_killed_search_resumes_from_its_storage(tmp_path):
     # a resume with other settings is refused
     r = subprocess.run(_design_cmd(out, 30, "--objective", "peak_p95,energy_out"), capture_output=True, text=True)
     assert r.returncode == 2 and "other settings" in r.stderr
+
+
+def test_controller_retuned_per_candidate_is_at_least_the_mountings_own_damper():
+    """--controller best-passive re-tunes the constant coefficient for each
+    candidate mounting: never worse than the mounting's own coefficient on
+    the entries it is tuned on, and inside the damper range."""
+    from envs import scenarios as sc
+    space = D.DesignSpace.build([D.parse_vary(STIFF)])
+    entries = sc.suite("train", space.base)[:3]
+    values = {space.keys[0]: 15000.0}
+    own = D.evaluate_design(space, values, entries, "passive")
+    tuned = D.evaluate_design(space, values, entries, "best-passive")
+    assert 500.0 <= tuned.controller_params["coefficient"] <= 80000.0
+    assert tuned.metrics["return"] >= own.metrics["return"]
+    assert tuned.controller_spec.startswith("passive:")
