@@ -204,6 +204,10 @@ def test_bad_inputs(tmp_path, capsys):
                                                 "--out", str(tmp_path / "z")], capsys)
     assert "outside the damper range" in _one_line_exit2(["train", "--algo", "ppo", "--init-action", "passive:1e9",
                                                           "--out", str(tmp_path / "z")], capsys)
+    assert "--reward-baseline" in _one_line_exit2(["train", "--algo", "ppo", "--reward-baseline", "oracle",
+                                                   "--out", str(tmp_path / "z")], capsys)
+    assert "--init-action" in _one_line_exit2(["tune", "--algo", "ppo", "--init-action", "x",
+                                               "--storage", f"sqlite:///{tmp_path / 't.db'}"], capsys)
     assert not (tmp_path / "x").exists() and not (tmp_path / "y").exists() and not (tmp_path / "z").exists()
 
 
