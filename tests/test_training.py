@@ -265,7 +265,7 @@ def test_reward_baseline_is_a_per_scenario_constant_and_stateless():
 
     from envs.vector import SB3VecEnv
     from training.baseline_reward import PassiveBaselineReward, constant_action_rewards
-    a_bp = T.init_action("best-passive")["action"]
+    a_bp = T.damper_action("best-passive")["action"]
     base = SB3VecEnv(3)
     base.seed(0)
     env = PassiveBaselineReward(VecMonitor(base), a_bp)

@@ -579,7 +579,7 @@ def _status(run_dir, **kw):
     atomic_write_text(Path(run_dir) / "status.json", json.dumps(kw, indent=2) + "\n")
 
 
-def init_action(spec: str | None, env_kwargs: Mapping | None = None, option: str = "--init-action") -> dict | None:
+def damper_action(spec: str | None, env_kwargs: Mapping | None = None, option: str = "--init-action") -> dict | None:
     """``--init-action`` / ``--reward-baseline``: ``best-passive`` (the tuned
     coefficient of models/baselines/tuned.json) or ``passive:D`` -> the damper
     coefficient and its action (the environment's logarithmic map), or None."""

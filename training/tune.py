@@ -139,6 +139,6 @@ def tune(algo: str, trials: int, storage: str = DEFAULT_STORAGE, study_name: str
     finished = (TrialState.COMPLETE, TrialState.PRUNED)
     if len(study.get_trials(deepcopy=False, states=finished)) < trials:
         study.optimize(objective_for(algo, base, timesteps, eval_freq, eval_episodes,
-                                     Path(root) / name, n_envs, progress, T.init_action(init_action)),
+                                     Path(root) / name, n_envs, progress, T.damper_action(init_action)),
                        callbacks=[MaxTrialsCallback(trials, states=finished)], gc_after_trial=True)
     return study

@@ -96,8 +96,8 @@ def run(args) -> int:
         if T.is_run(run_dir):
             raise ScenarioError("--out", f"{str(run_dir)!r} already holds a run; continue it with "
                                          "--resume, or choose another --out / --seed")
-        init = T.init_action(args.init_action)
-        baseline = T.init_action(args.reward_baseline, option="--reward-baseline")
+        init = T.damper_action(args.init_action)
+        baseline = T.damper_action(args.reward_baseline, option="--reward-baseline")
         T.prepare_run(algo, cfg, run_dir, seed, eval_freq, eval_episodes, ckpt_freq,
                       extra={"config_file": str(args.config or T.default_config_path(algo)),
                              **({"init_action": init} if init else {}),

@@ -59,7 +59,7 @@ def run(args) -> int:
         import optuna  # noqa: F401
     except ImportError:
         raise ScenarioError("--algo", "optuna is not installed (pip install optuna)") from None
-    T.init_action(args.init_action)                  # a bad spec: exit 2 before anything runs
+    T.damper_action(args.init_action)                  # a bad spec: exit 2 before anything runs
     make_storage(args.storage)
     if workers == 1:
         study = tune(**kw)
