@@ -424,16 +424,9 @@ def run_search(job: Mapping, workers: int = 1):
     if workers == 1:
         run_worker(job)
     else:
-        import multiprocessing as mp
-        ctx = mp.get_context("spawn")
-        procs = [ctx.Process(target=run_worker, args=({**job, "worker": k, "progress": job["progress"] and k == 0},))
-                 for k in range(workers)]
-        for p in procs:
-            p.start()
-        for p in procs:
-            p.join()
-        if any(p.exitcode != 0 for p in procs):
-            raise RuntimeError(f"a design worker failed (exit codes {[p.exitcode for p in procs]})")
+        from .tune import run_workers
+        run_workers(run_worker, [{**job, "worker": k, "progress": job["progress"] and k == 0}
+                                 for k in range(workers)], "design worker")
     return study
 
 

@@ -8,9 +8,6 @@ on the same study rewrites them from the storage.
 """
 from __future__ import annotations
 
-import csv
-import io
-import json
 import math
 from pathlib import Path
 from typing import Mapping, Sequence
@@ -24,6 +21,7 @@ from envs.physics.params import ScenarioError, load_scenario
 from envs.physics.run import SimulationError, atomic_write_bytes, atomic_write_text
 
 from .design import METRICS, DesignSpace, evaluate_design, metrics_of
+from .evaluate import csv_text
 from .plots import figure_bytes, save_entry_plot
 from .stats import paired_difference_ci
 
@@ -37,29 +35,12 @@ def _shown(metric, values):
     return np.asarray(values, float) * SCALE.get(metric, 1.0)
 
 
-def _csv_text(rows: Sequence[Mapping], columns: Sequence[str]) -> str:
-    buf = io.StringIO()
-    w = csv.writer(buf, lineterminator="\n")
-    w.writerow(columns)
-    for r in rows:
-        w.writerow([_cell(r.get(c, "")) for c in columns])
-    return buf.getvalue()
-
-
-def _cell(v):
-    if isinstance(v, float):
-        return repr(v) if math.isfinite(v) else "nan"
-    if isinstance(v, (dict, list)):
-        return json.dumps(v, sort_keys=True)
-    return v
-
-
 def write_trials(out: Path, rows, space: DesignSpace) -> None:
     cols = ["trial", "state", "worker", *space.keys, *METRICS, "failures", "feasible", "pareto",
             "controller_params", "invalid_reason"]
-    atomic_write_text(out / "trials.csv", _csv_text(rows, cols))
+    atomic_write_text(out / "trials.csv", csv_text(rows, cols))
     front = sorted((r for r in rows if r["pareto"]), key=lambda r: r[space.keys[0]])
-    atomic_write_text(out / "pareto.csv", _csv_text(front, cols[:1] + cols[3:-1]))
+    atomic_write_text(out / "pareto.csv", csv_text(front, cols[:1] + cols[3:-1]))
 
 
 # --------------------------------------------------------------------------

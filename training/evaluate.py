@@ -515,7 +515,19 @@ def summarize(rows: Sequence[Mapping], reference_rows: Sequence[Mapping] | None 
 def _cell(v) -> str:
     if isinstance(v, float):
         return repr(v)       # shortest round-trip form: files compare exactly
+    if isinstance(v, (dict, list)):
+        return json.dumps(v, sort_keys=True)
     return str(v)
+
+
+def csv_text(rows: Sequence[Mapping], columns: Sequence[str]) -> str:
+    """CSV of row dicts in ``columns`` order (a missing key: an empty cell)."""
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(columns)
+    for r in rows:
+        w.writerow([_cell(r.get(c, "")) for c in columns])
+    return buf.getvalue()
 
 
 def episode_columns(rows: Sequence[Mapping]) -> list[str]:
@@ -529,13 +541,7 @@ def episode_columns(rows: Sequence[Mapping]) -> list[str]:
 
 
 def episodes_csv(rows: Sequence[Mapping]) -> str:
-    cols = episode_columns(rows)
-    buf = io.StringIO()
-    w = csv.writer(buf, lineterminator="\n")
-    w.writerow(cols)
-    for r in rows:
-        w.writerow([_cell(r.get(c, "")) for c in cols])
-    return buf.getvalue()
+    return csv_text(rows, episode_columns(rows))
 
 
 def read_episodes_csv(path) -> list[dict]:

@@ -48,6 +48,20 @@ def _rdb_storage(url: str, attempts: int = 8, **kwargs):
             time.sleep(0.2 * (k + 1))
 
 
+def run_workers(target, jobs, what: str = "worker") -> None:
+    """Run ``target(job)`` for each job in its own spawned process (the
+    workers of one shared study) and wait for all; a RuntimeError if any failed."""
+    import multiprocessing as mp
+    ctx = mp.get_context("spawn")
+    procs = [ctx.Process(target=target, args=(job,)) for job in jobs]
+    for p in procs:
+        p.start()
+    for p in procs:
+        p.join()
+    if any(p.exitcode != 0 for p in procs):
+        raise RuntimeError(f"a {what} failed (exit codes {[p.exitcode for p in procs]})")
+
+
 def make_storage(url: str):
     if url.startswith("journal:"):
         from optuna.storages.journal import JournalFileBackend, JournalStorage

@@ -43,6 +43,20 @@ def parse_sets(items) -> dict:
     return out
 
 
+def int_option(option, minimum: int = 1):
+    """A parser of an integer option (``int(text)``) that is at least ``minimum``;
+    bad values raise ScenarioError naming the option."""
+    def parse(text):
+        try:
+            v = int(text)
+        except ValueError:
+            raise ScenarioError(option, f"expected an integer, got {text!r}") from None
+        if v < minimum:
+            raise ScenarioError(option, f"expected an integer >= {minimum}, got {v}")
+        return v
+    return parse
+
+
 def check_output_dir(path, option: str) -> Path:
     """A folder that exists or can be created, checked before the run (so that
     a long run does not end in an unwritable output)."""

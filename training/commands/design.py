@@ -34,22 +34,10 @@ from pathlib import Path
 
 from envs.physics.params import ScenarioError
 
-from . import add_set_argument, check_output_dir, parse_sets
+from . import add_set_argument, check_output_dir, int_option, parse_sets
 from .evaluate import positive_int
 
 HELP = "multi-objective design search (Optuna NSGA-II): Pareto front, sensitivity map, rigid re-check"
-
-
-def _nonneg_int(option):
-    def parse(text):
-        try:
-            v = int(text)
-        except ValueError:
-            raise ScenarioError(option, f"expected an integer, got {text!r}") from None
-        if v < 0:
-            raise ScenarioError(option, f"expected an integer >= 0, got {v}")
-        return v
-    return parse
 
 
 def add_arguments(p) -> None:
@@ -100,7 +88,7 @@ def _options(args):
         raise ScenarioError("--suite", f"unknown suite {args.suite!r}; expected one of {', '.join(sc.suite_names())}")
     entries = sc.suite(args.suite, space.base)
     if args.episodes is not None:
-        n = _nonneg_int("--episodes")(args.episodes)
+        n = int_option("--episodes", 0)(args.episodes)
         if n == 0:
             raise ScenarioError("--episodes", "the suite would be empty: give N >= 1")
         if n > len(entries):
@@ -128,9 +116,9 @@ def _options(args):
     return dict(space=space, objectives=objectives, controller=controller, entries=entries, map_keys=mk,
                 laws=laws, out=out, storage=storage,
                 trials=positive_int("--trials")(args.trials), population=positive_int("--population")(args.population),
-                workers=positive_int("--workers")(args.workers), seed=_nonneg_int("--seed")(args.seed),
-                map_points=_nonneg_int("--map-points")(args.map_points),
-                rigid_n=_nonneg_int("--rigid-episodes")(args.rigid_episodes),
+                workers=positive_int("--workers")(args.workers), seed=int_option("--seed", 0)(args.seed),
+                map_points=int_option("--map-points", 0)(args.map_points),
+                rigid_n=int_option("--rigid-episodes", 0)(args.rigid_episodes),
                 tune_n=positive_int("--tune-episodes")(args.tune_episodes))
 
 
@@ -141,7 +129,7 @@ def run(args) -> int:
 
     from .. import design as D
     from .. import design_report as R
-    from ..evaluate import Evaluator
+    from ..evaluate import Evaluator, csv_text
     from ..pareto import hypervolume, reference_point
     o = _options(args)
     space, objectives, entries, out = o["space"], o["objectives"], o["entries"], o["out"]
@@ -198,13 +186,13 @@ def run(args) -> int:
                 rigid += R.rigid_check(space, lab, v, coef, rows_d, entries, min(o["rigid_n"], len(entries)))
             charts.append(R.entry_chart(space, lab, v, coef, rows_d, entries, out / f"entry_{lab}.png"))
         if rigid:
-            atomic_write_text(out / "rigid_check.csv", R._csv_text(rigid, list(rigid[0])))
+            atomic_write_text(out / "rigid_check.csv", csv_text(rigid, list(rigid[0])))
 
         if o["map_keys"] and o["map_points"]:
             grid = R.sensitivity_grid(space, o["map_keys"], labelled[0][1], entries, o["controller"],
                                       o["map_points"], ev, progress)
             cols = [*o["map_keys"], *D.METRICS, "failures", "invalid_reason"]
-            atomic_write_text(out / "sensitivity.csv", R._csv_text(grid["rows"], cols))
+            atomic_write_text(out / "sensitivity.csv", csv_text(grid["rows"], cols))
             R.save_figure(R.heatmap_figure(grid, o["map_keys"]), out / "sensitivity.png")
 
         comparison = []
@@ -212,7 +200,7 @@ def run(args) -> int:
             mounts = [("base", space.base_values())] + [(lab, v) for lab, v, _ in labelled]
             comparison = R.semi_active_comparison(space, mounts, entries, entries[:o["tune_n"]], o["laws"], ev,
                                                   args.policy, progress)
-            atomic_write_text(out / "semi_active.csv", R._csv_text(comparison, list(comparison[0])))
+            atomic_write_text(out / "semi_active.csv", csv_text(comparison, list(comparison[0])))
 
     command = "terminal-entry design " + " ".join(shlex.quote(a) for a in sys.argv[2:]) \
         if len(sys.argv) > 1 and sys.argv[1] == "design" else "terminal-entry design ..."

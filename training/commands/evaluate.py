@@ -26,7 +26,7 @@ import os
 
 from envs.physics.params import ScenarioError
 
-from . import check_output_dir
+from . import check_output_dir, int_option
 
 HELP = "evaluate a controller on a scenario suite: per-episode CSV and summary JSON with CIs"
 
@@ -44,15 +44,7 @@ def default_workers(agent: str | None = None) -> int:
 
 
 def positive_int(option):
-    def parse(text):
-        try:
-            v = int(text)
-        except ValueError:
-            raise ScenarioError(option, f"expected an integer, got {text!r}") from None
-        if v < 1:
-            raise ScenarioError(option, f"expected an integer >= 1, got {v}")
-        return v
-    return parse
+    return int_option(option, 1)
 
 
 def add_common(p, suite_default="test") -> None:

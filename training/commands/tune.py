@@ -45,7 +45,7 @@ def _worker(kw):
 def run(args) -> int:
     from .train import _int
     from .. import train as T
-    from ..tune import make_storage, tune
+    from ..tune import make_storage, run_workers, tune
     algo = args.algo.lower()
     T.algo_class(algo)
     kw = dict(algo=algo, trials=_int("--trials")(args.trials), storage=args.storage, study_name=args.study_name,
@@ -64,15 +64,7 @@ def run(args) -> int:
     if workers == 1:
         study = tune(**kw)
     else:
-        import multiprocessing as mp
-        ctx = mp.get_context("spawn")
-        procs = [ctx.Process(target=_worker, args=(kw,)) for _ in range(workers)]
-        for p in procs:
-            p.start()
-        for p in procs:
-            p.join()
-        if any(p.exitcode != 0 for p in procs):
-            raise RuntimeError(f"a tuning worker failed (exit codes {[p.exitcode for p in procs]})")
+        run_workers(_worker, [kw] * workers, "tuning worker")
         study = tune(**{**kw, "trials": 0})
     from optuna.trial import TrialState
     done = study.get_trials(deepcopy=False, states=(TrialState.COMPLETE,))
