@@ -18,11 +18,16 @@ from .base import Controller, Quantities
 __all__ = ["Passive", "AsymmetricPassive", "deflecting"]
 
 
-def _coefficient(name, v):
+def positive(name, v, what: str = "expected a finite number > 0"):
+    """``float(v)``, checked finite and > 0 (a ValueError naming ``name``)."""
     v = float(v)
     if not math.isfinite(v) or v <= 0.0:
-        raise ValueError(f"{name}: a damper coefficient must be a finite number > 0 N s/m, got {v!r}")
+        raise ValueError(f"{name}: {what}, got {v!r}")
     return v
+
+
+def _coefficient(name, v):
+    return positive(name, v, "a damper coefficient must be a finite number > 0 N s/m")
 
 
 def deflecting(q: Quantities) -> np.ndarray:

@@ -16,21 +16,12 @@ env)`` etc. load the tuned values from ``models/baselines/tuned.json``.
 """
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from .base import Controller
-from .passive import deflecting
+from .passive import deflecting, positive
 
 __all__ = ["BalanceLogic", "ForceLimit", "Skyhook"]
-
-
-def _positive(name, v):
-    v = float(v)
-    if not math.isfinite(v) or v <= 0.0:
-        raise ValueError(f"{name}: expected a finite number > 0, got {v!r}")
-    return v
 
 
 def _off(d_off, plant):
@@ -81,8 +72,8 @@ class BalanceLogic(Controller):
 
     def __init__(self, gain: float = 1.0, d_off: float | None = None):
         super().__init__()
-        self.gain = _positive("gain", gain)
-        self.d_off = None if d_off is None else _positive("d_off", d_off)
+        self.gain = positive("gain", gain)
+        self.d_off = None if d_off is None else positive("d_off", d_off)
 
     def damper(self, q, state):
         pl = self.plant
@@ -119,7 +110,7 @@ class ForceLimit(Controller):
 
     def __init__(self, force_limit: float = 5000.0):
         super().__init__()
-        self.force_limit = _positive("force_limit", force_limit)
+        self.force_limit = positive("force_limit", force_limit)
 
     def damper(self, q, state):
         pl = self.plant
@@ -165,8 +156,8 @@ class Skyhook(Controller):
 
     def __init__(self, c_sky: float = 1.0e5, d_off: float | None = None):
         super().__init__()
-        self.c_sky = _positive("c_sky", c_sky)
-        self.d_off = None if d_off is None else _positive("d_off", d_off)
+        self.c_sky = positive("c_sky", c_sky)
+        self.d_off = None if d_off is None else positive("d_off", d_off)
 
     def damper(self, q, state):
         pl = self.plant

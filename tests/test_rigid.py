@@ -60,6 +60,19 @@ def runs():
 # kinematics of the gap
 
 
+def _accelerated(z, acc, accT):
+    """dt -> the state z advanced by dt at constant accelerations (acc of the
+    chain, accT of the trumpet): for finite differences of gap rates."""
+    def at(dt):
+        zz = z.copy()
+        zz[Lo.S_PHI:Lo.S_PHI + 3] += dt * z[Lo.S_DPHI:Lo.S_DPHI + 3] + 0.5 * dt * dt * acc
+        zz[Lo.S_DPHI:Lo.S_DPHI + 3] += dt * acc
+        zz[Lo.S_PHIT] += dt * z[Lo.S_DPHIT] + 0.5 * dt * dt * accT
+        zz[Lo.S_DPHIT] += dt * accT
+        return zz
+    return at
+
+
 def _states(s, n=40, seed=0):
     """States along a rigid run (near and in contact) with random rates."""
     res = simulate(s)
@@ -119,14 +132,7 @@ def test_gap_acceleration_matches_finite_difference_of_gap_rate(case):
     for t, z in _states(s, 40, seed=case):
         acc = rng.normal(size=3)
         accT = rng.normal()
-
-        def at(dt):
-            zz = z.copy()
-            zz[Lo.S_PHI:Lo.S_PHI + 3] += dt * z[Lo.S_DPHI:Lo.S_DPHI + 3] + 0.5 * dt * dt * acc
-            zz[Lo.S_DPHI:Lo.S_DPHI + 3] += dt * acc
-            zz[Lo.S_PHIT] += dt * z[Lo.S_DPHIT] + 0.5 * dt * dt * accT
-            zz[Lo.S_DPHIT] += dt * accT
-            return zz
+        at = _accelerated(z, acc, accT)
 
         for side in range(2):
             sigs = []
@@ -196,14 +202,7 @@ def test_gap_acceleration_point_features_finite_difference():
             assert int(g[R.G_FEAT]) == feature, (target, g[R.G_FEAT])
             acc = rng.normal(size=3)
             accT = rng.normal()
-
-            def at(dt):
-                zz = z.copy()
-                zz[Lo.S_PHI:Lo.S_PHI + 3] += dt * z[Lo.S_DPHI:Lo.S_DPHI + 3] + 0.5 * dt * dt * acc
-                zz[Lo.S_DPHI:Lo.S_DPHI + 3] += dt * acc
-                zz[Lo.S_PHIT] += dt * z[Lo.S_DPHIT] + 0.5 * dt * dt * accT
-                zz[Lo.S_DPHIT] += dt * accT
-                return zz
+            at = _accelerated(z, acc, accT)
             fd = (R.gap_rate(p, t + h, at(h), side)[1] - R.gap_rate(p, t - h, at(-h), side)[1]) / (2 * h)
             an = R.gap_acceleration(p, t, z, side, acc[0], accT)
             assert abs(fd - an) <= 1e-5 * (1.0 + abs(an)), (feature, fd, an)
