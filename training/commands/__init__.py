@@ -43,12 +43,13 @@ def parse_sets(items) -> dict:
     return out
 
 
-def int_option(option, minimum: int = 1):
-    """A parser of an integer option (``int(text)``) that is at least ``minimum``;
-    bad values raise ScenarioError naming the option."""
+def int_option(option, minimum: int = 1, exponent: bool = False):
+    """A parser of an integer option that is at least ``minimum``; bad values
+    raise ScenarioError naming the option. ``exponent``: also take ``2e6``
+    (through float, for timestep counts)."""
     def parse(text):
         try:
-            v = int(text)
+            v = int(float(text)) if exponent else int(text)
         except ValueError:
             raise ScenarioError(option, f"expected an integer, got {text!r}") from None
         if v < minimum:

@@ -21,21 +21,13 @@ from __future__ import annotations
 
 from envs.physics.params import ScenarioError
 
-from . import check_output_dir
+from . import check_output_dir, int_option
 
 HELP = "train a Stable-Baselines3 policy (PPO, SAC, TD3, A2C); resumable; validation-suite evaluations"
 
 
 def _int(option, minimum=1):
-    def parse(text):
-        try:
-            v = int(float(text))
-        except ValueError:
-            raise ScenarioError(option, f"expected an integer, got {text!r}") from None
-        if v < minimum:
-            raise ScenarioError(option, f"expected an integer >= {minimum}, got {v}")
-        return v
-    return parse
+    return int_option(option, minimum, exponent=True)
 
 
 def add_arguments(p) -> None:
