@@ -37,8 +37,8 @@ from typing import Any
 
 import numpy as np
 
-from envs import core as C
-from envs.physics import layout as Lo
+from terminal_entry.envs import core as C
+from terminal_entry.envs.physics import layout as Lo
 
 __all__ = ["Controller", "ObservationView", "Quantities", "Plant", "plant_of", "find_core",
            "damper_actions", "action_dampers", "mode_of_length"]

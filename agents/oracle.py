@@ -122,8 +122,8 @@ import numpy as np
 from numba import njit, prange
 from scipy.optimize import linprog, minimize
 
-from envs import core as C
-from envs.physics import layout as Lo
+from terminal_entry.envs import core as C
+from terminal_entry.envs.physics import layout as Lo
 
 ORACLE_VERSION = 1
 DEFAULT_CACHE_DIR = Path(__file__).resolve().parents[1] / "models" / "oracle_cache"
@@ -441,9 +441,9 @@ def controller_schedules(spec: str, entries: Sequence[Mapping], core: C.EnvCore)
     batched :func:`agents.rollout.rollout`), or None if the controller cannot
     be built here (e.g. its tuned parameters do not exist yet)."""
     try:
-        from agents import make_agent
-        from agents.rollout import rollout
-        from envs.terminal_entry import TerminalEntryEnv
+        from terminal_entry.agents import make_agent
+        from terminal_entry.agents.rollout import rollout
+        from terminal_entry.envs.terminal_entry import TerminalEntryEnv
         kw = env_kwargs_of(core)
         agent = make_agent(spec, TerminalEntryEnv(distribution=None, **kw))
     except Exception:                      # not tuned yet, unknown name, agents/ incomplete
@@ -625,7 +625,7 @@ def optimize_schedule(core: C.EnvCore, entry: Mapping, settings: OracleSettings 
 def _core_of(env) -> C.EnvCore:
     if env is None:
         return C.EnvCore(distribution=None)
-    from agents.base import find_core
+    from terminal_entry.agents.base import find_core
     core = find_core(env)
     if core is None:
         raise ValueError(f"oracle: expected a TerminalEntry-v0 environment (single, vector or SB3), "
@@ -636,7 +636,7 @@ def _core_of(env) -> C.EnvCore:
 def _tuned_fingerprint() -> str:
     """Hash of the tuned baselines' file (the controllers' warm starts depend on it)."""
     try:
-        from agents import TUNED_PATH
+        from terminal_entry.agents import TUNED_PATH
         return hashlib.sha256(Path(TUNED_PATH).read_bytes()).hexdigest()[:16]
     except Exception:
         return "none"
@@ -677,7 +677,7 @@ def parse_settings(arg: str | OracleSettings | None) -> OracleSettings:
 
 
 try:
-    from agents.base import Controller as _ControllerBase
+    from terminal_entry.agents.base import Controller as _ControllerBase
 except Exception:                          # agents.base not importable: a plain object
     _ControllerBase = object
 

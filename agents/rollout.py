@@ -28,7 +28,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from envs.scenarios import build_scenario
+from terminal_entry.envs.scenarios import build_scenario
 
 __all__ = ["rollout", "mean_return", "RolloutResult", "Schedule", "scenario_duration"]
 
@@ -93,7 +93,7 @@ def rollout(controller, scenarios, *, env_kwargs: dict | None = None, chunk: int
     noise the draws depend on the chunking (each row's generator is seeded by
     its position); without noise the result is exact and order-independent.
     """
-    from envs.vector import TerminalEntryVectorEnv
+    from terminal_entry.envs.vector import TerminalEntryVectorEnv
 
     scenarios = [dict(s) for s in scenarios]
     n = len(scenarios)

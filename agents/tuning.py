@@ -47,7 +47,7 @@ from pathlib import Path
 import numpy as np
 from scipy import optimize
 
-from envs.scenarios import suite, suite_fingerprint
+from terminal_entry.envs.scenarios import suite, suite_fingerprint
 
 from . import TUNED_LAWS, TUNED_PATH
 from .base import Plant
@@ -302,7 +302,7 @@ def tune(name: str, n_scenarios: int = DEFAULT_N, seed: int = DEFAULT_SEED, *, e
     fresh one)."""
     if name not in TUNED_LAWS:
         raise ValueError(f"tune: unknown law {name!r}; tunable: {', '.join(TUNED_LAWS)}")
-    from envs.core import EnvCore
+    from terminal_entry.envs.core import EnvCore
     kw = dict(env_kwargs or {})
     plant = Plant.from_core(EnvCore(**{**kw, "distribution": None}))
     idx, entries = train_sample(n_scenarios, seed, kw.get("params"))
@@ -357,7 +357,7 @@ def _write_sweep(out_dir: Path, coefs, sweep, entry):
 def _suite_means(tuned: dict, env_kwargs=None) -> dict:
     """Mean return of each tuned law (and the nominal passive) on the whole train suite."""
     from . import make_agent
-    from envs.core import EnvCore
+    from terminal_entry.envs.core import EnvCore
     plant = Plant.from_core(EnvCore(**{**(env_kwargs or {}), "distribution": None}))
     entries = suite("train", (env_kwargs or {}).get("params"))
     out = {}

@@ -19,7 +19,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 from conftest import VECTOR_NAMES, VECTORS_DIR, vector_scenario  # noqa: E402
 
-from envs.physics.run import simulate  # noqa: E402
+from terminal_entry.envs.physics.run import simulate  # noqa: E402
 
 
 def main() -> int:

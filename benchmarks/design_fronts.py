@@ -11,10 +11,10 @@ from pathlib import Path
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from envs.physics.run import atomic_write_text
-from training.design import minimized
-from training.design_report import save_figure
-from training.pareto import hypervolume, reference_point
+from terminal_entry.envs.physics.run import atomic_write_text
+from terminal_entry.training.design import minimized
+from terminal_entry.training.design_report import save_figure
+from terminal_entry.training.pareto import hypervolume, reference_point
 
 OBJ = ("peak_mean", "energy_out")
 KEYS = ("trumpet.spring.stiffness", "trumpet.damper.coefficient")

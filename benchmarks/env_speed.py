@@ -29,7 +29,7 @@ sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."
 
 import gymnasium as gym  # noqa: E402
 
-import envs  # noqa: E402,F401  (registers TerminalEntry-v0)
+import terminal_entry  # noqa: E402,F401  (registers TerminalEntry-v0)
 
 
 class Rate:
@@ -121,7 +121,7 @@ def main(argv=None):
 
     # ---- vector environment vs CartPoleVectorEnv
     from gymnasium.envs.classic_control.cartpole import CartPoleVectorEnv
-    from envs.vector import TerminalEntryVectorEnv
+    from terminal_entry.envs.vector import TerminalEntryVectorEnv
     n = args.num_envs
     cp = CartPoleVectorEnv(num_envs=n)
     tv = TerminalEntryVectorEnv(n)
@@ -137,7 +137,7 @@ def main(argv=None):
           f"({r_tv[0] * n:.0f} env steps/s)")
     print(f"         ratio (target >= 0.1)   {r_tv[0] / r_cp[0]:13.4f}  {r_tv[1] / r_cp[1]:13.4f}")
     # where the time goes: the physics alone (one compiled call, all rows, no Python)
-    from envs import core as C
+    from terminal_entry.envs import core as C
     tv.reset(seed=0)
     act = np.ones(n, dtype=np.bool_)
     k = 0
@@ -153,7 +153,7 @@ def main(argv=None):
     if args.sb3:
         from stable_baselines3.common.env_util import make_vec_env
         from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
-        from envs.vector import SB3VecEnv
+        from terminal_entry.envs.vector import SB3VecEnv
         for m in args.sb3_envs:
             acts = np.zeros((m, 1), np.float32)
             native = SB3VecEnv(m)

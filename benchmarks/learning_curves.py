@@ -10,9 +10,9 @@ import json
 import sys
 from pathlib import Path
 
-from training.design_report import save_figure
-from training.evaluate import Evaluator, suite_entries
-from training.plots import learning_curve_figure
+from terminal_entry.training.design_report import save_figure
+from terminal_entry.training.evaluate import Evaluator, suite_entries
+from terminal_entry.training.plots import learning_curve_figure
 
 
 def main(models="models") -> int:

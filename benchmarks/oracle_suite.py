@@ -40,9 +40,9 @@ sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."
 
 import numpy as np  # noqa: E402
 
-from agents import oracle as O  # noqa: E402
-from envs import core as C  # noqa: E402
-from envs import scenarios as S  # noqa: E402
+from terminal_entry.agents import oracle as O  # noqa: E402
+from terminal_entry.envs import core as C  # noqa: E402
+from terminal_entry.envs import scenarios as S  # noqa: E402
 
 THRESHOLD_PCT = 0.5
 

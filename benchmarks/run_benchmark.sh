@@ -32,8 +32,8 @@ if [[ -z "${EPISODES:-}" ]]; then
     # the oracle's cached schedules for the suite (the same key as agents.make_agent("oracle"))
     MISSING=$("$PY" - "${SUITE:-test}" <<'PYEOF'
 import sys
-import training.evaluate as E
-from agents.oracle import DEFAULT_CACHE_DIR, OracleSettings, cache_key
+import terminal_entry.training.evaluate as E
+from terminal_entry.agents.oracle import DEFAULT_CACHE_DIR, OracleSettings, cache_key
 env = E.make_env()
 entries = E.suite_entries(sys.argv[1])
 print(sum(not (DEFAULT_CACHE_DIR / f"{cache_key(env.core, e, OracleSettings())}.json").is_file()

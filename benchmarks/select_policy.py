@@ -18,10 +18,10 @@ from pathlib import Path
 
 import numpy as np
 
-from envs.physics.run import atomic_write_text
-from training.benchmark import model_files
-from training.evaluate import Evaluator, suite_entries
-from training.stats import bootstrap_ci, paired_difference_ci
+from terminal_entry.envs.physics.run import atomic_write_text
+from terminal_entry.training.benchmark import model_files
+from terminal_entry.training.evaluate import Evaluator, suite_entries
+from terminal_entry.training.stats import bootstrap_ci, paired_difference_ci
 
 LAWS = ("best-passive", "skyhook", "balance", "force-limit", "asymmetric-passive")
 

@@ -42,10 +42,10 @@ import numpy as np  # noqa: E402
 def kernel_times(repeats: int):
     """(simulated seconds, [wall seconds of each repeat]) of step.advance over
     the whole reference entry; the first (warm-up) call is not counted."""
-    from envs.physics import layout as Lo
-    from envs.physics.pack import initial_state, pack
-    from envs.physics.params import load_scenario
-    from envs.physics.step import advance, new_work
+    from terminal_entry.envs.physics import layout as Lo
+    from terminal_entry.envs.physics.pack import initial_state, pack
+    from terminal_entry.envs.physics.params import load_scenario
+    from terminal_entry.envs.physics.step import advance, new_work
 
     s = load_scenario("reference", {"contact.model": "compliant"})
     p = pack(s)
@@ -70,8 +70,8 @@ def kernel_times(repeats: int):
 
 
 def simulate_times(repeats: int):
-    from envs.physics.params import load_scenario
-    from envs.physics.run import simulate
+    from terminal_entry.envs.physics.params import load_scenario
+    from terminal_entry.envs.physics.run import simulate
 
     s = load_scenario("reference", {"contact.model": "compliant"})
     walls = []
@@ -85,8 +85,8 @@ def simulate_times(repeats: int):
 
 
 def rigid_time(repeats: int):
-    from envs.physics.params import load_scenario
-    from envs.physics.run import simulate
+    from terminal_entry.envs.physics.params import load_scenario
+    from terminal_entry.envs.physics.run import simulate
 
     s = load_scenario("reference", {"contact.model": "rigid"})
     walls = []

@@ -25,7 +25,7 @@ import time
 def measure(algo: str, timesteps: int, n_envs: int | None, torch_threads: int, seed: int = 0) -> dict:
     import numba
     import torch
-    from training import train as T
+    from terminal_entry.training import train as T
     torch.set_num_threads(torch_threads)
     numba.set_num_threads(min(torch_threads, numba.config.NUMBA_NUM_THREADS))   # as terminal-entry train
     cfg = T.resolve_config(algo, T.load_config(algo), n_envs, timesteps)
@@ -97,7 +97,7 @@ def main(argv=None) -> int:
     print(f"  policy update (model.train)       {r['update_s']:7.2f} s  {100 * r['update_share']:5.1f} %")
     print(f"  rest (inference, buffers, loop)             {100 * r['rest_share']:5.1f} %")
     if a.json:
-        from training.train import atomic_write_text
+        from terminal_entry.training.train import atomic_write_text
         atomic_write_text(a.json, json.dumps(r, indent=2) + "\n")
     return 0
 

@@ -1,7 +1,7 @@
 """Terminal entry of detachable ropeway vehicles: the simulator (``envs.physics``)
 and the Gymnasium environment ``TerminalEntry-v0``, registered on import::
 
-    import envs, gymnasium as gym
+    import terminal_entry, gymnasium as gym
     env = gym.make("TerminalEntry-v0")
     venv = gym.make_vec("TerminalEntry-v0", num_envs=64, vectorization_mode="vector_entry_point")
 """
@@ -12,8 +12,8 @@ ENV_ID = "TerminalEntry-v0"
 if ENV_ID not in registry:
     register(
         id=ENV_ID,
-        entry_point="envs.terminal_entry:TerminalEntryEnv",
-        vector_entry_point="envs.vector:TerminalEntryVectorEnv",
+        entry_point="terminal_entry.envs.terminal_entry:TerminalEntryEnv",
+        vector_entry_point="terminal_entry.envs.vector:TerminalEntryVectorEnv",
         # episodes end by termination (the sheave leaves the rail): no time limit
         max_episode_steps=None,
     )

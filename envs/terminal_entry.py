@@ -169,7 +169,7 @@ class TerminalEntryEnv(gym.Env):
     ## Arguments
 
     ```python
-    import envs, gymnasium as gym
+    import terminal_entry, gymnasium as gym
     env = gym.make("TerminalEntry-v0", params="gondola", observation="sensors")
     ```
 

@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 
-from envs.physics.params import NUMERICS_DEFAULTS, load_scenario
+from terminal_entry.envs.physics.params import NUMERICS_DEFAULTS, load_scenario
 
 # The shared contract's vectors (../shared/vectors next to the repository) when
 # present, else the copy in tests/vectors (a clean clone on its own).
@@ -42,7 +42,7 @@ def v3():
 
 def cli(capsys, *argv):
     """Run the terminal-entry command in-process: (exit status, stdout, stderr)."""
-    from training.cli import main
+    from terminal_entry.training.cli import main
     rc = main([str(a) for a in argv])
     out, err = capsys.readouterr()
     return rc, out, err

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import copy
 
-from envs.physics.params import PARAMS_DIR, parameter_set
+from terminal_entry.envs.physics.params import PARAMS_DIR, parameter_set
 
 HANGER_SETS = ("reference", "chair", "gondola", "gondola_double")
 _FALLBACK_HANGER = {"reference": "articulated", "chair": "rigid", "gondola": "articulated",

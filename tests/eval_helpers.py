@@ -7,7 +7,7 @@ import importlib.util
 def save_random_ppo(path, observation: str = "full") -> str:
     """An untrained PPO MLP policy of TerminalEntry-v0 saved to ``path``."""
     from stable_baselines3 import PPO
-    from training.evaluate import make_env
+    from terminal_entry.training.evaluate import make_env
     env = make_env({"observation": observation} if observation != "full" else {})
     PPO("MlpPolicy", env, n_steps=64, batch_size=32, seed=0, device="cpu").save(path)
     return str(path)

@@ -7,15 +7,15 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-import envs  # noqa: F401  (registers TerminalEntry-v0)
-from envs.scenarios import suite
-from envs.vector import SB3VecEnv, TerminalEntryVectorEnv
+import terminal_entry  # noqa: F401  (registers TerminalEntry-v0)
+from terminal_entry.envs.scenarios import suite
+from terminal_entry.envs.vector import SB3VecEnv, TerminalEntryVectorEnv
 
-from agents import (TUNED_LAWS, BalanceLogic, Controller, ForceLimit, Passive, Skyhook, known_agents,
+from terminal_entry.agents import (TUNED_LAWS, BalanceLogic, Controller, ForceLimit, Passive, Skyhook, known_agents,
                     load_tuned, make_agent, tuned_params)
-from agents.base import ObservationView, Plant, action_dampers, plant_of
-from agents.rollout import Schedule, rollout
-from agents.tuning import Objective, train_sample, tune_best_passive
+from terminal_entry.agents.base import ObservationView, Plant, action_dampers, plant_of
+from terminal_entry.agents.rollout import Schedule, rollout
+from terminal_entry.agents.tuning import Objective, train_sample, tune_best_passive
 
 LOCAL = ["passive", "passive:5000", "best-passive", "asymmetric-passive", "balance", "force-limit",
          "skyhook"]
@@ -299,7 +299,7 @@ def test_sb3_agent_round_trip_and_normalization(tmp_path):
     from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
     from eval_helpers import save_random_ppo
-    from training.evaluate import make_env
+    from terminal_entry.training.evaluate import make_env
 
     path = tmp_path / "model.zip"
     save_random_ppo(path)

@@ -15,11 +15,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-import envs.physics.run as run_module
-import training.plots as plots_module
-from envs.physics.run import simulate
-from training.cli import main
-from training.study import STUDY_ENTRIES
+import terminal_entry.envs.physics.run as run_module
+import terminal_entry.training.plots as plots_module
+from terminal_entry.envs.physics.run import simulate
+from terminal_entry.training.cli import main
+from terminal_entry.training.study import STUDY_ENTRIES
 
 MODEL_COLUMNS = ["t", "x", "phi_1", "dphi_1", "phi_2", "dphi_2", "phi_3", "dphi_3", "phi_T", "dphi_T",
                  "F_N", "F_x", "F_y", "d", "E_vehicle", "E_trumpet", "E_contact", "W_damper",
@@ -233,7 +233,7 @@ def test_mouth_too_narrow_leaves_no_file(capsys, tmp_path):
 
 
 def test_blow_up_is_one_line_and_no_file(capsys, tmp_path, monkeypatch):
-    from envs.physics.run import SimulationError
+    from terminal_entry.envs.physics.run import SimulationError
 
     def blow_up(*a, **k):
         raise SimulationError("the simulation blew up (non-finite state) after t = 1.2 s, phi_1 = 0.1")

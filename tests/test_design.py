@@ -15,8 +15,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from conftest import cli  # noqa: E402  (shared test helpers)
-from training import design as D
-from training.pareto import hypervolume, non_dominated, reference_point
+from terminal_entry.training import design as D
+from terminal_entry.training.pareto import hypervolume, non_dominated, reference_point
 
 pytest.importorskip("optuna")
 
@@ -92,8 +92,8 @@ def test_cli_bad_input_exits_2_with_one_line(capsys, tmp_path):
 def test_nsga2_front_reaches_the_dense_grid_front(tmp_path):
     """Two keys, small enough to grid-search: NSGA-II's front has at least
     0.98 of the hypervolume of a 15 x 15 grid's, same reference point."""
-    from envs import scenarios as sc
-    from training.evaluate import Evaluator
+    from terminal_entry.envs import scenarios as sc
+    from terminal_entry.training.evaluate import Evaluator
     space = D.DesignSpace.build([D.parse_vary(STIFF), D.parse_vary(DAMP)])
     entries = sc.suite("train", space.base)[:4]
     objectives = ("peak_mean", "energy_out")
@@ -120,7 +120,7 @@ def test_nsga2_front_reaches_the_dense_grid_front(tmp_path):
 # shared storage: two workers, kill and resume, the whole report
 
 def _design_cmd(out, trials, *extra):
-    return [sys.executable, "-m", "training.cli", "design", "--vary", STIFF, "--vary", DAMP, "--episodes", "2",
+    return [sys.executable, "-m", "terminal_entry.training.cli", "design", "--vary", STIFF, "--vary", DAMP, "--episodes", "2",
             "--trials", str(trials), "--population", "8", "--out", str(out), "--no-progress", *extra]
 
 
@@ -154,7 +154,7 @@ def test_two_workers_share_one_study_and_the_report_is_complete(tmp_path):
                  "sensitivity.png", "rigid_check.csv", "semi_active.csv", "entry_D1.png", "summary.md"):
         assert (out / name).is_file(), name
     designs = json.loads((out / "designs.json").read_text())
-    from envs.physics.params import load_scenario
+    from terminal_entry.envs.physics.params import load_scenario
     d1 = load_scenario(out / "design_D1.yaml")                # a valid scenario file
     assert d1.data["trumpet"]["spring"]["stiffness"] == pytest.approx(
         designs["D1"]["values"]["trumpet.spring.stiffness"])
@@ -208,7 +208,7 @@ def test_controller_retuned_per_candidate_is_at_least_the_mountings_own_damper()
     """--controller best-passive re-tunes the constant coefficient for each
     candidate mounting: never worse than the mounting's own coefficient on
     the entries it is tuned on, and inside the damper range."""
-    from envs import scenarios as sc
+    from terminal_entry.envs import scenarios as sc
     space = D.DesignSpace.build([D.parse_vary(STIFF)])
     entries = sc.suite("train", space.base)[:3]
     values = {space.keys[0]: 15000.0}

@@ -12,12 +12,12 @@ import gymnasium as gym
 from gymnasium.utils.env_checker import check_env
 from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
-import envs
-from envs import core as C
-from envs.physics import layout as Lo
-from envs.physics.params import ScenarioError, load_scenario
-from envs.physics.run import simulate
-from envs.terminal_entry import TerminalEntryEnv
+from terminal_entry import envs
+from terminal_entry.envs import core as C
+from terminal_entry.envs.physics import layout as Lo
+from terminal_entry.envs.physics.params import ScenarioError, load_scenario
+from terminal_entry.envs.physics.run import simulate
+from terminal_entry.envs.terminal_entry import TerminalEntryEnv
 
 from env_helpers import HANGER_SETS, hanger_params
 
@@ -50,8 +50,8 @@ def random_actions(n=64, seed=0, lo=-1.0, hi=1.0):
 
 def test_registered_on_import():
     spec = gym.spec("TerminalEntry-v0")
-    assert spec.entry_point == "envs.terminal_entry:TerminalEntryEnv"
-    assert spec.vector_entry_point == "envs.vector:TerminalEntryVectorEnv"
+    assert spec.entry_point == "terminal_entry.envs.terminal_entry:TerminalEntryEnv"
+    assert spec.vector_entry_point == "terminal_entry.envs.vector:TerminalEntryVectorEnv"
     env = gym.make("TerminalEntry-v0")
     assert isinstance(env.unwrapped, TerminalEntryEnv)
     # default: the reference set, compliant contact
@@ -60,7 +60,7 @@ def test_registered_on_import():
 
 
 def test_make_vec_and_sb3_make_vec_env():
-    from envs.vector import TerminalEntryVectorEnv
+    from terminal_entry.envs.vector import TerminalEntryVectorEnv
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         venv = gym.make_vec("TerminalEntry-v0", num_envs=3, vectorization_mode="vector_entry_point",
@@ -194,8 +194,8 @@ def test_reference_energy_is_the_design_swing():
     _, info = env.reset(seed=0, options={"swing.amplitude": 0.05, "swing.phase": 1.0})
     e_ref = info["E_ref"]
     # E_ref does not depend on the episode's swing: it is the design swing's energy
-    from envs.physics.pack import initial_state, pack
-    from envs.physics.chain import vehicle_energy
+    from terminal_entry.envs.physics.pack import initial_state, pack
+    from terminal_entry.envs.physics.chain import vehicle_energy
     s = load_scenario(None, design)
     assert e_ref == pytest.approx(vehicle_energy(pack(s), initial_state(s)), rel=1e-12)
     _, info = env.reset(seed=0, options=design)
@@ -396,7 +396,7 @@ def test_mouth_too_narrow_terminates_with_status():
 
 
 def test_suite_distribution_draws_suite_entries():
-    from envs.scenarios import suite
+    from terminal_entry.envs.scenarios import suite
     entries = suite("validation")
     env = TerminalEntryEnv(distribution="validation")
     for seed in range(3):

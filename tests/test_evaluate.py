@@ -14,8 +14,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from training import evaluate as E
-from training.stats import bootstrap_ci, paired_difference_ci
+from terminal_entry.training import evaluate as E
+from terminal_entry.training.stats import bootstrap_ci, paired_difference_ci
 
 REF = "best-passive:3000"      # a reference that needs no tuned file
 TUNED = Path(__file__).resolve().parents[1] / "models" / "baselines" / "tuned.json"

@@ -16,10 +16,10 @@ import math
 import numpy as np
 import pytest
 
-from envs.physics.chain import linear_modes
-from envs.physics.params import PARAMETER_SETS, load_scenario
-from envs.physics.run import simulate
-from training.study import PHASE_AT_MOUTH, STUDY_ENTRIES, study_scenario
+from terminal_entry.envs.physics.chain import linear_modes
+from terminal_entry.envs.physics.params import PARAMETER_SETS, load_scenario
+from terminal_entry.envs.physics.run import simulate
+from terminal_entry.training.study import PHASE_AT_MOUTH, STUDY_ENTRIES, study_scenario
 
 MARGIN = 1.2          # each ratio-type finding holds by at least 20 %
 ENTRIES = ("reference", "speed_6", "speed_1", "carrier_100", "carrier_700", "rigid")
@@ -27,7 +27,7 @@ ENTRIES = ("reference", "speed_6", "speed_1", "carrier_100", "carrier_700", "rig
 
 def _rigid_available() -> bool:
     try:
-        from envs.physics.reference import simulate_rigid  # noqa: F401
+        from terminal_entry.envs.physics.reference import simulate_rigid  # noqa: F401
     except Exception:
         return False
     return True

@@ -12,11 +12,11 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-import envs  # noqa: F401  (registers TerminalEntry-v0)
-from agents import oracle as O
-from envs import core as C
-from envs import scenarios as S
-from envs.vector import TerminalEntryVectorEnv
+import terminal_entry  # noqa: F401  (registers TerminalEntry-v0)
+from terminal_entry.agents import oracle as O
+from terminal_entry.envs import core as C
+from terminal_entry.envs import scenarios as S
+from terminal_entry.envs.vector import TerminalEntryVectorEnv
 
 # test-suite entries with trumpet contact (the damper has authority) and large
 # oracle gains at full budget (about 18 % and 15 %)
@@ -64,9 +64,9 @@ def test_warm_start_returns_are_the_controllers(core, entries, planned):
     """A controller's warm-start return (its realized schedule replayed by the
     oracle's driver) equals its own rollout's return."""
     try:
-        from agents import make_agent
-        from agents.rollout import rollout
-        from envs.terminal_entry import TerminalEntryEnv
+        from terminal_entry.agents import make_agent
+        from terminal_entry.agents.rollout import rollout
+        from terminal_entry.envs.terminal_entry import TerminalEntryEnv
         kw = O.env_kwargs_of(core)
         ctrl = make_agent("best-passive", TerminalEntryEnv(distribution=None, **kw))
     except Exception as e:          # baselines not tuned in this checkout
@@ -164,7 +164,7 @@ def test_predict_refuses_wrong_scenario(planned, entries, tmp_path):
 
 
 def test_make_agent_oracle():
-    from agents import make_agent
+    from terminal_entry.agents import make_agent
     env = gym.make("TerminalEntry-v0", distribution=None)
     ctrl = make_agent("oracle:budget_steps=5000", env)
     assert isinstance(ctrl, O.OracleController)

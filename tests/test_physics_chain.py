@@ -19,7 +19,7 @@ import numpy as np
 import pytest
 from scipy.linalg import eig
 
-from envs.physics.run import simulate
+from terminal_entry.envs.physics.run import simulate
 
 G = 9.81
 AMP = 1e-3
@@ -209,7 +209,7 @@ def test_three_body_linearized_eigenvalues(v1, mode):
 def test_modal_swing_matches_independent_linearization(v1):
     """chain.linear_modes (used for swing.amplitude/phase) agrees with the
     finite-difference linearization above, frequencies and shapes."""
-    from envs.physics.chain import linear_modes
+    from terminal_entry.envs.physics.chain import linear_modes
     veh = dict(v1.data["vehicle"], bodies=DOUBLE_BODIES,
                joints=[{"stiffness": 3000.0, "damping": 0.0}, {"stiffness": 2000.0, "damping": 0.0}])
     omega, U = linear_modes(veh)

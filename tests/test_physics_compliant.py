@@ -12,12 +12,12 @@ import math
 import numpy as np
 import pytest
 
-from envs.physics import layout as Lo
-from envs.physics.chain import locked_hanger
-from envs.physics.pack import initial_state, pack
-from envs.physics.params import Scenario, ScenarioError, load_scenario
-from envs.physics.run import SimulationError, simulate, simulate_compliant
-from envs.physics.step import advance, new_work
+from terminal_entry.envs.physics import layout as Lo
+from terminal_entry.envs.physics.chain import locked_hanger
+from terminal_entry.envs.physics.pack import initial_state, pack
+from terminal_entry.envs.physics.params import Scenario, ScenarioError, load_scenario
+from terminal_entry.envs.physics.run import SimulationError, simulate, simulate_compliant
+from terminal_entry.envs.physics.step import advance, new_work
 
 from conftest import DEFAULT_DT
 

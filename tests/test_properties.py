@@ -18,8 +18,8 @@ import numpy as np
 from hypothesis import HealthCheck, Phase, assume, given, settings
 from hypothesis import strategies as st
 
-from envs.physics.params import ScenarioError
-from envs.physics.run import SimulationError, simulate
+from terminal_entry.envs.physics.params import ScenarioError
+from terminal_entry.envs.physics.run import SimulationError, simulate
 
 from conftest import vector_scenario
 

@@ -4,11 +4,11 @@ import pickle
 import numpy as np
 import pytest
 
-from envs.physics import layout as Lo
-from envs.physics.contact import compliant_sample
-from envs.physics.pack import initial_state, pack
-from envs.physics.params import load_scenario
-from envs.render import Renderer
+from terminal_entry.envs.physics import layout as Lo
+from terminal_entry.envs.physics.contact import compliant_sample
+from terminal_entry.envs.physics.pack import initial_state, pack
+from terminal_entry.envs.physics.params import load_scenario
+from terminal_entry.envs.render import Renderer
 
 
 def _state(phi1=0.0, phiT=0.0):
@@ -78,7 +78,7 @@ def test_a_run_through_the_simulator_and_new_scenarios(renderer):
     y = initial_state(s)
     cs = np.zeros(Lo.C_SIZE)
     renderer.reset(0.0, y, scenario=s)
-    from envs.physics.run import simulate
+    from terminal_entry.envs.physics.run import simulate
     c = simulate(s).columns
     for i in range(0, len(c["t"]), 50):
         y = _state(c["phi_1"][i], c["phi_T"][i])
@@ -119,7 +119,7 @@ def test_bad_size():
 
 def test_env_rgb_array_frames():
     import gymnasium
-    import envs  # noqa: F401  (registers TerminalEntry-v0)
+    import terminal_entry  # noqa: F401  (registers TerminalEntry-v0)
     env = gymnasium.make("TerminalEntry-v0", render_mode="rgb_array")
     env.reset(seed=0)
     frames = [env.render()]
@@ -135,7 +135,7 @@ def test_env_rgb_array_frames():
 def test_record_video(tmp_path):
     import gymnasium
     from gymnasium.wrappers import RecordVideo
-    import envs  # noqa: F401
+    import terminal_entry  # noqa: F401
     env = RecordVideo(gymnasium.make("TerminalEntry-v0", render_mode="rgb_array"), str(tmp_path / "videos"),
                       episode_trigger=lambda i: True, disable_logger=True)
     env.reset(seed=0)

@@ -9,13 +9,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from envs.physics import layout as Lo
-from envs.physics import reference as R
-from envs.physics.chain import locked_hanger
-from envs.physics.pack import initial_state, pack
-from envs.physics.params import load_scenario
-from envs.physics.run import SimulationError, simulate
-from envs.physics.step import advance, new_work
+from terminal_entry.envs.physics import layout as Lo
+from terminal_entry.envs.physics import reference as R
+from terminal_entry.envs.physics.chain import locked_hanger
+from terminal_entry.envs.physics.pack import initial_state, pack
+from terminal_entry.envs.physics.params import load_scenario
+from terminal_entry.envs.physics.run import SimulationError, simulate
+from terminal_entry.envs.physics.step import advance, new_work
 
 # ../shared/vectors beside the repository, else the copy in tests/vectors
 VECTORS = Path(__file__).resolve().parents[2] / "shared" / "vectors"
@@ -167,7 +167,7 @@ def _state_at(s, xi, eta, phiT, rng):
 def test_gap_acceleration_point_features_finite_difference():
     """kappa_eff = 1/D where the sheave rolls around a point: a polyline
     station (r > 0), the mouth lip, the far end of the rail."""
-    from envs.physics.profile import F_LIP, F_RAIL_END, F_VERTEX
+    from terminal_entry.envs.physics.profile import F_LIP, F_RAIL_END, F_VERTEX
     s = rigid(V1, **{"vehicle.sheave.radius": 0.01})
     p = pack(s)
     rng = np.random.default_rng(3)

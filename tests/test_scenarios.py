@@ -7,8 +7,8 @@ import random
 import numpy as np
 import pytest
 
-from envs import scenarios as S
-from envs.physics.params import ScenarioError, load_scenario
+from terminal_entry.envs import scenarios as S
+from terminal_entry.envs.physics.params import ScenarioError, load_scenario
 
 # Exact figures never come from configs/params/reference.yaml (it may be
 # re-calibrated; the suites' carrier masses follow it). The pinned fingerprints
@@ -100,7 +100,7 @@ def test_every_suite_entry_is_valid(name):
 
 def test_riskiest_entries_simulate():
     """The entries closest to the mouth limit run through the simulator."""
-    from envs.physics.run import simulate
+    from terminal_entry.envs.physics.run import simulate
     for name in S.suite_names():
         entries = S.suite(name)
         ratio = [e["swing.amplitude"] / S.max_amplitude(S.build_scenario(e)) for e in entries]
@@ -298,7 +298,7 @@ def test_validate_checks_the_mouth_at_the_corners(pinned_base):
             S.ScenarioDistribution(**kwargs).validate(pinned_base)
         assert e.value.key == "swing.amplitude", what
     # the bound is conservative: a swing at the limit runs through the simulator
-    from envs.physics.run import simulate
+    from terminal_entry.envs.physics.run import simulate
     for phase in (0.0, 1.0, 2.0, 3.0, 4.0, 5.0):
         simulate(pinned_base, {"swing.amplitude": a0, "swing.phase": phase, "speed": 2.0})
 

@@ -19,8 +19,8 @@ import yaml
 
 pytest.importorskip("stable_baselines3")
 
-from training import train as T  # noqa: E402
-from training.cli import main  # noqa: E402
+from terminal_entry.training import train as T  # noqa: E402
+from terminal_entry.training.cli import main  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 EXE = shutil.which("terminal-entry", path=str(Path(sys.executable).parent)) or shutil.which("terminal-entry")
@@ -64,8 +64,8 @@ def test_cli_run_folder(ppo_run):
 
 def test_save_load_identical_actions(ppo_run):
     from stable_baselines3 import PPO
-    from agents import make_agent
-    from envs.vector import SB3VecEnv
+    from terminal_entry.agents import make_agent
+    from terminal_entry.envs.vector import SB3VecEnv
     env = SB3VecEnv(4)
     env.seed(5)
     obs = env.reset()
@@ -155,7 +155,7 @@ def test_resume_after_sigkill(tmp_path):
 def test_rl_zoo3_entry_point(tmp_path):
     pytest.importorskip("rl_zoo3")
     r = subprocess.run([sys.executable, "-m", "rl_zoo3.train", "--algo", "sac", "--env", "TerminalEntry-v0",
-                        "--gym-packages", "envs", "-conf", str(ROOT / "configs" / "sac.yml"), "-n", "300",
+                        "--gym-packages", "terminal_entry", "-conf", str(ROOT / "configs" / "sac.yml"), "-n", "300",
                         "--log-folder", str(tmp_path), "--eval-freq", "-1", "-params", "learning_starts:100"],
                        cwd=ROOT, env=_env(), capture_output=True, text=True, timeout=180)
     assert r.returncode == 0, r.stderr[-2000:]
@@ -216,9 +216,9 @@ def test_init_action_starts_the_policy_at_the_damper(tmp_path, algo):
     """set_initial_action: a fresh policy's deterministic action is the given
     one whatever the observation; --init-action records it in the run and
     the run starts there (one short update later it is still close)."""
-    from agents import tuned_params
-    from envs.core import damper_to_action
-    from envs.vector import SB3VecEnv
+    from terminal_entry.agents import tuned_params
+    from terminal_entry.envs.core import damper_to_action
+    from terminal_entry.envs.vector import SB3VecEnv
     rng = np.random.default_rng(0)
     fresh = T.algo_class(algo)("MlpPolicy", SB3VecEnv(2), seed=0, device="cpu")
     T.set_initial_action(fresh, 0.746)
@@ -263,8 +263,8 @@ def test_reward_baseline_is_a_per_scenario_constant_and_stateless():
     continues identically (what resume relies on)."""
     from stable_baselines3.common.vec_env import VecMonitor
 
-    from envs.vector import SB3VecEnv
-    from training.baseline_reward import PassiveBaselineReward, constant_action_rewards
+    from terminal_entry.envs.vector import SB3VecEnv
+    from terminal_entry.training.baseline_reward import PassiveBaselineReward, constant_action_rewards
     a_bp = T.damper_action("best-passive")["action"]
     base = SB3VecEnv(3)
     base.seed(0)

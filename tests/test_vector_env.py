@@ -9,10 +9,10 @@ import pytest
 import gymnasium as gym
 from gymnasium.vector import AutoresetMode
 
-import envs
-from envs.terminal_entry import TerminalEntryEnv
-from envs import core as C
-from envs.vector import PARALLEL_MIN_ROWS, SB3VecEnv, TerminalEntryVectorEnv
+from terminal_entry import envs
+from terminal_entry.envs.terminal_entry import TerminalEntryEnv
+from terminal_entry.envs import core as C
+from terminal_entry.envs.vector import PARALLEL_MIN_ROWS, SB3VecEnv, TerminalEntryVectorEnv
 
 from env_helpers import hanger_params
 

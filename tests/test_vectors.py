@@ -16,7 +16,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from envs.physics.run import simulate
+from terminal_entry.envs.physics.run import simulate
 
 from conftest import VECTOR_NAMES, VECTORS_DIR, vector_scenario
 

@@ -25,7 +25,7 @@ from __future__ import annotations
 import numpy as np
 from stable_baselines3.common.vec_env import VecEnvWrapper
 
-from envs import core as C
+from terminal_entry.envs import core as C
 
 
 def constant_action_rewards(core, scenario, action: float) -> np.ndarray:

@@ -75,7 +75,7 @@ class CheapOracle:
         self.budget_steps = int(budget_steps)
 
     def __call__(self, env):
-        from agents.oracle import OracleController, OracleSettings
+        from terminal_entry.agents.oracle import OracleController, OracleSettings
         return OracleController(env, OracleSettings(budget_steps=self.budget_steps, warm_specs=()),
                                 cache_dir=None)
 
@@ -91,7 +91,7 @@ def _sig(x: float, digits: int = 3) -> float:
 
 def damper_range(env_kwargs: Mapping | None = None) -> tuple[float, float, float]:
     """(d_min, d_max, nominal) of the environment's base scenario [N s/m]."""
-    from envs.physics import layout as Lo
+    from terminal_entry.envs.physics import layout as Lo
     env = E.make_env(env_kwargs)
     p = env.core.entry(env.core.base)[0]
     return float(p[Lo.P_DMIN]), float(p[Lo.P_DMAX]), float(p[Lo.P_D])
@@ -110,7 +110,7 @@ def passive_sweep(env_kwargs: Mapping | None = None, points: int = PASSIVE_POINT
 def law_specs() -> list[str]:
     """The named (parameterless) specs of agents.known_agents(), oracle excluded."""
     try:
-        import agents
+        from terminal_entry import agents
         known = list(agents.known_agents())
     except Exception:
         known = ["best-passive", "asymmetric-passive", "balance", "force-limit", "skyhook"]
@@ -499,7 +499,7 @@ def tuned_sweep() -> dict | None:
     ``coefficient_Ns_per_m`` and ``mean_return``), if any:
     {"coefficients", "returns", "optimum", "optimum_return", "sample"}."""
     try:
-        import agents
+        from terminal_entry import agents
         data = agents.load_tuned()
         ent = data["controllers"][E.REFERENCE]
         path = Path(agents.TUNED_PATH).parent / ent["sweep"]["file"]
@@ -594,7 +594,7 @@ def figures(ctrls, meta, histories) -> dict:
 # files
 
 def write_outputs(out: Path, ctrls, table, meta, entries, histories) -> None:
-    from envs.physics.run import atomic_write_text
+    from terminal_entry.envs.physics.run import atomic_write_text
     from .plots import atomic_write_bytes
     figs = figures(ctrls, meta, histories)          # rendered first: a failing plot writes nothing
     md = table_markdown(table, meta, ctrls)

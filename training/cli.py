@@ -15,13 +15,13 @@ import sys
 
 # name -> module with HELP, add_arguments(parser), run(args)
 COMMANDS = {
-    "simulate": "training.commands.simulate",
-    "study": "training.commands.study",
-    "evaluate": "training.commands.evaluate",
-    "benchmark": "training.commands.benchmark",
-    "train": "training.commands.train",
-    "tune": "training.commands.tune",
-    "design": "training.commands.design",
+    "simulate": "terminal_entry.training.commands.simulate",
+    "study": "terminal_entry.training.commands.study",
+    "evaluate": "terminal_entry.training.commands.evaluate",
+    "benchmark": "terminal_entry.training.commands.benchmark",
+    "train": "terminal_entry.training.commands.train",
+    "tune": "terminal_entry.training.commands.tune",
+    "design": "terminal_entry.training.commands.design",
 }
 
 EXIT_OK, EXIT_FAILED, EXIT_USAGE, EXIT_INTERRUPTED = 0, 1, 2, 130
@@ -71,8 +71,8 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv=None) -> int:
     """Run ``terminal-entry`` with ``argv`` (default ``sys.argv[1:]``); returns the exit status."""
-    from envs.physics.params import ScenarioError
-    from envs.physics.run import SimulationError
+    from terminal_entry.envs.physics.params import ScenarioError
+    from terminal_entry.envs.physics.run import SimulationError
 
     parser = build_parser()
     try:

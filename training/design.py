@@ -51,7 +51,7 @@ from typing import Mapping, Sequence
 
 import numpy as np
 
-from envs.physics.params import Scenario, ScenarioError, load_scenario
+from terminal_entry.envs.physics.params import Scenario, ScenarioError, load_scenario
 
 METRICS = {
     "peak_mean": ("minimize", "mean peak contact force", "N"),
@@ -122,7 +122,7 @@ class DesignSpace:
 
     @classmethod
     def build(cls, variables: Sequence[Variable], params=None, sets: Mapping | None = None) -> "DesignSpace":
-        from envs.scenarios import value_at
+        from terminal_entry.envs.scenarios import value_at
         base = load_scenario(params, sets or None)
         if base.data["contact"]["model"] != "compliant":
             raise ScenarioError("contact.model", "the design search runs in compliant mode (rigid is the re-check); "
@@ -220,8 +220,8 @@ def tune_controller(name: str, scenario: Scenario, entries) -> dict:
         return {"coefficient": coef}
     from scipy import optimize
 
-    from agents import Passive
-    from agents.tuning import Objective, tune_law
+    from terminal_entry.agents import Passive
+    from terminal_entry.agents.tuning import Objective, tune_law
     kw = {"params": scenario.data}
     if name == "best-passive":
         d = scenario.data["trumpet"]["damper"]

@@ -17,8 +17,8 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.ticker import NullFormatter
 
-from envs.physics.params import ScenarioError, load_scenario
-from envs.physics.run import SimulationError, atomic_write_bytes, atomic_write_text
+from terminal_entry.envs.physics.params import ScenarioError, load_scenario
+from terminal_entry.envs.physics.run import SimulationError, atomic_write_bytes, atomic_write_text
 
 from .design import METRICS, DesignSpace, evaluate_design, metrics_of
 from .evaluate import csv_text
@@ -158,7 +158,7 @@ def sensitivity_grid(space: DesignSpace, keys, centre: Mapping[str, float], entr
 # rigid re-check, critical entries, semi-active comparison
 
 def _entry_scenario(space: DesignSpace, values, entry, coefficient=None, rigid=False):
-    from envs.scenarios import build_scenario
+    from terminal_entry.envs.scenarios import build_scenario
     s = build_scenario(entry, space.candidate(values))
     over = {}
     if coefficient is not None:
@@ -178,7 +178,7 @@ def rigid_check(space: DesignSpace, label: str, values, coefficient, rows, entri
     """The ``n`` critical entries of a design re-run in rigid (event-driven)
     mode with its passive coefficient: compliant and rigid peak force and
     energy out side by side."""
-    from envs.physics.run import simulate
+    from terminal_entry.envs.physics.run import simulate
     out = []
     for i in critical_entries(rows, n):
         r = {"design": label, "suite_index": rows[i]["suite_index"],
@@ -197,7 +197,7 @@ def rigid_check(space: DesignSpace, label: str, values, coefficient, rows, entri
 
 def entry_chart(space: DesignSpace, label: str, values, coefficient, rows, entries, path: Path) -> dict:
     """Study-style chart (training.plots) of the design's critical entry."""
-    from envs.physics.run import simulate
+    from terminal_entry.envs.physics.run import simulate
     i = critical_entries(rows, 1)[0]
     s = _entry_scenario(space, values, entries[i], coefficient)
     res = simulate(s)

@@ -57,7 +57,7 @@ from typing import Mapping, Sequence
 
 import numpy as np
 
-from envs.physics.params import ScenarioError
+from terminal_entry.envs.physics.params import ScenarioError
 
 from .stats import bootstrap_ci, paired_difference_ci
 
@@ -93,14 +93,14 @@ class AgentError(ScenarioError):
 def make_env(env_kwargs: Mapping | None = None):
     """The single environment the controller is built against (unwrapped,
     ``distribution=None``: the scenario is exactly the reset options)."""
-    from envs.terminal_entry import TerminalEntryEnv
+    from terminal_entry.envs.terminal_entry import TerminalEntryEnv
     kw = dict(env_kwargs or {})
     kw["distribution"] = None
     return TerminalEntryEnv(**kw)
 
 
 def make_vector_env(n: int, env_kwargs: Mapping | None = None):
-    from envs.vector import TerminalEntryVectorEnv
+    from terminal_entry.envs.vector import TerminalEntryVectorEnv
     kw = dict(env_kwargs or {})
     kw["distribution"] = None
     return TerminalEntryVectorEnv(n, autoreset_mode="NextStep", **kw)
@@ -109,7 +109,7 @@ def make_vector_env(n: int, env_kwargs: Mapping | None = None):
 def suite_entries(name: str, episodes: int | None = None, env_kwargs: Mapping | None = None) -> list[dict]:
     """The first ``episodes`` entries of suite ``name`` (all by default), for
     the environment's parameter set."""
-    from envs import scenarios as sc
+    from terminal_entry.envs import scenarios as sc
     if name not in sc.suite_names():
         raise ScenarioError("--suite", f"unknown suite {name!r}; expected one of {', '.join(sc.suite_names())}")
     params = (env_kwargs or {}).get("params")
@@ -149,7 +149,7 @@ def load_agent(spec, env):
         raise AgentError(f"expected a controller spec such as passive:5000, best-passive or sb3:PATH.zip, "
                          f"got {spec!r}")
     try:
-        import agents
+        from terminal_entry import agents
     except ImportError as e:
         raise AgentError(f"cannot build {spec!r}: the agents package is not available ({e})") from None
     try:
@@ -201,7 +201,7 @@ def needs_prepare(controller) -> bool:
 # rollouts
 
 def _carrier(scenario):
-    from envs.scenarios import carrier_key
+    from terminal_entry.envs.scenarios import carrier_key
     node = scenario.data
     for part in carrier_key(scenario).split("."):
         node = node[int(part)] if isinstance(node, list) else node[part]
@@ -209,7 +209,7 @@ def _carrier(scenario):
 
 
 def _hanger(scenario) -> str:
-    from envs.core import hanger_code
+    from terminal_entry.envs.core import hanger_code
     return hanger_code(scenario.nbodies)
 
 
@@ -284,7 +284,7 @@ def rollout_single(controller, env, index, entry, seed, record: bool = False):
     histories). Returns (row, history or None); the history has per control
     step ``t``, ``contact_force``, ``trumpet_angle``, ``damper``, ``damper_command``
     and ``action`` (plus the initial state at t = 0)."""
-    from envs.physics import layout as Lo
+    from terminal_entry.envs.physics import layout as Lo
     if plans(controller):
         controller.plan(dict(entry))
     elif needs_prepare(controller):
@@ -391,7 +391,7 @@ def run_block(spec, env_kwargs, indices, entries, seeds) -> list[dict]:
 
 def entry_duration(entry: Mapping, env_kwargs: Mapping | None = None) -> float:
     """Seconds from t = 0 until the sheave leaves the rail (the episode's length)."""
-    from envs.scenarios import build_scenario
+    from terminal_entry.envs.scenarios import build_scenario
     params = (env_kwargs or {}).get("params")
     return float(build_scenario(entry, params).t_end)
 
@@ -583,7 +583,7 @@ def agents_fingerprint() -> str:
     """Hash of the agents package's files (code and tuned data): a cached
     reference is reused only while the controllers are unchanged."""
     try:
-        import agents
+        from terminal_entry import agents
     except ImportError:
         return "no-agents"
     root = Path(agents.__file__).resolve().parent
@@ -600,7 +600,7 @@ def agents_fingerprint() -> str:
 
 
 def reference_key(suite: str, n: int, seed: int, env_kwargs: Mapping, reference: str = REFERENCE) -> dict:
-    from envs.scenarios import suite_fingerprint
+    from terminal_entry.envs.scenarios import suite_fingerprint
     params = env_kwargs.get("params")
     return {"reference": reference, "suite": suite, "episodes": int(n), "seed": int(seed),
             "suite_fingerprint": suite_fingerprint(suite, params if isinstance(params, str) or params is None
@@ -630,7 +630,7 @@ def reference_rows(evaluator: Evaluator, suite: str, entries, seed: int, env_kwa
             pass
     rows = evaluator.run(reference, entries, seed=seed, env_kwargs=env_kwargs, desc=f"{reference} (reference)")
     if cache_dir is not None:
-        from envs.physics.run import atomic_write_text
+        from terminal_entry.envs.physics.run import atomic_write_text
         atomic_write_text(csv_path, episodes_csv(rows))
         atomic_write_text(json_path, _json_text({"key": key}))
     return rows, False
@@ -648,7 +648,7 @@ def evaluate(spec, suite: str = "test", episodes: int | None = None, workers: in
     ``spec`` is it) for the paired difference, cached in ``out/reference``;
     ``reference``: another spec to compare with (e.g. ``best-passive:3000``).
     """
-    from envs.physics.run import atomic_write_text
+    from terminal_entry.envs.physics.run import atomic_write_text
     env_kwargs = dict(env_kwargs or {})
     entries = suite_entries(suite, episodes, env_kwargs)
     env = make_env(env_kwargs)

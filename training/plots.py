@@ -20,9 +20,9 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 
-from envs.physics.params import profile_half_widths
-from envs.physics.profile import wall_samples
-from envs.physics.run import atomic_write_bytes
+from terminal_entry.envs.physics.params import profile_half_widths
+from terminal_entry.envs.physics.profile import wall_samples
+from terminal_entry.envs.physics.run import atomic_write_bytes
 
 PLOT_FORMATS = ("png", "pdf", "svg")
 BROWN = "#8b4513"

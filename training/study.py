@@ -25,8 +25,8 @@ from __future__ import annotations
 
 import math
 
-from envs.physics.chain import linear_modes, locked_hanger
-from envs.physics.params import load_scenario, parameter_set
+from terminal_entry.envs.physics.chain import linear_modes, locked_hanger
+from terminal_entry.envs.physics.params import load_scenario, parameter_set
 
 SWING_AMPLITUDE = 0.2                    # rad, of the carrier
 PHASE_AT_MOUTH = 2.0 * math.pi / 3.0   # rad, lowest mode, when the sheave reaches the mouth

@@ -60,8 +60,8 @@ from typing import Mapping
 import numpy as np
 import yaml
 
-from envs.physics.params import ScenarioError
-from envs.physics.run import atomic_write_bytes, atomic_write_text
+from terminal_entry.envs.physics.params import ScenarioError
+from terminal_entry.envs.physics.run import atomic_write_bytes, atomic_write_text
 
 ENV_ID = "TerminalEntry-v0"
 ALGOS = ("ppo", "sac", "td3", "a2c")
@@ -284,7 +284,7 @@ def make_training_env(cfg: Mapping, seed: int, monitor_path: Path, env_kwargs: M
     env, monitor and normalization); ``reward_baseline``: the constant action
     whose shadow rewards are subtracted (training.baseline_reward)."""
     from stable_baselines3.common.vec_env import VecNormalize
-    from envs.vector import SB3VecEnv
+    from terminal_entry.envs.vector import SB3VecEnv
     if resume is not None:
         base = pickle.loads(resume["sb3_vecenv"])
     else:
@@ -313,7 +313,7 @@ def _vecnormalize_of(env):
 
 
 def _sb3_vecenv_of(env):
-    from envs.vector import SB3VecEnv
+    from terminal_entry.envs.vector import SB3VecEnv
     e = env
     while not isinstance(e, SB3VecEnv):
         e = e.venv
@@ -587,7 +587,7 @@ def damper_action(spec: str | None, env_kwargs: Mapping | None = None, option: s
         return None
     name, _, arg = str(spec).strip().partition(":")
     if name == "best-passive" and not arg:
-        from agents import tuned_params
+        from terminal_entry.agents import tuned_params
         d = float(tuned_params("best-passive")["coefficient"])
     elif name == "passive" and arg:
         try:
@@ -596,8 +596,8 @@ def damper_action(spec: str | None, env_kwargs: Mapping | None = None, option: s
             raise ScenarioError(option, f"expected passive:COEFFICIENT, got {spec!r}") from None
     else:
         raise ScenarioError(option, f"expected best-passive or passive:COEFFICIENT, got {spec!r}")
-    from agents import Plant
-    from envs.core import EnvCore, damper_to_action
+    from terminal_entry.agents import Plant
+    from terminal_entry.envs.core import EnvCore, damper_to_action
     plant = Plant.from_core(EnvCore(**{**dict(env_kwargs or {}), "distribution": None}))
     dmin, dmax = plant.d_min, plant.d_max
     if not dmin <= d <= dmax:

@@ -24,7 +24,7 @@ import os
 from pathlib import Path
 from typing import Mapping
 
-from envs.physics.params import ScenarioError
+from terminal_entry.envs.physics.params import ScenarioError
 
 from . import train as T
 

@@ -17,7 +17,7 @@ import importlib.util
 import os
 from pathlib import Path
 
-from envs.physics.params import ScenarioError, parse_value
+from terminal_entry.envs.physics.params import ScenarioError, parse_value
 
 
 def add_set_argument(parser) -> None:
@@ -85,6 +85,6 @@ def check_output_file(path, option: str) -> Path:
 def check_contact_available(scenario) -> None:
     """The rigid mode lives in envs/physics/reference.py; say so if it is absent
     rather than failing with an ImportError after validation."""
-    if scenario.data["contact"]["model"] == "rigid" and importlib.util.find_spec("envs.physics.reference") is None:
+    if scenario.data["contact"]["model"] == "rigid" and importlib.util.find_spec("terminal_entry.envs.physics.reference") is None:
         raise ScenarioError("contact.model", "the rigid mode is not available in this installation "
                                              "(envs/physics/reference.py is missing); use compliant")

@@ -52,7 +52,7 @@ def retrain_all(models_dir, out, progress: bool = True):
     OUT/runs/ and exported into OUT/models/ (the committed models stay as they are)."""
     from pathlib import Path
 
-    from envs.physics.params import ScenarioError
+    from terminal_entry.envs.physics.params import ScenarioError
 
     from .. import train as T
     runs = T.model_runs(models_dir)

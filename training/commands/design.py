@@ -32,7 +32,7 @@ import shlex
 import sys
 from pathlib import Path
 
-from envs.physics.params import ScenarioError
+from terminal_entry.envs.physics.params import ScenarioError
 
 from . import add_set_argument, check_output_dir, int_option, parse_sets
 from .evaluate import positive_int
@@ -83,7 +83,7 @@ def _options(args):
     space = D.DesignSpace.build(variables, args.params, parse_sets(args.sets))
     objectives = D.parse_objectives(args.objective)
     controller = D.check_controller(args.controller.strip().lower())
-    from envs import scenarios as sc
+    from terminal_entry.envs import scenarios as sc
     if args.suite not in sc.suite_names():
         raise ScenarioError("--suite", f"unknown suite {args.suite!r}; expected one of {', '.join(sc.suite_names())}")
     entries = sc.suite(args.suite, space.base)
@@ -125,7 +125,7 @@ def _options(args):
 def run(args) -> int:
     import yaml
 
-    from envs.physics.run import SimulationError, atomic_write_text
+    from terminal_entry.envs.physics.run import SimulationError, atomic_write_text
 
     from .. import design as D
     from .. import design_report as R

@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import os
 
-from envs.physics.params import ScenarioError
+from terminal_entry.envs.physics.params import ScenarioError
 
 from . import check_output_dir, int_option
 
@@ -74,7 +74,7 @@ def parse_common(args):
     if args.observation != "full":
         env_kwargs["observation"] = args.observation
     if args.params:
-        from envs.scenarios import available_parameter_sets
+        from terminal_entry.envs.scenarios import available_parameter_sets
         if args.params not in available_parameter_sets():
             raise ScenarioError("--params", f"unknown parameter set {args.params!r}; expected one of "
                                             f"{', '.join(available_parameter_sets())}")

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from envs.physics.params import PARAMETER_SETS, ScenarioError
+from terminal_entry.envs.physics.params import PARAMETER_SETS, ScenarioError
 
 from . import add_set_argument, check_contact_available, check_output_file, parse_sets
 
@@ -42,8 +42,8 @@ def scenario_source(arg):
 
 
 def run(args) -> int:
-    from envs.physics.params import load_scenario
-    from envs.physics.run import simulate
+    from terminal_entry.envs.physics.params import load_scenario
+    from terminal_entry.envs.physics.run import simulate
 
     from ..plots import atomic_write_bytes, entry_figure, figure_bytes, plot_format
 

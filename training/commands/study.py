@@ -23,7 +23,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-from envs.physics.params import ScenarioError
+from terminal_entry.envs.physics.params import ScenarioError
 
 from . import add_set_argument, check_contact_available, check_output_dir, parse_sets
 
@@ -101,7 +101,7 @@ def swing_convention(study, sets) -> str:
 def run(args) -> int:
     from tqdm import tqdm
 
-    from envs.physics.run import SimulationError, atomic_write_text, simulate
+    from terminal_entry.envs.physics.run import SimulationError, atomic_write_text, simulate
 
     from .. import study
     from ..plots import atomic_write_bytes, entry_figure, figure_bytes

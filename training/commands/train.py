@@ -19,7 +19,7 @@ last checkpoint stays; resume it).
 """
 from __future__ import annotations
 
-from envs.physics.params import ScenarioError
+from terminal_entry.envs.physics.params import ScenarioError
 
 from . import check_output_dir, int_option
 

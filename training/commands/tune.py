@@ -13,7 +13,7 @@ Exit status: 0 done; 2 bad input (one line); 1 a run that stopped.
 """
 from __future__ import annotations
 
-from envs.physics.params import ScenarioError
+from terminal_entry.envs.physics.params import ScenarioError
 
 HELP = "tune hyperparameters with Optuna (shared SQLite / journal / PostgreSQL study, several workers)"
 
