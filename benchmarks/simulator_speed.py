@@ -50,7 +50,6 @@ def kernel_times(repeats: int):
     s = load_scenario("reference", {"contact.model": "compliant"})
     p = pack(s)
     y0 = initial_state(s)
-    h = s.data["numerics"]["dt"]
     d = p[Lo.P_D]
     t_end = s.t_end
     walls = []
@@ -60,7 +59,7 @@ def kernel_times(repeats: int):
         work = new_work()
         last = np.zeros(Lo.S_SIZE + 1)
         t0 = time.perf_counter()
-        status, t, _ = advance(p, 0.0, y, d, d, 0.0, t_end, h, stats, work, last)
+        status, t, _ = advance(p, 0.0, y, d, d, 0.0, t_end, stats, work, last)
         w = time.perf_counter() - t0
         if status != Lo.OK:
             raise RuntimeError(f"kernel status {status} at t = {t}")

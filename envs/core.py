@@ -23,11 +23,13 @@ from gymnasium import spaces
 from numba import njit, prange
 
 from .physics import layout as Lo
-from .physics.chain import initial_swing, vehicle_energy
+from .physics.chain import (carrier_free_constants, initial_swing, linear_modes, pack_chain,
+                            vehicle_energy, with_carrier)
 from .physics.contact import compliant_sample
 from .physics.pack import initial_state, pack
 from .physics.params import HANGERS, Scenario, ScenarioError, load_scenario
 from .physics.run import run_summary
+from .physics.numerics import step_limits
 from .physics.step import WORK_SIZE, advance
 
 # --------------------------------------------------------------------------
@@ -60,14 +62,13 @@ N_MEASURED_SENSORS = 6      # the first 6 sensor channels are measured (noise, d
 # aux vector (per entry, constant during an episode)
 A_DT = 0            # control step
 A_TAU = 1           # actuator time constant (0 ideal)
-A_H = 2             # physics substep (numerics.dt)
-A_OUTDT = 3         # output.dt of the scenario (the simulator's sampling grid)
-A_EREF = 4
-A_FREF = 5
-A_WE = 6            # energy weight
-A_WP = 7            # peak weight
-A_MODE = 8          # 0 full, 1 sensors
-A_SIZE = 9
+A_OUTDT = 2         # output.dt of the scenario (the simulator's sampling grid)
+A_EREF = 3
+A_FREF = 4
+A_WE = 5            # energy weight
+A_WP = 6            # peak weight
+A_MODE = 7          # 0 full, 1 sensors
+A_SIZE = 8
 
 # control state (per entry)
 K_T = 0             # time
@@ -189,7 +190,6 @@ def entry_step(p, aux, y, ctl, stats, work, last, cs, a, obs, terms):
     dmax = p[Lo.P_DMAX]
     dcmd = action_to_damper(a, dmin, dmax)
     dt = aux[A_DT]
-    h = aux[A_H]
     tau = aux[A_TAU]
     tend = p[Lo.P_TEND]
     t = ctl[K_T]
@@ -202,12 +202,12 @@ def entry_step(p, aux, y, ctl, stats, work, last, cs, a, obs, terms):
         n_out = math.floor(tend / odt + 1e-9)
         t_out = n_out * odt
         if t_out > t + 1e-9 * odt and tend - t_out > 1e-9 * odt:
-            status, t1, d = advance(p, t, y, d, dcmd, tau, t_out, h, stats, work, last)
+            status, t1, d = advance(p, t, y, d, dcmd, tau, t_out, stats, work, last)
             if status == Lo.OK:
                 t = t_out
         t_stop = tend
     if status == Lo.OK:
-        status, t1, d = advance(p, t, y, d, dcmd, tau, t_stop, h, stats, work, last)
+        status, t1, d = advance(p, t, y, d, dcmd, tau, t_stop, stats, work, last)
         t = t_stop if status == Lo.OK else t1
     if status == Lo.NONFINITE:
         ctl[K_T] = last[Lo.S_SIZE]
@@ -392,8 +392,8 @@ class EnvCore:
                 w[k] = _float_arg(f"reward_weights.{k}", v, nonneg=True)
         self.weights = w
         self.f_ref = _float_arg("reference_force", reference_force, positive=True)
-        self._check_grid(self.base, "control_dt")
         self._base_entry = None
+        self._fast = None
         # scenario distribution
         self.distribution = distribution
         self._sampler = self._make_sampler(distribution, params)
@@ -412,12 +412,6 @@ class EnvCore:
         self._high = high.astype(np.float64)
 
     # -- validation ------------------------------------------------------
-    def _check_grid(self, s: Scenario, key):
-        h = s.data["numerics"]["dt"]
-        if not _is_multiple(self.control_dt, h):
-            raise ScenarioError(key, f"the control step {self.control_dt:g} s must be a whole number "
-                                     f"of physics substeps (numerics.dt = {h:g} s)")
-
     def _make_sampler(self, dist, params):
         if dist is None:
             return None
@@ -486,7 +480,6 @@ class EnvCore:
         s = base.replace(over) if over else base
         if s.data["contact"]["model"] != "compliant":
             raise ScenarioError("contact.model", "the environment integrates the compliant contact model; got 'rigid'")
-        self._check_grid(s, "numerics.dt")
         return s
 
     def entry(self, s: Scenario):
@@ -497,13 +490,103 @@ class EnvCore:
             return tuple(a.copy() for a in self._base_entry)
         return self._entry(s)
 
+    def prepare(self, drawn: Mapping, options: Mapping | None):
+        """(p, y0, aux, scenario) of an episode. Drawn overrides that only set
+        the line speed, the swing and the carrier's mass and inertia (what the
+        distributions and the suites vary) are packed from the base's arrays
+        directly, without building and validating a Scenario (the distribution
+        was validated at its corners): ``scenario`` is then None, and
+        :meth:`scenario` gives the same one on demand."""
+        if not options:
+            fast = self._fast_entry(drawn)
+            if fast is not None:
+                return (*fast, None)
+        s = self.scenario(drawn, options)
+        return (*self.entry(s), s)
+
+    def _fast_entry(self, drawn: Mapping):
+        if self._fast is None:
+            from .scenarios import carrier_key
+            ck = carrier_key(self.base)
+            self._fast = {"carrier": ck, "inertia": ck[:-len("mass")] + "inertia", "chains": {}}
+        f = self._fast
+        keys = {"speed", "swing.amplitude", "swing.phase", f["carrier"], f["inertia"]}
+        if not drawn.keys() <= keys:
+            return None
+        p, _, aux = self.entry(self.base)
+        d = self.base.data
+        m = drawn.get(f["carrier"], None)
+        J = drawn.get(f["inertia"], None)
+        chain = f["chains"].get((m, J)) if (m is not None or J is not None) else None
+        if (m is not None or J is not None) and chain is None:
+            chain = self._chain_block(m, J)
+            if len(f["chains"]) > 100_000:
+                f["chains"].clear()
+            f["chains"][(m, J)] = chain
+        if chain is not None:
+            block, omega, u, e_ref = chain
+            for k, v in block.items():
+                p[k] = v
+            aux[A_EREF] = e_ref
+        else:
+            omega, u = self._base_mode()
+        speed = float(drawn.get("speed", d["speed"]))
+        p[Lo.P_SPEED] = speed
+        p[Lo.P_TEND] = (d["trumpet"]["rail_length"] - p[Lo.P_X0]) / speed
+        p[Lo.P_T_MOUTH] = d["approach"] / speed
+        sw = d["swing"]
+        if "angles" in sw and not ({"swing.amplitude", "swing.phase"} & drawn.keys()):
+            if chain is not None:
+                return None       # explicit angles on a changed vehicle: the general path
+            y0 = self.entry(self.base)[1]
+        else:
+            A = float(drawn.get("swing.amplitude", sw.get("amplitude", 0.0)))
+            ph = float(drawn.get("swing.phase", sw.get("phase", 0.0)))
+            phi = A * math.cos(ph) * u
+            if np.any(np.abs(phi) >= math.pi / 2):
+                return None       # the general path names the key at fault
+            y0 = np.zeros(Lo.S_SIZE)
+            nb = len(u)
+            y0[Lo.S_PHI:Lo.S_PHI + nb] = phi
+            y0[Lo.S_DPHI:Lo.S_DPHI + nb] = -A * omega * math.sin(ph) * u
+        return p, y0, aux
+
+    def _base_mode(self):
+        if "base_mode" not in self._fast:
+            omega, U = linear_modes(self.base.data["vehicle"])
+            self._fast["base_mode"] = (float(omega[0]), U[:, 0].copy())
+        return self._fast["base_mode"]
+
+    def _chain_block(self, m, J):
+        """Everything of an entry that the carrier's mass and inertia change:
+        the packed chain and step limits, the lowest mode, E_ref (the same
+        arithmetic as pack / initial_swing / reference_energy)."""
+        f = self._fast
+        if "parts" not in f:
+            f["parts"] = carrier_free_constants(self.base.data["vehicle"])
+        data = self.base.data
+        base_carrier = data["vehicle"]["bodies"][-1]["masses"][-1]
+        carrier = {"mass": base_carrier["mass"] if m is None else float(m),
+                   "inertia": base_carrier["inertia"] if J is None else float(J)}
+        const = with_carrier(*f["parts"], carrier)
+        veh = data["vehicle"]       # joints and rope torsion: only those are read with const
+        q = np.zeros(Lo.P_SIZE)
+        pack_chain(q, veh, const)
+        block = {k: q[k] for k in range(Lo.P_NB, Lo.P_ROPE_C + 1)}
+        block[Lo.P_H_FREE], block[Lo.P_H_CONTACT] = step_limits(data, const)
+        omega, U = linear_modes(veh, const)
+        y = np.zeros(Lo.S_SIZE)
+        y[Lo.S_PHI:Lo.S_PHI + len(omega)] = DESIGN_SWING * math.cos(0.0) * U[:, 0]
+        e_ref = float(vehicle_energy(q, y))
+        return block, float(omega[0]), U[:, 0].copy(), e_ref
+
+
     def _entry(self, s: Scenario):
         p = pack(s)
         y0 = initial_state(s)
         aux = np.empty(A_SIZE)
         aux[A_DT] = self.control_dt
         aux[A_TAU] = self.tau
-        aux[A_H] = s.data["numerics"]["dt"]
         aux[A_OUTDT] = s.data["output"]["dt"]
         aux[A_EREF] = reference_energy(s, p)
         aux[A_FREF] = self.f_ref
@@ -541,7 +624,7 @@ class EnvCore:
                                                     self._high[:N_MEASURED_SENSORS])
 
     # -- episode summary -------------------------------------------------
-    def summary(self, s: Scenario, p, aux, y, ctl, stats, code) -> dict:
+    def summary(self, p, aux, y, ctl, stats, code) -> dict:
         """Episode summary (keys as run.summarize) and the designer's objective."""
         cs = np.zeros(Lo.C_SIZE)
         compliant_sample(p, ctl[K_T], y, cs)
@@ -553,11 +636,36 @@ class EnvCore:
         return {
             "status": STATUS_NAMES[int(code)],
             "t": float(ctl[K_T]),
-            **run_summary(p, s.nbodies, stats, float(ctl[K_E0]), e_end, y[Lo.S_WD]),
+            **run_summary(p, int(p[Lo.P_NB]), stats, float(ctl[K_E0]), e_end, y[Lo.S_WD]),
             "E_ref": float(aux[A_EREF]),
             "F_ref": float(aux[A_FREF]),
             "objective": objective(energy, peak, aux[A_EREF], aux[A_FREF], aux[A_WE], aux[A_WP]),
         }
+
+
+class EpisodeScenarios:
+    """The scenario of each row's episode, built on demand (a reset on the fast
+    path of :meth:`EnvCore.prepare` builds none) from what it was drawn with."""
+
+    def __init__(self, core: EnvCore, n: int):
+        self._core = core
+        self._built = [None] * n
+        self._source = [None] * n
+
+    def set(self, r: int, scenario, drawn, options) -> None:
+        self._built[r] = scenario
+        self._source[r] = (drawn, options)
+
+    def __getitem__(self, r: int):
+        if self._built[r] is None and self._source[r] is not None:
+            self._built[r] = self._core.scenario(*self._source[r])
+        return self._built[r]
+
+    def __len__(self) -> int:
+        return len(self._built)
+
+    def __iter__(self):
+        return (self[r] for r in range(len(self)))
 
 
 def objective(energy, peak, e_ref, f_ref=DEFAULT_F_REF, w_energy=1.0, w_peak=1.0) -> float:

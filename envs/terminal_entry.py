@@ -217,7 +217,7 @@ class TerminalEntryEnv(gym.Env):
         self.metadata = {**self.metadata, "render_fps": max(1, int(round(1.0 / self.core.control_dt)))}
         self.action_space = self.core.action_space
         self.observation_space = self.core.observation_space
-        self.scenario = None
+        self._scenarios = C.EpisodeScenarios(self.core, 1)
         self.overrides = {}
         self._rows = np.zeros((1, C.ROW_SIZE))     # the entry's arrays, one row (envs.core)
         self._bind()
@@ -250,10 +250,9 @@ class TerminalEntryEnv(gym.Env):
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         super().reset(seed=seed)
         drawn = self.core.draw(self.np_random)
-        s = self.core.scenario(drawn, options)
-        self.scenario = s
+        self._p[:], self._y[:], self._aux[:], s = self.core.prepare(drawn, options)
+        self._scenarios.set(0, s, drawn, options)
         self.overrides = {**drawn, **(options or {})}
-        self._p[:], self._y[:], self._aux[:] = self.core.entry(s)
         C.row_reset(self._row)
         if self.core.sensor_model:
             self.core.sensor_reset(self._buf, (0,), self._obs64, self._rng_of)
@@ -272,7 +271,7 @@ class TerminalEntryEnv(gym.Env):
         if code == C.CODE_NONFINITE:
             self._code = code
             raise SimulationError("the simulation blew up (non-finite state) after "
-                                  + state_text(self._ctl[C.K_T], self._y, self.scenario.nbodies))
+                                  + state_text(self._ctl[C.K_T], self._y, int(self._p[Lo.P_NB])))
         self._code = code
         if self.core.sensor_model:
             self.core.sensor_step(self._buf, (0,), self._obs64, self._rng_of, self._ctl[C.K_STEP:C.K_STEP + 1])
@@ -290,18 +289,23 @@ class TerminalEntryEnv(gym.Env):
     # ------------------------------------------------------------------
     def episode_summary(self) -> dict:
         """The summary of the episode so far (complete once it has terminated)."""
-        return self.core.summary(self.scenario, self._p, self._aux, self._y, self._ctl, self._stats,
+        return self.core.summary(self._p, self._aux, self._y, self._ctl, self._stats,
                                  self._code)
 
     def damper_coefficient(self, action) -> float:
         """The damper command [N s/m] an action maps to in the current scenario."""
-        p = self._p if self.scenario is not None else self.core.entry(self.core.base)[0]
+        p = self._p if self._code is not None else self.core.entry(self.core.base)[0]
         return float(C.action_to_damper(action_value(action), p[Lo.P_DMIN], p[Lo.P_DMAX]))
 
     def damper_action(self, d: float) -> float:
         """The action whose command is ``d`` [N s/m] (inverse of the action map)."""
-        p = self._p if self.scenario is not None else self.core.entry(self.core.base)[0]
+        p = self._p if self._code is not None else self.core.entry(self.core.base)[0]
         return float(C.damper_to_action(float(d), p[Lo.P_DMIN], p[Lo.P_DMAX]))
+
+    @property
+    def scenario(self):
+        """The episode's validated :class:`Scenario` (None before the first reset)."""
+        return self._scenarios[0]
 
     @property
     def state(self) -> np.ndarray:

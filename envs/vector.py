@@ -33,6 +33,7 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from . import core as C
+from .physics import layout as Lo
 from .physics.run import SimulationError, state_text
 
 PARALLEL_MIN_ROWS = 64   # narrower batches step on one thread (thread start-up costs more)
@@ -94,7 +95,7 @@ class TerminalEntryVectorEnv(VectorEnv):
         # one thread below this width (no thread start-up per step); the same kernel
         self._kernel = C.batch_step if n >= PARALLEL_MIN_ROWS else C.batch_step_serial
         self._buf = self.core.new_sensor_buffer(n)
-        self.scenarios = [None] * n
+        self.scenarios = C.EpisodeScenarios(self.core, n)
         self._rngs = [None] * n
         self._started = False
         self._autoreset = np.zeros(n, dtype=np.bool_)
@@ -138,9 +139,8 @@ class TerminalEntryVectorEnv(VectorEnv):
             opts = options
             if per_row is not None and per_row[r]:
                 opts = {**(options or {}), **per_row[r]}
-            s = core.scenario(drawn, opts)
-            self.scenarios[r] = s
-            p, y0, aux = core.entry(s)
+            p, y0, aux, s = core.prepare(drawn, opts)
+            self.scenarios.set(r, s, drawn, opts)
             self._P[r] = p
             self._Y[r] = y0
             self._AUX[r] = aux
@@ -227,7 +227,7 @@ class TerminalEntryVectorEnv(VectorEnv):
         if (code[active] == C.CODE_NONFINITE).any():
             r = int(np.flatnonzero(active & (code == C.CODE_NONFINITE))[0])
             raise SimulationError(f"row {r}: the simulation blew up (non-finite state) after "
-                                  + state_text(self._CTL[r, C.K_T], self._Y[r], self.scenarios[r].nbodies))
+                                  + state_text(self._CTL[r, C.K_T], self._Y[r], int(self._P[r, Lo.P_NB])))
         core = self.core
         if core.sensor_model:
             core.sensor_step(self._buf, np.flatnonzero(active), self._OBS, self._rng_of,
@@ -282,7 +282,7 @@ class TerminalEntryVectorEnv(VectorEnv):
     # ------------------------------------------------------------ helpers
     def row_summary(self, r: int) -> dict:
         """The episode summary of row ``r`` so far (as the single environment's)."""
-        return self.core.summary(self.scenarios[r], self._P[r], self._AUX[r], self._Y[r],
+        return self.core.summary(self._P[r], self._AUX[r], self._Y[r],
                                  self._CTL[r], self._STATS[r], self._CODE[r])
 
     def row_state(self, r: int) -> np.ndarray:

@@ -12,20 +12,24 @@ import pytest
 
 from terminal_entry.envs.physics.params import NUMERICS_DEFAULTS, load_scenario
 
-# The shared contract's vectors (../shared/vectors next to the repository) when
-# present, else the copy in tests/vectors (a clean clone on its own).
-VECTORS_DIR = Path(__file__).resolve().parents[2] / "shared" / "vectors"
-if not (VECTORS_DIR / "README.md").is_file():
-    VECTORS_DIR = Path(__file__).resolve().parent / "vectors"
+# The test vectors: scenarios with the output of an independent implementation
+# of the model (tests/vectors/README.md).
+VECTORS_DIR = Path(__file__).resolve().parent / "vectors"
 VECTOR_NAMES = ("v1_articulated_400kg_3ms", "v2_rigid_250kg_5ms_spline_r006",
-                "v3_double_500kg_2ms_asym")
-DEFAULT_DT = NUMERICS_DEFAULTS["dt"]   # the compliant integrator's documented default step
+                "v3_double_500kg_2ms_asym", "v4_articulated_400kg_3ms_d80k")
+# the compliant integrator's documented default numerics
+DEFAULT_NUMERICS = {f"numerics.{k}": NUMERICS_DEFAULTS[k] for k in ("max_step", "contact_step", "event_tol")}
+
+
+def refined(factor: float) -> dict:
+    """Overrides that divide every step bound and the event tolerance by ``factor``."""
+    return {k: v / factor for k, v in DEFAULT_NUMERICS.items()}
 
 
 def vector_scenario(name: str, overrides=None):
-    """A test vector's scenario (every key given), compliant, at the default step."""
+    """A test vector's scenario (every key given), compliant, at the default numerics."""
     s = load_scenario(VECTORS_DIR / f"{name}.yaml")
-    return s.replace({"numerics.dt": DEFAULT_DT, **(overrides or {})})
+    return s.replace({**DEFAULT_NUMERICS, **(overrides or {})})
 
 
 @pytest.fixture(scope="session")

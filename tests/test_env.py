@@ -205,7 +205,13 @@ def test_reference_energy_is_the_design_swing():
 # --------------------------------------------------------------------------
 # a constant action reproduces the simulator's passive run
 
-def _compare_to_simulate(env, action, scenario_d, rtol, options=None):
+# The environment ends its integration steps on its control steps, the
+# simulator on its output rows: the two step sequences differ, so they agree
+# to the integrator's accuracy (benchmarks/convergence.py), not to rounding.
+INTEGRATION_RTOL = 1e-3
+
+
+def _compare_to_simulate(env, action, scenario_d, rtol=INTEGRATION_RTOL, options=None):
     obs, info = env.reset(seed=0, options=options)
     s = env.scenario
     d = env.damper_coefficient(action)
@@ -235,7 +241,7 @@ def _compare_to_simulate(env, action, scenario_d, rtol, options=None):
     summ = info["summary"]
     for k in ("peak_contact_force", "peak_contact_force_trumpet", "peak_contact_force_rail",
               "energy_transferred", "damper_work", "residual_swing", "contact_time"):
-        assert summ[k] == pytest.approx(ref.summary[k], rel=max(rtol, 1e-12) * 10, abs=1e-9), k
+        assert summ[k] == pytest.approx(ref.summary[k], rel=rtol, abs=1e-9), k
     return rows
 
 
@@ -243,8 +249,8 @@ def _compare_to_simulate(env, action, scenario_d, rtol, options=None):
 def test_ideal_constant_action_reproduces_simulate(hanger):
     env = TerminalEntryEnv(params=hanger_params(hanger), distribution=None, actuator_tau=0.0)
     a = np.array([0.37], np.float32)
-    # at the coefficient the float32 action maps to: the same substeps, so to rounding
-    _compare_to_simulate(env, a, None, rtol=1e-9)
+    # at the coefficient the float32 action maps to
+    _compare_to_simulate(env, a, None)
 
 
 @pytest.mark.parametrize("speed", [3.7, 5.55])
@@ -254,7 +260,7 @@ def test_last_partial_step_is_on_the_simulators_grid(speed):
     env.reset(options={"speed": speed})
     t_end = env.scenario.t_end
     assert abs(t_end / 0.01 - round(t_end / 0.01)) > 1e-3 and abs(t_end / 1e-3 - round(t_end / 1e-3)) > 1e-3
-    _compare_to_simulate(env, np.array([-0.8], np.float32), None, rtol=1e-9, options={"speed": speed})
+    _compare_to_simulate(env, np.array([-0.8], np.float32), None, options={"speed": speed})
 
 
 def test_constant_action_matches_simulate_within_float32_rounding():
@@ -263,7 +269,7 @@ def test_constant_action_matches_simulate_within_float32_rounding():
     d_nominal = 20000.0
     a = np.array([env.damper_action(d_nominal)], np.float32)   # rounds the action to float32
     assert abs(env.damper_coefficient(a) / d_nominal - 1.0) < 1e-6
-    _compare_to_simulate(env, a, d_nominal, rtol=1e-5)
+    _compare_to_simulate(env, a, d_nominal)
 
 
 def test_lagging_actuator_started_at_the_command_reproduces_simulate():
@@ -274,7 +280,7 @@ def test_lagging_actuator_started_at_the_command_reproduces_simulate():
     # the actuator starts at the scenario's passive coefficient: set it to the command
     env = TerminalEntryEnv(params={"trumpet": {"damper": {"coefficient": d}}}, distribution=None,
                            actuator_tau=0.015)
-    _compare_to_simulate(env, a, None, rtol=1e-9)
+    _compare_to_simulate(env, a, None)
 
 
 def test_actuator_lag_is_first_order():
@@ -320,7 +326,6 @@ def test_nonfinite_action_raises(bad):
 
 @pytest.mark.parametrize("kwargs, key", [
     ({"observation": "pixels"}, "observation"),
-    ({"control_dt": 0.0003}, "control_dt"),
     ({"control_dt": -1.0}, "control_dt"),
     ({"actuator_tau": -0.1}, "actuator_tau"),
     ({"reward_weights": {"energy": 1.0, "speed": 2.0}}, "reward_weights.speed"),
@@ -347,7 +352,7 @@ def test_invalid_constructor_arguments_name_the_key(kwargs, key):
     ({"vehicle.bodies.5.masses.0.mass": 1.0}, "vehicle.bodies.5.masses.0.mass"),
     ({"trumpet.damper.coefficient": 1e6}, "trumpet.damper.coefficient"),
     ({"swing.amplitude": "large"}, "swing.amplitude"),
-    ({"numerics.dt": 3e-4}, "numerics.dt"),
+    ({"numerics.contact_step": 1.0}, "numerics.contact_step"),
 ])
 def test_invalid_reset_options_name_the_key(options, key):
     env = TerminalEntryEnv()

@@ -19,11 +19,11 @@ from terminal_entry.envs.physics.params import Scenario, ScenarioError, load_sce
 from terminal_entry.envs.physics.run import SimulationError, simulate, simulate_compliant
 from terminal_entry.envs.physics.step import advance, new_work
 
-from conftest import DEFAULT_DT
+from conftest import DEFAULT_NUMERICS, refined
 
 BALANCE_TOL = 1e-3     # the contract: 1e-3 of the initial vehicle energy
 BALANCE_REG = 2e-4     # regression bound (we measure <= 3e-5)
-STEP_TOL = 0.01        # halving the step changes the peak force by < 1 %
+STEP_TOL = 1e-3        # halving every step bound changes the peak force by < 0.1 %
 SPLINE_WIDTHS = [0.075, 0.095, 0.13, 0.18]
 
 
@@ -129,10 +129,10 @@ def test_step_halving(v1, which, hanger):
     base = locked(v1) if hanger == "locked" else v1
     dmp = base.data["trumpet"]["damper"]
     s = base.replace({"trumpet.damper.coefficient": dmp[which]})
-    a = simulate(s.replace({"numerics.dt": DEFAULT_DT})).summary["peak_contact_force"]
-    b = simulate(s.replace({"numerics.dt": DEFAULT_DT / 2})).summary["peak_contact_force"]
+    a = simulate(s.replace(DEFAULT_NUMERICS)).summary["peak_contact_force"]
+    b = simulate(s.replace(refined(2.0))).summary["peak_contact_force"]
     change = abs(a / b - 1.0)
-    print(f"{hanger}, damper {dmp[which]:g}: peak {a:.1f} N at dt, {b:.1f} N at dt/2, change {change:.2e}")
+    print(f"{hanger}, damper {dmp[which]:g}: peak {a:.1f} N by default, {b:.1f} N at half steps, change {change:.2e}")
     assert change < STEP_TOL
 
 
@@ -155,21 +155,30 @@ def test_mouth_check_either_side(v1):
         simulate(s)
 
 
-def test_step_too_coarse_for_a_stiff_joint_is_refused(v1):
-    """A step far too large for a very stiff hanger joint is refused before
-    anything runs, naming numerics.dt."""
-    with pytest.raises(ScenarioError, match="numerics.dt") as e:
-        v1.replace({"vehicle.joints.0.stiffness": 1e10, "numerics.dt": 1e-3})
+def test_steps_follow_a_stiff_joint(v1):
+    """A stiffer hanger joint shortens the steps by itself (no step to choose)."""
+    from terminal_entry.envs.physics.numerics import step_limits
+    stiff = v1.replace({"vehicle.joints.0.stiffness": 1e8})
+    assert step_limits(stiff.data)[0] < 0.1 * step_limits(v1.data)[0]
+    assert np.isfinite(simulate(stiff).summary["peak_contact_force"])
+
+
+def test_model_too_stiff_to_run_is_refused(v1):
+    """A joint so stiff that the entry would take more than MAX_STEPS steps is
+    refused before anything runs, saying what limits the step."""
+    with pytest.raises(ScenarioError, match="numerics") as e:
+        v1.replace({"vehicle.joints.0.stiffness": 1e17})
     assert "hanger chain" in str(e.value)
 
 
-def test_blow_up_reports_time_and_last_finite_state(v1):
-    """Past validation (the Scenario built directly from data, as no input path
-    does), that step diverges (omega h ~ 6 at 1 ms); the run stops with the time
-    and a finite state, never NaN rows."""
+def test_blow_up_reports_time_and_last_finite_state(v1, monkeypatch):
+    """With the step limits forced far above what the stiff joint allows (as no
+    input path can), the step diverges; the run stops with the time and a
+    finite state, never NaN rows."""
+    import terminal_entry.envs.physics.pack as pack_module
+    monkeypatch.setattr(pack_module, "step_limits", lambda data: (1e-3, 1e-3))
     data = v1.to_dict()
     data["vehicle"]["joints"][0]["stiffness"] = 1e10
-    data["numerics"]["dt"] = 1e-3
     data["output"]["dt"] = 0.1
     with pytest.raises(SimulationError, match="blew up") as e:
         simulate_compliant(Scenario(data))
@@ -191,7 +200,7 @@ def test_advance_status_on_nonfinite_state(v1):
     y0 = y.copy()
     stats = np.zeros(Lo.R_SIZE)
     last = np.zeros(Lo.S_SIZE + 1)
-    status, t, _ = advance(p, 0.0, y, 5000.0, 5000.0, 0.0, 0.01, DEFAULT_DT, stats, new_work(), last)
+    status, t, _ = advance(p, 0.0, y, 5000.0, 5000.0, 0.0, 0.01, stats, new_work(), last)
     assert status == Lo.NONFINITE
     assert t == last[Lo.S_SIZE] == 0.0
     np.testing.assert_array_equal(last[:Lo.S_SIZE], y0)
@@ -204,6 +213,6 @@ def test_advance_ok_and_lands_on_stop(v1):
     y = initial_state(v1)
     stats = np.zeros(Lo.R_SIZE)
     last = np.zeros(Lo.S_SIZE + 1)
-    status, t, d = advance(p, 0.0, y, 5000.0, 5000.0, 0.0, 0.1, DEFAULT_DT, stats, new_work(), last)
+    status, t, d = advance(p, 0.0, y, 5000.0, 5000.0, 0.0, 0.1, stats, new_work(), last)
     assert status == Lo.OK and abs(t - 0.1) < 1e-12 and d == 5000.0
     assert np.all(np.isfinite(y))

@@ -26,10 +26,10 @@ from conftest import vector_scenario
 HANGERS = {1: "rigid", 2: "articulated", 3: "double_articulated"}
 E_FLOOR = 10.0     # [J]
 BALANCE_TOL = 1e-3
-# Scenarios whose fixed step cannot resolve the tyre (against the trumpet and
-# the vehicle in series) or the hanger chain's fastest rate are refused by
-# params (the numerics.dt checks) before anything runs: every scenario that is
-# admitted must run without blowing up and balance its ledger.
+# The compliant integrator sizes its steps by the tyre (against the trumpet and
+# the vehicle in series), the damper and the hanger chain's fastest rate:
+# every scenario that is admitted must run without blowing up and balance its
+# ledger.
 
 
 def mass(lo_d, hi_d):
@@ -146,6 +146,5 @@ def test_random_scenarios_ledger(over):
     # relative to the energy in play: the rope can pump the swing well above
     # E_vehicle(0)
     scale = max(c["E_vehicle"][0], (c["E_vehicle"] + c["E_trumpet"] + c["E_contact"]).max(), E_FLOOR)
-    # scenarios whose step cannot resolve the tyre or the chain are refused by
-    # params (numerics.dt checks), so every admitted one must balance
+    # the steps follow the tyre and the chain, so every admitted one must balance
     assert np.abs(b - b[0]).max() <= BALANCE_TOL * scale, (np.abs(b - b[0]).max(), scale)

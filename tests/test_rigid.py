@@ -323,13 +323,12 @@ def _compliant_track(s, times):
     the sheave, trumpet and rail), the impulse integrated over every step."""
     p = pack(s)
     y = initial_state(s)
-    h = s.data["numerics"]["dt"]
     work, stats, last = new_work(), np.zeros(Lo.R_SIZE), np.zeros(Lo.S_SIZE + 1)
     d, t = p[Lo.P_D], 0.0
     out = np.empty((len(times), 3))
     for k, tr in enumerate(times):
         if tr > t:
-            status, t, _ = advance(p, t, y, d, d, 0.0, tr, h, stats, work, last)
+            status, t, _ = advance(p, t, y, d, d, 0.0, tr, stats, work, last)
             assert status == Lo.OK
         out[k] = y[Lo.S_PHI], y[Lo.S_PHIT], stats[Lo.R_IMPULSE] + stats[Lo.R_RAIL_IMPULSE]
     return out
@@ -370,9 +369,9 @@ def test_compliant_converges_to_rigid():
     assert m_max > 1e4          # the rail: the vehicle's effective mass at the sheave
     k = 1e9
     c = 2.0 * 2.0 * math.sqrt(k * m_max)
-    # a step the compliant integrator accepts for this damping (params checks it)
+    # (the compliant integrator sizes its steps for this tyre by itself)
     s = rig.scenario.replace({"contact.model": "compliant", "contact.stiffness": k,
-                              "contact.damping": c, "numerics.dt": 1.8e-6})
+                              "contact.damping": c})
     col = rig.columns
     T = col["t"]
     comp = _compliant_track(s, T)

@@ -33,7 +33,9 @@ approach: 0.5
 swing: {amplitude: 0.2, phase: 1.8397}   # the study convention: phase 2 pi/3 at the mouth (training/study.py)
 output: {dt: 0.001}
 numerics:
-  dt: 2.5e-4            # fixed step of the compliant integrator [s]
+  max_step: 1.0e-2      # compliant mode: largest step while the trumpet is untouched [s]
+  contact_step: 1.0e-3  # compliant mode: largest step while the sheave touches the trumpet [s]
+  event_tol: 1.0e-6     # compliant mode: non-smooth points located to this width [s]
   rtol: 1.0e-10         # rigid mode: solve_ivp relative tolerance
   atol: 1.0e-12         # rigid mode: solve_ivp absolute tolerance
   plastic_speed: 1.0e-3 # rigid mode: impacts closing slower than this are plastic [m/s]

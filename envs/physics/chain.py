@@ -23,21 +23,43 @@ from .layout import (P_C, P_GM, P_IDIAG, P_JC, P_JK, P_NB, P_ROPE_C, P_ROPE_K,
 G = 9.81
 
 
+def _levers(bodies, k, m):
+    nb = len(bodies)
+    return np.array([bodies[i]["length"] if i < k else (m["distance"] if i == k else 0.0)
+                     for i in range(nb)])
+
+
 def chain_constants(vehicle: dict):
     """(C, I, Gm): coupling matrix, per-body inertia sums, g * sum(m a_i)."""
+    C, I, Gm, a = carrier_free_constants(vehicle)
+    return with_carrier(C, I, Gm, a, vehicle["bodies"][-1]["masses"][-1])
+
+
+def carrier_free_constants(vehicle: dict):
+    """(C, I, Gm) of every mass but the carrier (the last mass of the last
+    body), and the carrier's lever vector a: with_carrier adds it, in the
+    order chain_constants sums, so a new carrier mass costs no loop."""
     bodies = vehicle["bodies"]
     nb = len(bodies)
     C = np.zeros((nb, nb))
     I = np.zeros(nb)
     Gm = np.zeros(nb)
     for k, body in enumerate(bodies):
-        for m in body["masses"]:
-            a = np.array([bodies[i]["length"] if i < k else (m["distance"] if i == k else 0.0)
-                          for i in range(nb)])
+        for j, m in enumerate(body["masses"]):
+            if k == nb - 1 and j == len(body["masses"]) - 1:
+                break
+            a = _levers(bodies, k, m)
             C += m["mass"] * np.outer(a, a)
             Gm += G * m["mass"] * a
             I[k] += m["inertia"]
-    return C, I, Gm
+    return C, I, Gm, _levers(bodies, nb - 1, bodies[-1]["masses"][-1])
+
+
+def with_carrier(C, I, Gm, a, carrier: dict):
+    """chain_constants' (C, I, Gm) from carrier_free_constants' parts."""
+    I = I.copy()
+    I[-1] += carrier["inertia"]
+    return C + carrier["mass"] * np.outer(a, a), I, Gm + G * carrier["mass"] * a
 
 
 def stiffness_matrix(vehicle: dict, Gm: np.ndarray) -> np.ndarray:
@@ -53,10 +75,11 @@ def stiffness_matrix(vehicle: dict, Gm: np.ndarray) -> np.ndarray:
     return K
 
 
-def linear_modes(vehicle: dict):
+def linear_modes(vehicle: dict, constants=None):
     """Undamped modes about the hanging rest: (omega ascending, shapes as columns,
-    each normalised so the last body's component is 1 where it is non-zero)."""
-    C, I, Gm = chain_constants(vehicle)
+    each normalised so the last body's component is 1 where it is non-zero).
+    ``constants``: chain_constants(vehicle), if already at hand."""
+    C, I, Gm = chain_constants(vehicle) if constants is None else constants
     M0 = C + np.diag(I)
     K = stiffness_matrix(vehicle, Gm)
     w2, U = eigh(K, M0)
@@ -93,8 +116,8 @@ def locked_hanger(vehicle: dict) -> dict:
     return out
 
 
-def pack_chain(p: np.ndarray, vehicle: dict) -> None:
-    C, I, Gm = chain_constants(vehicle)
+def pack_chain(p: np.ndarray, vehicle: dict, constants=None) -> None:
+    C, I, Gm = chain_constants(vehicle) if constants is None else constants
     nb = len(I)
     p[P_NB] = nb
     Cp = np.zeros((3, 3))

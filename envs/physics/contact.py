@@ -12,10 +12,10 @@ import math
 
 from numba import njit
 
-from .layout import (C_ECON, C_FL, C_FN, C_FRAIL, C_FX, C_FY, C_GAPL,
-                     C_PLOSS, C_QPHI1, C_QT, C_SIG, P_CC, P_COEF, P_COEF_SIDE,
-                     P_K, P_SHEAVE_A, P_SHEAVE_R, P_SPEED, P_WMIN, P_X0, S_DPHI,
-                     S_DPHIT, S_PHI, S_PHIT)
+from .layout import (C_ECON, C_FL, C_FN, C_FRAIL, C_FX, C_FY, C_GAPL, C_GDOTL,
+                     C_PLOSS, C_QPHI1, C_QT, C_SIG, C_TRUMPET, P_CC, P_COEF, P_COEF_SIDE,
+                     P_K, P_SHAPE, P_SHEAVE_A, P_SHEAVE_R, P_SPEED, P_WMIN, P_X0, S_DPHI,
+                     S_DPHIT, S_PHI, S_PHIT, SHAPE_SPLINE)
 from .profile import segment_of, side_contact
 
 
@@ -85,9 +85,13 @@ def compliant_sample(p, t, y, out, cull=False):
         out[C_GAPL + side] = gap
         if gap >= 0.0:
             continue
-        # which feature touches: the integrator refines steps where it changes
-        seg = 0 if on_rail else segment_of(p, qxi)
-        out[C_SIG] += (1.0 + on_rail + 2.0 * feature + 16.0 * seg) * (1.0 if side == 0 else 256.0)
+        # Which feature touches: the integrator locates the instants where this
+        # changes (the non-smooth points of the force field). A spline is C2
+        # across its stations, so its segment index does not count.
+        seg = 0 if on_rail or p[P_SHAPE] == SHAPE_SPLINE else segment_of(p, qxi)
+        code = 1.0 + on_rail + 2.0 * feature + 16.0 * seg
+        if not on_rail:
+            out[C_TRUMPET] = 1.0
         # contact_jacobian, with the cosines and sines already at hand
         j1 = ny * a * c1
         if on_rail:
@@ -95,11 +99,14 @@ def compliant_sample(p, t, y, out, cull=False):
         else:
             jT = -(nx * (qxi * sT + qeta * cT) + ny * (qxi * cT - qeta * sT))
         gdot = speed * nx + j1 * y[S_DPHI] + jT * y[S_DPHIT]
+        out[C_GDOTL + side] = gdot
         delta = -gap
         ddelta = -gdot
         F = k * delta + c * ddelta
-        if F < 0.0:
+        if F < 0.0:     # the tyre would pull: clipped to 0 (a kink, located too)
             F = 0.0
+            code += 256.0
+        out[C_SIG] += code * (1.0 if side == 0 else 512.0)
         out[C_FN] += F
         out[C_FL + side] += F
         if on_rail:

@@ -40,7 +40,13 @@ P_ST = 40                                   # stations (MAX_STATIONS)
 P_COEF = P_ST + MAX_STATIONS                # per side, per segment: a, b, c, d
 P_COEF_SIDE = 4 * MAX_SEGMENTS
 P_WMIN = P_COEF + 2 * P_COEF_SIDE           # per side: lowest wall value over [0, length]
-P_SIZE = P_WMIN + 2
+# step control of the compliant integrator (step.py), derived in pack.py
+P_H_FREE = P_WMIN + 2       # largest step while the trumpet is untouched
+P_H_CONTACT = P_H_FREE + 1  # largest step while the sheave touches the trumpet
+P_EVENT_TOL = P_H_FREE + 2  # width to which a non-smooth point is located [s]
+P_SLOPE = P_H_FREE + 3      # largest wall slope |w'| of either side (gap-rate bound)
+P_T_MOUTH = P_H_FREE + 4    # time at which the sheave crosses the mouth line
+P_SIZE = P_H_FREE + 5
 
 SHAPE_POLYLINE = 0
 SHAPE_SPLINE = 1
@@ -55,9 +61,8 @@ S_DPHIT = 7
 S_WJ = 8            # W_joints
 S_WC = 9            # W_contact
 S_WR = 10           # W_rope
-S_WD = 11           # W_damper (booked by the exact damping sub-flow)
+S_WD = 11           # W_damper
 S_SIZE = 12
-N_ODE = 11          # entries integrated by the Runge-Kutta sub-flow
 
 # --- contact sample (per side: 0 left, 1 right) -----------------------------
 C_FN = 0            # total normal force
@@ -72,8 +77,11 @@ C_ECON = 8          # tyre spring energy
 C_QPHI1 = 9         # generalized contact force on phi_1
 C_QT = 10           # generalized contact force on phi_T
 C_PLOSS = 11        # contact loss power
-C_SIG = 12          # contact signature: which feature of which side touches
-C_SIZE = 13
+C_SIG = 12          # contact signature: which feature of which side touches, clipped or not
+C_TRUMPET = 13      # 1 while a side touches the trumpet (the trumpet is coupled to the vehicle)
+C_GDOTL = 14        # gap rate of a touching side (0 where it does not touch)
+C_GDOTR = 15
+C_SIZE = 16
 
 # --- running statistics of a run or an episode -----------------------------
 R_PEAK = 0          # peak F_N over every step (trumpet and rail)
@@ -89,7 +97,9 @@ R_IN_CONTACT = 9    # 1 while the trumpet touches (for counting phases)
 R_PHIT_AT_MAX = 10  # signed phi_T at its largest |phi_T|
 R_RAIL_TIME = 11
 R_RAIL_IMPULSE = 12
-R_SIZE = 13
+R_STEPS = 13        # integration steps taken (diagnostic of the integrator's cost)
+R_EVENTS = 14       # non-smooth points located
+R_SIZE = 15
 
 # --- status codes of the kernels ---------------------------------------------
 OK = 0

@@ -5,6 +5,7 @@ import numpy as np
 
 from . import layout as Lo
 from .chain import initial_swing, pack_chain
+from .numerics import max_wall_slope, step_limits
 from .params import Scenario, profile_half_widths
 from .profile import pack_profile
 
@@ -35,6 +36,10 @@ def pack(s: Scenario) -> np.ndarray:
     p[Lo.P_SPEED] = d["speed"]
     p[Lo.P_X0] = s.x_start
     p[Lo.P_TEND] = s.t_end
+    p[Lo.P_T_MOUTH] = d["approach"] / d["speed"]
+    p[Lo.P_H_FREE], p[Lo.P_H_CONTACT] = step_limits(d)
+    p[Lo.P_EVENT_TOL] = d["numerics"]["event_tol"]
+    p[Lo.P_SLOPE] = max_wall_slope(prof["stations"], wl, wr, prof["shape"])
     return p
 
 

@@ -28,7 +28,9 @@ CONTACT_MODELS = ("compliant", "rigid")
 
 # Solver settings (the `numerics` mapping; MODEL.md leaves them to the project).
 NUMERICS_DEFAULTS = {
-    "dt": 2.5e-4,            # compliant mode: fixed step [s]
+    "max_step": 1.0e-2,      # compliant mode: largest step, trumpet untouched [s]
+    "contact_step": 1.0e-3,  # compliant mode: largest step, sheave on the trumpet [s]
+    "event_tol": 1.0e-6,     # compliant mode: width to which non-smooth points are located [s]
     "rtol": 1e-10,           # rigid mode: solve_ivp relative tolerance
     "atol": 1e-12,           # rigid mode: solve_ivp absolute tolerance
     "plastic_speed": 1e-3,   # rigid mode: slower impacts are plastic [m/s]
@@ -162,7 +164,8 @@ SCHEMA = {
     "approach": _nonneg,
     "swing": {"amplitude": _num, "phase": _num, "angles": _numlist(_num), "rates": _numlist(_num)},
     "output": {"dt": _positive},
-    "numerics": {"dt": _positive, "rtol": _positive, "atol": _positive, "plastic_speed": _nonneg},
+    "numerics": {"max_step": _positive, "contact_step": _positive, "event_tol": _positive,
+                 "rtol": _positive, "atol": _positive, "plastic_speed": _nonneg},
 }
 # Keys of one group exclude the keys of the other: setting one drops the other.
 EXCLUSIVE = {
@@ -288,60 +291,34 @@ def profile_half_widths(p):
     return wl, wr
 
 
-# The compliant integrator (RK4 inside a Strang splitting) must resolve the
-# fastest modes of the scenario. Limits on h * rate: the tyre's contact mode
-# (accuracy of the ledger, MODEL.md section 10), its damping and the chain's
-# own rates (RK4's real-axis stability ends at 2.78).
-TYRE_STEP_LIMIT = 0.5
-TYRE_DAMPING_LIMIT = 2.0
-CHAIN_STEP_LIMIT = 2.0
+# Admissible numerics of the compliant integrator (numerics.py derives the
+# steps that run from these bounds and the scenario's own rates).
+NUMERICS_RANGES = {
+    "max_step": (1e-5, 0.05),
+    "contact_step": (1e-6, 5e-3),
+    "event_tol": (1e-10, 1e-4),
+}
 
 
 def _validate_step(s):
-    """Refuse a compliant step too coarse for the scenario's fastest modes.
-
-    The tyre acts between the trumpet (effective mass I_T / length^2 at the
-    mouth, its smallest) and the vehicle (1 / (a^2 (M^-1)_11) at the sheave);
-    the contact mode's mass is the two in series. The chain's rates are the
-    eigenvalues of M^-1 D (joint and rope dampers) and sqrt of those of
-    M^-1 K, linearized about the hanging rest."""
+    """The compliant step bounds within their ranges, and a run that is not
+    absurdly long for them (the step count is bounded before anything runs)."""
+    num = s["numerics"]
+    for k, (lo, hi) in NUMERICS_RANGES.items():
+        if not lo <= num[k] <= hi:
+            raise ScenarioError(f"numerics.{k}", f"must be in [{lo:g}, {hi:g}] s, got {num[k]:g}")
+    if num["contact_step"] > num["max_step"]:
+        raise ScenarioError("numerics.contact_step",
+                            f"{num['contact_step']:g} s exceeds numerics.max_step ({num['max_step']:g} s)")
     if s["contact"]["model"] != "compliant":
         return
-    import numpy as np  # local: validation is the only numeric work here
-    from .chain import chain_constants, stiffness_matrix
-
-    t = s["trumpet"]
-    v = s["vehicle"]
-    c = s["contact"]
-    h = s["numerics"]["dt"]
-    C, I, Gm = chain_constants(v)
-    M = C + np.diag(I)
-    Minv = np.linalg.inv(M)
-    a = v["sheave"]["distance"]
-    m_trumpet = t["inertia"] / t["profile"]["stations"][-1] ** 2
-    m_vehicle = 1.0 / (a * a * Minv[0, 0]) if a != 0.0 else math.inf
-    m_c = 1.0 / (1.0 / m_trumpet + 1.0 / m_vehicle)
-    omega = math.sqrt(c["stiffness"] / m_c)
-    if h * omega > TYRE_STEP_LIMIT:
-        raise ScenarioError("numerics.dt", f"{h:g} s does not resolve the tyre contact (omega = {omega:.4g} rad/s "
-                            f"against an effective mass of {m_c:.4g} kg): must be at most "
-                            f"{TYRE_STEP_LIMIT / omega:.3g} s")
-    if h * c["damping"] / m_c > TYRE_DAMPING_LIMIT:
-        raise ScenarioError("numerics.dt", f"{h:g} s is too large for contact.damping = {c['damping']:g} N s/m "
-                            f"against an effective mass of {m_c:.4g} kg: must be at most "
-                            f"{TYRE_DAMPING_LIMIT * m_c / c['damping']:.3g} s")
-    nb = len(I)
-    D = np.zeros((nb, nb))
-    for j, jt in enumerate(v["joints"]):
-        D[j:j + 2, j:j + 2] += jt["damping"] * np.array([[1.0, -1.0], [-1.0, 1.0]])
-    D[0, 0] += v["rope_torsion"]["damping"]
-    K = stiffness_matrix(v, Gm)
-    rate = max(np.abs(np.linalg.eigvals(Minv @ D)).max(),
-               math.sqrt(np.abs(np.linalg.eigvals(Minv @ K)).max()))
-    if h * rate > CHAIN_STEP_LIMIT:
-        raise ScenarioError("numerics.dt", f"{h:g} s is too large for the hanger chain, whose fastest rate is "
-                            f"{rate:.4g} 1/s (joint or rope damping/stiffness against a small inertia): "
-                            f"must be at most {CHAIN_STEP_LIMIT / rate:.3g} s")
+    from .numerics import MAX_STEPS, step_bounds
+    t_end = (s["trumpet"]["rail_length"] + s["trumpet"]["profile"]["stations"][-1] + s["approach"]) / s["speed"]
+    why, (h, _) = min(step_bounds(s).items(), key=lambda kv: kv[1][0])
+    if t_end / h > MAX_STEPS:
+        raise ScenarioError("numerics.contact_step" if why.startswith("numerics") else "numerics",
+                            f"the entry ({t_end:.4g} s) would take over {MAX_STEPS:.0e} steps of "
+                            f"{h:.3g} s, the step that {why} allows: too stiff a model to run")
 
 
 def _validate_swing(s):

@@ -205,7 +205,6 @@ def residual_swing(p, energy: float, nb: int) -> float:
 def simulate_compliant(s: Scenario, d_schedule=None) -> RunResult:
     p = pack(s)
     y = initial_state(s)
-    h = s.data["numerics"]["dt"]
     d = p[Lo.P_D]
     work = new_work()
     stats = np.zeros(Lo.R_SIZE)
@@ -220,7 +219,7 @@ def simulate_compliant(s: Scenario, d_schedule=None) -> RunResult:
     t = 0.0
     for r, tr in enumerate(times):
         if r > 0:
-            status, t, _ = advance(p, t, y, d, d, 0.0, tr, h, stats, work, last)
+            status, t, _ = advance(p, t, y, d, d, 0.0, tr, stats, work, last)
             if status != Lo.OK:
                 raise_status(status, t if status == Lo.MOUTH_OUTSIDE else last[Lo.S_SIZE],
                              y, s)

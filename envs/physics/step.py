@@ -1,36 +1,68 @@
-"""The fixed-step integrator of the compliant model, for one entry or a batch.
+"""The compliant integrator, for one entry (a batch is a loop over entries).
 
-One step of length h is a Strang splitting of the vector field:
-    A(h/2) B(h) A(h/2)
-A is the trumpet damper alone acting on dphi_T (positions frozen), solved
-exactly: dphi_T *= exp(-lambda t), lambda = d x_d^2 / I_T. Its work is the
-exact kinetic energy it removes. This keeps the step stable over the whole
-damper range (lambda reaches ~5e3 1/s, MODEL.md section 10), and books the
-damper's work without any splitting leak, since A moves no position.
-B is everything else (vehicle, trumpet spring, tyre contact, and the works of
-the joint dampers, contact losses and rope drive), integrated with classical
-RK4. The scheme is second order; contact onset and polyline stations are
-non-smooth points where it is locally first order.
+Two kinds of step, chosen by what the dynamics need at the step's start:
 
-The damper coefficient may follow a first-order actuator lag toward a
-command: each substep uses the exact lagged value at its midpoint.
+* **Trumpet untouched** (free flight, or the sheave on the fixed rail). The
+  trumpet is then a linear oscillator decoupled from the vehicle
+  (I_T phi_T'' + d x_d^2 phi_T' + c x_c^2 phi_T = 0), advanced by its exact
+  flow; its damper work is the energy that flow removes. The vehicle (and the
+  rail contact) is advanced by classical RK4 with its stages seeing the
+  trumpet where its exact flow puts it. The step is limited by the hanger
+  chain's and the rail tyre's rates and by ``numerics.max_step``, and shrinks
+  to the contact step near a wall (a bound on the gap's closing rate), so no
+  touch is stepped over.
+* **Trumpet touched**: everything, the damper included, in one RK4 flow
+  (splitting the stiff damper from the contact that loads the trumpet was
+  the old scheme's error at high damping). The step is limited by the
+  damper's rate (h d x_d^2 / I_T <= 2: RK4's real-axis stability ends at
+  2.79), the tyre's contact mode and ``numerics.contact_step``.
+
+Non-smooth points (contact onset and release, a clipped tyre force, a
+polyline station, the trumpet-rail junction: any change of the contact
+signature at a step's end or at one of its stages) are located by bisection
+to ``numerics.event_tol`` and stepped across in a step of that width, so no
+step integrates across a kink. The mouth crossing and the run's end are known
+times and are stepped onto exactly.
+
+Every work of the energy ledger is integrated from its own power. The damper
+coefficient follows a first-order actuator lag toward its command, exactly
+at every stage time.
 """
 from __future__ import annotations
 
 import math
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
 from . import layout as Lo
 from .chain import mass_and_forces, solve_small
 from .contact import compliant_sample
 from .profile import wall_eval
 
+N_STATE = Lo.S_SIZE
+DAMPER_LIMIT = 2.0      # h * d x_d^2 / I_T in a trumpet-touched step
+GAP_SAFETY = 0.5        # a free step closes at most this share of the gap bound
+V_MARGIN = 0.05         # [m/s] added to the closing-rate bound
+RATE_LIMIT = 0.2        # a touching side's penetration changes by at most this share of
+DELTA_SCALE = 1e-3      # [m] (penetration + this) in one step
+MAX_BISECT = 60
+
 
 @njit(cache=True, error_model="numpy")
-def rhs(p, t, y, dy, M, Q, acc, cs):
-    """Derivatives of the B sub-flow (no trumpet damper)."""
+def lagged(d0, d_cmd, tau, s):
+    """Damper coefficient s seconds after d0 under a first-order lag to d_cmd."""
+    if tau <= 0.0:
+        return d_cmd
+    return d_cmd + (d0 - d_cmd) * math.exp(-s / tau)
+
+
+@njit(cache=True, error_model="numpy")
+def rhs(p, t, y, dy, d, coupled, M, Q, acc, cs):
+    """Time derivatives at (t, y) with damper coefficient d.
+
+    ``coupled``: the trumpet is integrated here (damper and contact moment);
+    otherwise its derivatives are 0 (its exact flow is applied by the step)."""
     nb = int(p[Lo.P_NB])
     compliant_sample(p, t, y, cs, True)
     joint_loss = mass_and_forces(p, y, M, Q)
@@ -39,62 +71,129 @@ def rhs(p, t, y, dy, M, Q, acc, cs):
     for i in range(3):
         dy[Lo.S_PHI + i] = y[Lo.S_DPHI + i] if i < nb else 0.0
         dy[Lo.S_DPHI + i] = acc[i] if i < nb else 0.0
-    dy[Lo.S_PHIT] = y[Lo.S_DPHIT]
-    dy[Lo.S_DPHIT] = (-p[Lo.P_KT] * y[Lo.S_PHIT] + cs[Lo.C_QT]) / p[Lo.P_IT]
+    if coupled:
+        cd = d * p[Lo.P_XD2]
+        w = y[Lo.S_DPHIT]
+        dy[Lo.S_PHIT] = w
+        dy[Lo.S_DPHIT] = (-p[Lo.P_KT] * y[Lo.S_PHIT] - cd * w + cs[Lo.C_QT]) / p[Lo.P_IT]
+        dy[Lo.S_WD] = cd * w * w
+    else:
+        dy[Lo.S_PHIT] = 0.0
+        dy[Lo.S_DPHIT] = 0.0
+        dy[Lo.S_WD] = 0.0
     dy[Lo.S_WJ] = joint_loss
     dy[Lo.S_WC] = cs[Lo.C_PLOSS]
     dy[Lo.S_WR] = -cs[Lo.C_FX] * p[Lo.P_SPEED]
 
 
 @njit(cache=True, error_model="numpy")
-def damper_flow(p, y, d, h):
-    """Exact flow of the trumpet damper alone over h; books its work."""
-    lam = d * p[Lo.P_XD2] / p[Lo.P_IT]
-    damper_decay(p, y, math.exp(-lam * h))
+def trumpet_flow(p, phi, w, d, h):
+    """Exact flow over h of the free trumpet, I phi'' + c phi' + K phi = 0
+    (c = d x_d^2, K = c_spring x_c^2): exp(A h) = e^{mu h} (C I + S (A - mu I)),
+    mu = -c / 2I, computed without overflow for any damping."""
+    I = p[Lo.P_IT]
+    c = d * p[Lo.P_XD2]
+    K = p[Lo.P_KT]
+    mu = -0.5 * c / I
+    disc = mu * mu - K / I
+    s = math.sqrt(abs(disc))
+    if s * h < 1e-4:            # near critical: series of cosh / cos
+        e = math.exp(mu * h)
+        C = e * (1.0 + 0.5 * disc * h * h)
+        S = e * h * (1.0 + disc * h * h / 6.0)
+    elif disc > 0.0:            # overdamped: two real exponentials
+        e1 = math.exp((mu + s) * h)
+        e2 = math.exp((mu - s) * h)
+        C = 0.5 * (e1 + e2)
+        S = 0.5 * (e1 - e2) / s
+    else:                       # underdamped
+        e = math.exp(mu * h)
+        C = e * math.cos(s * h)
+        S = e * math.sin(s * h) / s
+    # A - mu I = [[-mu, 1], [-K/I, -c/I - mu]]
+    phi1 = C * phi + S * (-mu * phi + w)
+    w1 = C * w + S * (-K / I * phi + (-c / I - mu) * w)
+    return phi1, w1
 
 
 @njit(cache=True, error_model="numpy")
-def damper_decay(p, y, f):
-    """damper_flow with its decay factor f = exp(-lambda h) given."""
-    v0 = y[Lo.S_DPHIT]
-    v1 = v0 * f
-    y[Lo.S_DPHIT] = v1
-    y[Lo.S_WD] += 0.5 * p[Lo.P_IT] * (v0 * v0 - v1 * v1)
+def trumpet_free(p, phi, w, d0, d_cmd, tau, s0, h):
+    """The free trumpet from s0 to s0 + h after the lag's start, in substeps
+    short against the lag (each at its midpoint's coefficient)."""
+    n = 1
+    if tau > 0.0 and d0 != d_cmd:
+        n = min(int(math.ceil(h / (0.25 * tau))), 64)
+        if n < 1:
+            n = 1
+    hs = h / n
+    for m in range(n):
+        phi, w = trumpet_flow(p, phi, w, lagged(d0, d_cmd, tau, s0 + (m + 0.5) * hs), hs)
+    return phi, w
 
 
 @njit(cache=True, error_model="numpy")
-def step(p, t, y, d, h, work):
-    """Advance y (in place) from t to t + h at damper coefficient d."""
+def step(p, t, y, d0, d_cmd, tau, s0, h, coupled, work):
+    """Advance y (in place) from t to t + h by one RK4 step; the damper is
+    lagged(d0, d_cmd, tau, s0 + elapsed). Returns True if the contact
+    signature at any stage or at the end differs from the one at the start."""
     M = work[0:9].reshape((3, 3))
     Q = work[9:12]
     acc = work[12:15]
     cs = work[15:15 + Lo.C_SIZE]
     o = 15 + Lo.C_SIZE
-    n = Lo.N_ODE
+    n = N_STATE
     k1 = work[o:o + n]
     k2 = work[o + n:o + 2 * n]
     k3 = work[o + 2 * n:o + 3 * n]
     k4 = work[o + 3 * n:o + 4 * n]
     yt = work[o + 4 * n:o + 5 * n]
-    # both half-steps of the damper share one decay factor
-    f = math.exp(-(d * p[Lo.P_XD2] / p[Lo.P_IT]) * (0.5 * h))
-    damper_decay(p, y, f)
-    rhs(p, t, y, k1, M, Q, acc, cs)
+    # the trumpet's exact free flow at the stage times
+    pm = wm = p1 = w1 = 0.0
+    if not coupled:
+        pm, wm = trumpet_free(p, y[Lo.S_PHIT], y[Lo.S_DPHIT], d0, d_cmd, tau, s0, 0.5 * h)
+        p1, w1 = trumpet_free(p, pm, wm, d0, d_cmd, tau, s0 + 0.5 * h, 0.5 * h)
+    dm = lagged(d0, d_cmd, tau, s0 + 0.5 * h)
+    rhs(p, t, y, k1, lagged(d0, d_cmd, tau, s0), coupled, M, Q, acc, cs)
+    sig = cs[Lo.C_SIG]
+    changed = False
     for i in range(n):
         yt[i] = y[i] + 0.5 * h * k1[i]
-    rhs(p, t + 0.5 * h, yt, k2, M, Q, acc, cs)
+    if not coupled:
+        yt[Lo.S_PHIT] = pm
+        yt[Lo.S_DPHIT] = wm
+    rhs(p, t + 0.5 * h, yt, k2, dm, coupled, M, Q, acc, cs)
+    changed |= cs[Lo.C_SIG] != sig
     for i in range(n):
         yt[i] = y[i] + 0.5 * h * k2[i]
-    rhs(p, t + 0.5 * h, yt, k3, M, Q, acc, cs)
+    if not coupled:
+        yt[Lo.S_PHIT] = pm
+        yt[Lo.S_DPHIT] = wm
+    rhs(p, t + 0.5 * h, yt, k3, dm, coupled, M, Q, acc, cs)
+    changed |= cs[Lo.C_SIG] != sig
     for i in range(n):
         yt[i] = y[i] + h * k3[i]
-    rhs(p, t + h, yt, k4, M, Q, acc, cs)
+    if not coupled:
+        yt[Lo.S_PHIT] = p1
+        yt[Lo.S_DPHIT] = w1
+    rhs(p, t + h, yt, k4, lagged(d0, d_cmd, tau, s0 + h), coupled, M, Q, acc, cs)
+    changed |= cs[Lo.C_SIG] != sig
+    e0 = 0.0
+    if not coupled:
+        e0 = 0.5 * p[Lo.P_IT] * y[Lo.S_DPHIT] ** 2 + 0.5 * p[Lo.P_KT] * y[Lo.S_PHIT] ** 2
     for i in range(n):
         y[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
-    damper_decay(p, y, f)
+    if not coupled:
+        y[Lo.S_PHIT] = p1
+        y[Lo.S_DPHIT] = w1
+        # the free trumpet's only loss is its damper
+        y[Lo.S_WD] += e0 - (0.5 * p[Lo.P_IT] * w1 * w1 + 0.5 * p[Lo.P_KT] * p1 * p1)
+    compliant_sample(p, t + h, y, cs, True)
+    changed |= cs[Lo.C_SIG] != sig
+    return changed
 
 
-WORK_SIZE = 15 + Lo.C_SIZE + 5 * Lo.N_ODE
+WORK_SIZE = 15 + Lo.C_SIZE + 5 * N_STATE + N_STATE   # stages, then the bisection's saved state
+_O_SAVE = 15 + Lo.C_SIZE + 5 * N_STATE
 
 
 @njit(cache=True, error_model="numpy")
@@ -118,6 +217,7 @@ def record(p, t, y, cs, stats, h):
     F = cs[Lo.C_FN]
     Frail = cs[Lo.C_FRAIL]
     Ftr = F - Frail
+    stats[Lo.R_STEPS] += 1.0
     if F > stats[Lo.R_PEAK]:
         stats[Lo.R_PEAK] = F
         stats[Lo.R_T_PEAK] = t
@@ -144,82 +244,110 @@ def record(p, t, y, cs, stats, h):
 
 
 @njit(cache=True, error_model="numpy")
-def lagged(d0, d_cmd, tau, s):
-    """Damper coefficient s seconds after d0 under a first-order lag to d_cmd."""
-    if tau <= 0.0:
-        return d_cmd
-    return d_cmd + (d0 - d_cmd) * math.exp(-s / tau)
-
-
-REFINE = 16   # substeps of a step across which the touching feature changes
+def step_size(p, t, y, cs, d0, d_cmd):
+    """(h, coupled): the largest step the dynamics allow at this state."""
+    # a touching side: its penetration changes by a bounded share per step
+    # (a fast run into the mouth lip sweeps the contact round the lip)
+    h_rate = 1e300
+    for side in range(2):
+        if cs[Lo.C_GAPL + side] < 0.0:
+            gdot = abs(cs[Lo.C_GDOTL + side])
+            if gdot > 0.0:
+                h_rate = min(h_rate, RATE_LIMIT * (DELTA_SCALE - cs[Lo.C_GAPL + side]) / gdot)
+    if cs[Lo.C_TRUMPET] != 0.0:
+        dmax = max(d0, d_cmd)
+        h = min(p[Lo.P_H_CONTACT], h_rate)
+        hd = DAMPER_LIMIT * p[Lo.P_IT] / (dmax * p[Lo.P_XD2]) if dmax > 0.0 else h
+        return min(h, hd), True
+    # free trumpet: a step closes at most a share of either side's gap bound;
+    # before the mouth line the sheave can run head-on into a lip
+    a = p[Lo.P_SHEAVE_A]
+    X = p[Lo.P_X0] + p[Lo.P_SPEED] * t
+    vx = p[Lo.P_SPEED] * (1.0 if X < -p[Lo.P_LEN] + p[Lo.P_SHEAVE_R] else p[Lo.P_SLOPE])
+    v = (abs(a * math.cos(y[Lo.S_PHI]) * y[Lo.S_DPHI]) + vx
+         + abs(y[Lo.S_DPHIT]) * (p[Lo.P_LEN] + 1.0) + V_MARGIN)
+    gap = 1e300                 # the nearer of the sides that do not touch
+    for side in range(2):
+        g = cs[Lo.C_GAPL + side]
+        if 0.0 <= g < gap:
+            gap = g
+    h = min(p[Lo.P_H_FREE], h_rate)
+    hg = GAP_SAFETY * gap / v
+    if hg < h:
+        h = max(hg, min(p[Lo.P_H_CONTACT], h))
+    return h, False
 
 
 @njit(cache=True, error_model="numpy")
-def advance(p, t, y, d0, d_cmd, tau, t_stop, h_max, stats, work, last):
-    """Advance one entry from t to min(t_stop, t_end) in equal steps <= h_max.
+def advance(p, t, y, d0, d_cmd, tau, t_stop, stats, work, last):
+    """Advance one entry from t to min(t_stop, t_end).
 
     The damper coefficient starts at d0 and lags toward d_cmd with time
-    constant tau (0: ideal). A step across which the touching contact feature
-    changes (contact onset or release, a station, the trumpet-rail junction:
-    the non-smooth points of the force field) is redone in REFINE substeps.
-    Statistics are updated after every (sub)step. ``last`` receives the last
-    finite state and its time (index S_SIZE).
+    constant tau (0: ideal). Statistics are updated after every step.
+    ``last`` receives the last finite state and its time (index S_SIZE).
     Returns (status, t, d): status OK, MOUTH_OUTSIDE or NONFINITE.
     """
     t_stop = min(t_stop, p[Lo.P_TEND])
-    span = t_stop - t
-    if span <= 0.0:
-        return Lo.OK, t, d0
-    n = int(math.ceil(span / h_max - 1e-9))
-    if n < 1:
-        n = 1
-    h = span / n
-    cs = work[15:15 + Lo.C_SIZE]
-    L = p[Lo.P_LEN]
     t0 = t
+    if t_stop - t <= 0.0:
+        return Lo.OK, t, d0
+    tol = p[Lo.P_EVENT_TOL]
+    cs = work[15:15 + Lo.C_SIZE]
+    y0 = work[_O_SAVE:_O_SAVE + N_STATE]
+    t_mouth = p[Lo.P_T_MOUTH]
     compliant_sample(p, t, y, cs, True)
-    sig0 = cs[Lo.C_SIG]
-    for k in range(n):
-        for i in range(Lo.S_SIZE):
+    while t < t_stop:
+        for i in range(N_STATE):
             last[i] = y[i]
-        last[Lo.S_SIZE] = t
-        tk = t0 + k * h
-        xi_before = -(p[Lo.P_X0] + p[Lo.P_SPEED] * tk)
-        step(p, tk, y, lagged(d0, d_cmd, tau, (k + 0.5) * h), h, work)
-        t = t0 + (k + 1) * h
-        compliant_sample(p, t, y, cs, True)
-        if cs[Lo.C_SIG] != sig0 and math.isfinite(cs[Lo.C_SIG]):
-            for i in range(Lo.S_SIZE):
-                y[i] = last[i]
-            hs = h / REFINE
-            for m in range(REFINE):
-                ts = tk + m * hs
-                step(p, ts, y, lagged(d0, d_cmd, tau, k * h + (m + 0.5) * hs), hs, work)
-                compliant_sample(p, ts + hs, y, cs, True)
-                record(p, ts + hs, y, cs, stats, hs)
-        else:
-            record(p, t, y, cs, stats, h)
-        sig0 = cs[Lo.C_SIG]
-        for i in range(Lo.S_SIZE):
+        last[N_STATE] = t
+        h, coupled = step_size(p, t, y, cs, d0, d_cmd)
+        # the end of this step: the mouth line and t_stop are stepped onto
+        # exactly; no sliver is left before t_stop
+        t_next = t_stop
+        rest = t_stop - t
+        if rest > 1.01 * h:
+            t_next = t + (h if rest >= 2.0 * h else 0.5 * rest)
+        if t < t_mouth < t_next:
+            t_next = t_mouth
+        h = t_next - t
+        s0 = t - t0
+        for i in range(N_STATE):
+            y0[i] = y[i]
+        if step(p, t, y, d0, d_cmd, tau, s0, h, coupled, work) and h > tol:
+            # a non-smooth point inside: the longest smooth step [0, lo] ...
+            stats[Lo.R_EVENTS] += 1.0
+            lo = 0.0
+            hi = h
+            for _ in range(MAX_BISECT):
+                if hi - lo <= tol:
+                    break
+                mid = 0.5 * (lo + hi)
+                for i in range(N_STATE):
+                    y[i] = y0[i]
+                if step(p, t, y, d0, d_cmd, tau, s0, mid, coupled, work):
+                    hi = mid
+                else:
+                    lo = mid
+            for i in range(N_STATE):
+                y[i] = y0[i]
+            if lo > 0.0:
+                step(p, t, y, d0, d_cmd, tau, s0, lo, coupled, work)
+                record(p, t + lo, y, cs, stats, lo)
+            # ... then across it in one short step with everything coupled
+            step(p, t + lo, y, d0, d_cmd, tau, s0 + lo, hi - lo, True, work)
+            if hi < h:
+                t_next = t + hi
+            h = hi - lo
+        t = t_next
+        record(p, t, y, cs, stats, h)
+        for i in range(N_STATE):
             if not math.isfinite(y[i]):
-                for j in range(Lo.S_SIZE):
+                for j in range(N_STATE):
                     y[j] = last[j]
-                return Lo.NONFINITE, last[Lo.S_SIZE], lagged(d0, d_cmd, tau, k * h)
-        xi_after = -(p[Lo.P_X0] + p[Lo.P_SPEED] * t)
-        if xi_before > L >= xi_after and mouth_check(p, t, y):
-            return Lo.MOUTH_OUTSIDE, t, lagged(d0, d_cmd, tau, (k + 1) * h)
-    return Lo.OK, t, lagged(d0, d_cmd, tau, n * h)
-
-
-@njit(cache=True, error_model="numpy", parallel=True)
-def advance_batch(P, T, Y, D0, Dcmd, tau, t_stop, h_max, STATS, WORK, LAST, STATUS):
-    """advance() over a batch of entries (rows), each with its own parameters."""
-    for b in prange(P.shape[0]):
-        st, tb, db = advance(P[b], T[b], Y[b], D0[b], Dcmd[b], tau, t_stop[b], h_max,
-                             STATS[b], WORK[b], LAST[b])
-        STATUS[b] = st
-        T[b] = tb
-        D0[b] = db
+                return Lo.NONFINITE, last[N_STATE], lagged(d0, d_cmd, tau, last[N_STATE] - t0)
+        if t == t_mouth and mouth_check(p, t, y):
+            return Lo.MOUTH_OUTSIDE, t, lagged(d0, d_cmd, tau, t - t0)
+    return Lo.OK, t, lagged(d0, d_cmd, tau, t - t0)
 
 
 def new_work(n=None):

@@ -1,0 +1,102 @@
+"""Step limits of the compliant integrator (step.py), from the scenario's rates.
+
+The user sets upper bounds (``numerics.max_step``, ``numerics.contact_step``)
+and the event tolerance; the scenario's own fast modes lower them:
+
+* trumpet-touched steps: the tyre's contact mode (the tyre between the
+  trumpet's effective mass at its mouth, I_T / length^2, its smallest, and the
+  vehicle's at the sheave, 1 / (a^2 (M^-1)_11), in series) and its damping;
+  the damper's rate is applied per step (it depends on the command);
+* every step: the hanger chain's fastest linearized rates (joint and rope
+  dampers and springs against the chain's inertia) and the tyre on the fixed
+  rail (against the vehicle alone), resolved finely enough that the peak
+  force sampled at the step ends is the peak.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from .chain import chain_constants, stiffness_matrix
+
+TYRE_LIMIT = 0.5        # h * omega of the trumpet's contact mode
+TYRE_DAMPING_LIMIT = 1.0  # h * c / m of the tyre damping against the trumpet
+RAIL_LIMIT = 0.1        # h * omega of the tyre on the rail (peak sampling)
+CHAIN_LIMIT = 0.5       # h * (fastest chain rate)
+MAX_STEPS = 20_000_000  # a run with more steps is refused before it starts
+
+
+@njit(cache=True)
+def _chain_rates(M, D, K):
+    """(fastest rate of M^-1 D, of sqrt(M^-1 K), (M^-1)_11) for M symmetric
+    positive definite and D, K symmetric: the eigenvalues of L^-1 X L^-T."""
+    Li = np.linalg.inv(np.linalg.cholesky(M))
+    rd = np.abs(np.linalg.eigvalsh(Li @ D @ Li.T)).max()
+    rk = np.abs(np.linalg.eigvalsh(Li @ K @ Li.T)).max()
+    return rd, math.sqrt(rk), (Li[:, 0] ** 2).sum()
+
+
+def chain_rates(vehicle: dict, constants=None):
+    """(fastest linearized rate of the hanger chain [1/s], (M^-1)_11 at rest)."""
+    C, I, Gm = chain_constants(vehicle) if constants is None else constants
+    nb = len(I)
+    D = np.zeros((nb, nb))
+    for j, jt in enumerate(vehicle["joints"]):
+        D[j:j + 2, j:j + 2] += jt["damping"] * np.array([[1.0, -1.0], [-1.0, 1.0]])
+    D[0, 0] += vehicle["rope_torsion"]["damping"]
+    rd, rk, minv11 = _chain_rates(C + np.diag(I), D, stiffness_matrix(vehicle, Gm))
+    return max(rd, rk), minv11
+
+
+def contact_masses(data: dict, minv11: float) -> tuple[float, float]:
+    """(m_trumpet at the mouth, m_vehicle at the sheave) [kg]."""
+    a = data["vehicle"]["sheave"]["distance"]
+    t = data["trumpet"]
+    m_trumpet = t["inertia"] / t["profile"]["stations"][-1] ** 2
+    m_vehicle = 1.0 / (a * a * minv11) if a != 0.0 else math.inf
+    return m_trumpet, m_vehicle
+
+
+def step_bounds(data: dict, constants=None) -> dict:
+    """Every bound on the two kinds of step, by what sets it: name -> (h, kind).
+    ``constants``: chain_constants of the vehicle, if already at hand."""
+    num = data["numerics"]
+    c = data["contact"]
+    rate, minv11 = chain_rates(data["vehicle"], constants)
+    m_tr, m_veh = contact_masses(data, minv11)
+    m_c = 1.0 / (1.0 / m_tr + 1.0 / m_veh)
+    out = {"numerics.max_step": (num["max_step"], "free"),
+           "numerics.contact_step": (num["contact_step"], "contact"),
+           "the hanger chain's fastest rate": (CHAIN_LIMIT / rate, "free"),
+           "the tyre's contact mode": (TYRE_LIMIT / math.sqrt(c["stiffness"] / m_c), "contact")}
+    if c["damping"] > 0.0:
+        out["the tyre's damping"] = (TYRE_DAMPING_LIMIT * m_c / c["damping"], "contact")
+    if math.isfinite(m_veh):
+        out["the tyre on the rail"] = (RAIL_LIMIT / math.sqrt(c["stiffness"] / m_veh), "free")
+        if c["damping"] > 0.0:
+            out["the tyre's damping on the rail"] = (TYRE_DAMPING_LIMIT * m_veh / c["damping"], "free")
+    return out
+
+
+def step_limits(data: dict, constants=None) -> tuple[float, float]:
+    """(h_free, h_contact): the largest steps with the trumpet untouched / touched
+    (a touched step is never longer than an untouched one)."""
+    b = step_bounds(data, constants).values()
+    h_free = min(h for h, kind in b if kind == "free")
+    return h_free, min([h_free] + [h for h, kind in b if kind == "contact"])
+
+
+def max_wall_slope(stations, w_left, w_right, shape: str) -> float:
+    """Largest |w'| of either wall (bounds the rate at which the gap closes)."""
+    from .profile import segment_coefficients
+    st = np.asarray(stations, float)
+    best = 0.0
+    for w in (w_left, w_right):
+        coef = segment_coefficients(shape, st, w)
+        for j in range(len(st) - 1):
+            u = np.linspace(0.0, st[j + 1] - st[j], 33)
+            b, cc, d = coef[j, 1], coef[j, 2], coef[j, 3]
+            best = max(best, float(np.abs(b + u * (2.0 * cc + 3.0 * u * d)).max()))
+    return best
