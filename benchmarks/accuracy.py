@@ -1,12 +1,12 @@
-"""Accuracy figures of the simulator against the shared test vectors
-(../shared/vectors, else tests/vectors) and its energy ledger:
+"""Accuracy figures of the simulator against the test vectors (tests/vectors)
+and its energy ledger:
 
     python benchmarks/accuracy.py
 
 Per vector: relative error of the peak F_N over the output rows and of
 max |phi_T| and max phi_1 against the independent implementation's CSV; the
 largest energy-ledger residual over the run as a fraction of the initial
-vehicle energy, in compliant mode (the default step) and in rigid mode.
+vehicle energy, in compliant mode (the default numerics) and in rigid mode.
 tests/test_vectors.py and the ledger tests assert bounds on the same figures.
 """
 from __future__ import annotations

@@ -8,8 +8,9 @@ set to the same value, so the damper is constant from t = 0), and
 whole action range, held 1 to 20 control steps) through the environment's
 actuator lag. Every run goes through the environment's own kernel
 (``envs.core.row_step``, 10 ms control steps), once at the default numerics
-and once with every step bound and the event tolerance divided by 16: the
-same code at a 16x finer step is the converged solution.
+and once with every step and the event tolerance divided by 16
+(``numerics.step_scale``): the same code at a 16x finer step is the
+converged solution.
 
 Printed, and bounded (exit status 1 if a bound fails):
   * peak contact force, relative error            <= 0.5 %
@@ -41,12 +42,13 @@ from terminal_entry.envs.physics.params import NUMERICS_DEFAULTS, load_scenario
 DAMPERS = (500.0, 2200.0, 20000.0, 80000.0)
 REFINE = 16.0
 BOUNDS = {"peak": 5e-3, "phi_T": 1e-2, "energy": 5e-3, "ledger": 1e-4}
-STEP_KEYS = ("max_step", "contact_step", "event_tol")
 
 
 def refined(factor: float) -> dict:
-    """Overrides dividing every step bound and the event tolerance by ``factor``."""
-    return {f"numerics.{k}": NUMERICS_DEFAULTS[k] / factor for k in STEP_KEYS}
+    """Overrides dividing every step the integrator takes and the event
+    tolerance by ``factor`` (numerics.step_scale, numerics.event_tol)."""
+    return {"numerics.step_scale": NUMERICS_DEFAULTS["step_scale"] / factor,
+            "numerics.event_tol": NUMERICS_DEFAULTS["event_tol"] / factor}
 
 
 def entries(n_train: int) -> list[tuple[str, object]]:

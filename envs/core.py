@@ -573,7 +573,7 @@ class EnvCore:
         q = np.zeros(Lo.P_SIZE)
         pack_chain(q, veh, const)
         block = {k: q[k] for k in range(Lo.P_NB, Lo.P_ROPE_C + 1)}
-        block[Lo.P_H_FREE], block[Lo.P_H_CONTACT] = step_limits(data, const)
+        block[Lo.P_H_FREE], block[Lo.P_H_RAIL], block[Lo.P_H_CONTACT] = step_limits(data, const)
         omega, U = linear_modes(veh, const)
         y = np.zeros(Lo.S_SIZE)
         y[Lo.S_PHI:Lo.S_PHI + len(omega)] = DESIGN_SWING * math.cos(0.0) * U[:, 0]

@@ -44,9 +44,10 @@ class TerminalEntryEnv(gym.Env):
     take as much swing energy out of the vehicle as possible while keeping the
     peak contact force (trumpet and rail) low. The physics is the project's
     simulator (``envs.physics``, model contract in MODEL.md): the same
-    compiled integrator as ``envs.physics.run.simulate``, substeps of
-    ``numerics.dt`` (0.25 ms) inside each control step, peaks over every
-    substep. Internally everything is float64; observations are float32.
+    compiled integrator as ``envs.physics.run.simulate``, whose steps inside
+    each control step follow the dynamics (docs/model.md, "Numerics"), peaks
+    over every step. Internally everything is float64; observations are
+    float32.
 
     ## Action Space
 
@@ -181,8 +182,7 @@ class TerminalEntryEnv(gym.Env):
       ``"validation"``, ``"test"``: draws one of its entries uniformly), a
       ``ScenarioDistribution`` or a mapping of its ranges, or ``None``
       (always the ``params`` scenario itself).
-    * ``control_dt``: control step [s], default 0.01; a whole number of
-      ``numerics.dt``.
+    * ``control_dt``: control step [s], default 0.01.
     * ``actuator_tau``: actuator time constant [s], default 0.015; 0 is an
       ideal damper.
     * ``observation``: ``"full"`` or ``"sensors"``.

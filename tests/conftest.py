@@ -1,7 +1,7 @@
 """Shared fixtures of the physics tests (small: paths and base scenarios).
 
 Exact figures are never taken from configs/params/reference.yaml (it may be
-re-calibrated): tests build on the shared test vectors, whose YAML files give
+re-calibrated): tests build on the test vectors (tests/vectors), whose YAML files give
 every key, or on explicit scenarios.
 """
 from __future__ import annotations
@@ -18,12 +18,15 @@ VECTORS_DIR = Path(__file__).resolve().parent / "vectors"
 VECTOR_NAMES = ("v1_articulated_400kg_3ms", "v2_rigid_250kg_5ms_spline_r006",
                 "v3_double_500kg_2ms_asym", "v4_articulated_400kg_3ms_d80k")
 # the compliant integrator's documented default numerics
-DEFAULT_NUMERICS = {f"numerics.{k}": NUMERICS_DEFAULTS[k] for k in ("max_step", "contact_step", "event_tol")}
+DEFAULT_NUMERICS = {f"numerics.{k}": NUMERICS_DEFAULTS[k]
+                    for k in ("max_step", "contact_step", "event_tol", "step_scale")}
 
 
 def refined(factor: float) -> dict:
-    """Overrides that divide every step bound and the event tolerance by ``factor``."""
-    return {k: v / factor for k, v in DEFAULT_NUMERICS.items()}
+    """Overrides that divide every step the integrator takes and the event
+    tolerance by ``factor``."""
+    return {"numerics.step_scale": NUMERICS_DEFAULTS["step_scale"] / factor,
+            "numerics.event_tol": NUMERICS_DEFAULTS["event_tol"] / factor}
 
 
 def vector_scenario(name: str, overrides=None):

@@ -176,7 +176,7 @@ def test_blow_up_reports_time_and_last_finite_state(v1, monkeypatch):
     input path can), the step diverges; the run stops with the time and a
     finite state, never NaN rows."""
     import terminal_entry.envs.physics.pack as pack_module
-    monkeypatch.setattr(pack_module, "step_limits", lambda data: (1e-3, 1e-3))
+    monkeypatch.setattr(pack_module, "step_limits", lambda data: (1e-3, 1e-3, 1e-3))
     data = v1.to_dict()
     data["vehicle"]["joints"][0]["stiffness"] = 1e10
     data["output"]["dt"] = 0.1

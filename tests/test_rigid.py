@@ -17,11 +17,8 @@ from terminal_entry.envs.physics.params import load_scenario
 from terminal_entry.envs.physics.run import SimulationError, simulate
 from terminal_entry.envs.physics.step import advance, new_work
 
-# ../shared/vectors beside the repository, else the copy in tests/vectors
-VECTORS = Path(__file__).resolve().parents[2] / "shared" / "vectors"
-if not (VECTORS / "README.md").is_file():
-    VECTORS = Path(__file__).resolve().parent / "vectors"
-# The tests pin their scenarios to the public test vectors (v1 is the MODEL.md
+VECTORS = Path(__file__).resolve().parent / "vectors"
+# The tests pin their scenarios to the test vectors (v1 is the model's
 # example entry: articulated hanger, 400 kg, 3 m/s, convex polyline), so that a
 # recalibration of configs/params does not change which contact situations
 # they exercise; the current reference set is in the ledger set as well.
@@ -315,7 +312,7 @@ def test_summary_counts_impact_impulses(runs):
 
 
 # ---------------------------------------------------------------------------
-# compliant -> rigid (MODEL.md section 10)
+# compliant -> rigid (docs/model.md)
 
 
 def _compliant_track(s, times):

@@ -1,5 +1,5 @@
-"""The shared test vectors (../shared/vectors, MODEL.md): each scenario
-reproduces its CSV, computed by an independent tight-tolerance implementation.
+"""The test vectors (tests/vectors): each scenario reproduces its CSV,
+computed by an independent tight-tolerance implementation of the model.
 
 Contract (vectors/README.md): peak F_N within 2 %, its time within 20 ms,
 max |phi_T| and max phi_1 within 2 %. We match far tighter, so each figure
@@ -8,7 +8,7 @@ also has a regression bound a little above what we measure (in brackets):
   max |phi_T|, max phi_1                        1e-3  (<= 3e-4)
   time of the row peak                          one output step (0)
   every column, row by row, / its largest |value|  2e-3  (<= 8e-4)
-Our summary peak is taken over every integration step (MODEL.md section 6),
+Our summary peak is taken over every integration step (docs/model.md),
 theirs over 2 ms rows, so only the contract bound applies to it.
 """
 from __future__ import annotations
@@ -90,7 +90,7 @@ def test_trajectory_row_by_row(pair):
         worst[col] = dev / scale
     bad = {k: v for k, v in worst.items() if v >= ROW_REG}
     assert not bad, (name, bad)
-    # every MODEL.md section 8 column that the hanger has was compared
+    # every output column (docs/model.md) that the hanger has was compared
     nb = res.scenario.nbodies
     expected = {"phi_1", "dphi_1", "phi_T", "dphi_T", "F_N", "F_x", "F_y", "E_vehicle",
                 "E_trumpet", "E_contact", "W_damper", "W_contact", "W_rope"}

@@ -41,12 +41,14 @@ P_COEF = P_ST + MAX_STATIONS                # per side, per segment: a, b, c, d
 P_COEF_SIDE = 4 * MAX_SEGMENTS
 P_WMIN = P_COEF + 2 * P_COEF_SIDE           # per side: lowest wall value over [0, length]
 # step control of the compliant integrator (step.py), derived in pack.py
-P_H_FREE = P_WMIN + 2       # largest step while the trumpet is untouched
-P_H_CONTACT = P_H_FREE + 1  # largest step while the sheave touches the trumpet
-P_EVENT_TOL = P_H_FREE + 2  # width to which a non-smooth point is located [s]
-P_SLOPE = P_H_FREE + 3      # largest wall slope |w'| of either side (gap-rate bound)
-P_T_MOUTH = P_H_FREE + 4    # time at which the sheave crosses the mouth line
-P_SIZE = P_H_FREE + 5
+P_H_FREE = P_WMIN + 2       # largest step with no contact
+P_H_RAIL = P_H_FREE + 1     # largest step while the sheave touches the rail only
+P_H_CONTACT = P_H_FREE + 2  # largest step while the sheave touches the trumpet
+P_EVENT_TOL = P_H_FREE + 3  # width to which a non-smooth point is located [s]
+P_SLOPE = P_H_FREE + 4      # largest wall slope |w'| of either side (gap-rate bound)
+P_T_MOUTH = P_H_FREE + 5    # time at which the sheave crosses the mouth line
+P_STEP_SCALE = P_H_FREE + 6 # factor on every step the rules allow (numerics.step_scale)
+P_SIZE = P_H_FREE + 7
 
 SHAPE_POLYLINE = 0
 SHAPE_SPLINE = 1
@@ -62,7 +64,9 @@ S_WJ = 8            # W_joints
 S_WC = 9            # W_contact
 S_WR = 10           # W_rope
 S_WD = 11           # W_damper
-S_SIZE = 12
+S_IMPT = 12         # integral of the trumpet's F_N dt (impulse)
+S_IMPR = 13         # integral of the rail's F_N dt
+S_SIZE = 14
 
 # --- contact sample (per side: 0 left, 1 right) -----------------------------
 C_FN = 0            # total normal force

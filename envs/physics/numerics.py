@@ -8,9 +8,10 @@ and the event tolerance; the scenario's own fast modes lower them:
   vehicle's at the sheave, 1 / (a^2 (M^-1)_11), in series) and its damping;
   the damper's rate is applied per step (it depends on the command);
 * every step: the hanger chain's fastest linearized rates (joint and rope
-  dampers and springs against the chain's inertia) and the tyre on the fixed
-  rail (against the vehicle alone), resolved finely enough that the peak
-  force sampled at the step ends is the peak.
+  dampers and springs against the chain's inertia);
+* steps with the sheave on the fixed rail: the tyre against the vehicle
+  alone, resolved finely enough that the peak force sampled at the step
+  ends is the peak.
 """
 from __future__ import annotations
 
@@ -74,18 +75,20 @@ def step_bounds(data: dict, constants=None) -> dict:
     if c["damping"] > 0.0:
         out["the tyre's damping"] = (TYRE_DAMPING_LIMIT * m_c / c["damping"], "contact")
     if math.isfinite(m_veh):
-        out["the tyre on the rail"] = (RAIL_LIMIT / math.sqrt(c["stiffness"] / m_veh), "free")
+        out["the tyre on the rail"] = (RAIL_LIMIT / math.sqrt(c["stiffness"] / m_veh), "rail")
         if c["damping"] > 0.0:
-            out["the tyre's damping on the rail"] = (TYRE_DAMPING_LIMIT * m_veh / c["damping"], "free")
+            out["the tyre's damping on the rail"] = (TYRE_DAMPING_LIMIT * m_veh / c["damping"], "rail")
     return out
 
 
-def step_limits(data: dict, constants=None) -> tuple[float, float]:
-    """(h_free, h_contact): the largest steps with the trumpet untouched / touched
-    (a touched step is never longer than an untouched one)."""
+def step_limits(data: dict, constants=None) -> tuple[float, float, float]:
+    """(h_free, h_rail, h_contact): the largest steps with no contact, with the
+    sheave on the rail only, and with the sheave on the trumpet (each no
+    longer than the one before)."""
     b = step_bounds(data, constants).values()
     h_free = min(h for h, kind in b if kind == "free")
-    return h_free, min([h_free] + [h for h, kind in b if kind == "contact"])
+    h_rail = min([h_free] + [h for h, kind in b if kind == "rail"])
+    return h_free, h_rail, min([h_rail] + [h for h, kind in b if kind == "contact"])
 
 
 def max_wall_slope(stations, w_left, w_right, shape: str) -> float:

@@ -37,8 +37,9 @@ def pack(s: Scenario) -> np.ndarray:
     p[Lo.P_X0] = s.x_start
     p[Lo.P_TEND] = s.t_end
     p[Lo.P_T_MOUTH] = d["approach"] / d["speed"]
-    p[Lo.P_H_FREE], p[Lo.P_H_CONTACT] = step_limits(d)
+    p[Lo.P_H_FREE], p[Lo.P_H_RAIL], p[Lo.P_H_CONTACT] = step_limits(d)
     p[Lo.P_EVENT_TOL] = d["numerics"]["event_tol"]
+    p[Lo.P_STEP_SCALE] = d["numerics"]["step_scale"]
     p[Lo.P_SLOPE] = max_wall_slope(prof["stations"], wl, wr, prof["shape"])
     return p
 

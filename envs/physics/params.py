@@ -31,6 +31,7 @@ NUMERICS_DEFAULTS = {
     "max_step": 1.0e-2,      # compliant mode: largest step, trumpet untouched [s]
     "contact_step": 1.0e-3,  # compliant mode: largest step, sheave on the trumpet [s]
     "event_tol": 1.0e-6,     # compliant mode: width to which non-smooth points are located [s]
+    "step_scale": 1.0,       # compliant mode: factor on every step the rules allow (< 1: finer)
     "rtol": 1e-10,           # rigid mode: solve_ivp relative tolerance
     "atol": 1e-12,           # rigid mode: solve_ivp absolute tolerance
     "plastic_speed": 1e-3,   # rigid mode: slower impacts are plastic [m/s]
@@ -165,6 +166,7 @@ SCHEMA = {
     "swing": {"amplitude": _num, "phase": _num, "angles": _numlist(_num), "rates": _numlist(_num)},
     "output": {"dt": _positive},
     "numerics": {"max_step": _positive, "contact_step": _positive, "event_tol": _positive,
+                 "step_scale": _positive,
                  "rtol": _positive, "atol": _positive, "plastic_speed": _nonneg},
 }
 # Keys of one group exclude the keys of the other: setting one drops the other.
@@ -297,6 +299,7 @@ NUMERICS_RANGES = {
     "max_step": (1e-5, 0.05),
     "contact_step": (1e-6, 5e-3),
     "event_tol": (1e-10, 1e-4),
+    "step_scale": (1e-3, 1.0),
 }
 
 
@@ -306,7 +309,8 @@ def _validate_step(s):
     num = s["numerics"]
     for k, (lo, hi) in NUMERICS_RANGES.items():
         if not lo <= num[k] <= hi:
-            raise ScenarioError(f"numerics.{k}", f"must be in [{lo:g}, {hi:g}] s, got {num[k]:g}")
+            unit = "" if k == "step_scale" else " s"
+            raise ScenarioError(f"numerics.{k}", f"must be in [{lo:g}, {hi:g}]{unit}, got {num[k]:g}")
     if num["contact_step"] > num["max_step"]:
         raise ScenarioError("numerics.contact_step",
                             f"{num['contact_step']:g} s exceeds numerics.max_step ({num['max_step']:g} s)")
@@ -315,6 +319,7 @@ def _validate_step(s):
     from .numerics import MAX_STEPS, step_bounds
     t_end = (s["trumpet"]["rail_length"] + s["trumpet"]["profile"]["stations"][-1] + s["approach"]) / s["speed"]
     why, (h, _) = min(step_bounds(s).items(), key=lambda kv: kv[1][0])
+    h *= num["step_scale"]
     if t_end / h > MAX_STEPS:
         raise ScenarioError("numerics.contact_step" if why.startswith("numerics") else "numerics",
                             f"the entry ({t_end:.4g} s) would take over {MAX_STEPS:.0e} steps of "

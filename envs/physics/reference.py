@@ -109,9 +109,9 @@ MAX_EVENTS = 100000
 MAX_STALLED = 50        # consecutive events without progress in t
 
 # ODE state: the S_* layout plus the impulse integrals of the contact forces
-Z_ITR = Lo.S_SIZE       # integral of the trumpet's F_N dt
-Z_IRAIL = Lo.S_SIZE + 1 # integral of the rail's F_N dt
-Z_SIZE = Lo.S_SIZE + 2
+Z_ITR = Lo.S_IMPT       # integral of the trumpet's F_N dt
+Z_IRAIL = Lo.S_IMPR      # integral of the rail's F_N dt
+Z_SIZE = Lo.S_SIZE
 
 # contact information of one side (contact_info)
 G_GAP, G_NX, G_NY, G_QXI, G_QETA, G_RAIL, G_FEAT, G_DIST, G_J1, G_JT, G_SIG, G_MEFF = range(12)

@@ -84,6 +84,8 @@ def rhs(p, t, y, dy, d, coupled, M, Q, acc, cs):
     dy[Lo.S_WJ] = joint_loss
     dy[Lo.S_WC] = cs[Lo.C_PLOSS]
     dy[Lo.S_WR] = -cs[Lo.C_FX] * p[Lo.P_SPEED]
+    dy[Lo.S_IMPT] = cs[Lo.C_FN] - cs[Lo.C_FRAIL]
+    dy[Lo.S_IMPR] = cs[Lo.C_FRAIL]
 
 
 @njit(cache=True, error_model="numpy")
@@ -227,7 +229,6 @@ def record(p, t, y, cs, stats, h):
         stats[Lo.R_PEAK_RAIL] = Frail
     if Ftr > 0.0:
         stats[Lo.R_CONTACT_TIME] += h
-        stats[Lo.R_IMPULSE] += Ftr * h
         if stats[Lo.R_IN_CONTACT] == 0.0:
             stats[Lo.R_N_CONTACTS] += 1.0
         stats[Lo.R_IN_CONTACT] = 1.0
@@ -235,7 +236,10 @@ def record(p, t, y, cs, stats, h):
         stats[Lo.R_IN_CONTACT] = 0.0
     if Frail > 0.0:
         stats[Lo.R_RAIL_TIME] += h
-        stats[Lo.R_RAIL_IMPULSE] += Frail * h
+    # the impulses are integrated with the state (a force pulse is shorter
+    # than a few steps: end-point sums of F h would miss a fifth of it)
+    stats[Lo.R_IMPULSE] = y[Lo.S_IMPT]
+    stats[Lo.R_RAIL_IMPULSE] = y[Lo.S_IMPR]
     a = abs(y[Lo.S_PHIT])
     if a > stats[Lo.R_MAX_PHIT]:
         stats[Lo.R_MAX_PHIT] = a
@@ -245,12 +249,20 @@ def record(p, t, y, cs, stats, h):
 
 @njit(cache=True, error_model="numpy")
 def step_size(p, t, y, cs, d0, d_cmd):
-    """(h, coupled): the largest step the dynamics allow at this state."""
+    """(h, coupled): the largest step the dynamics allow at this state, times
+    numerics.step_scale."""
+    h, coupled = _step_rules(p, t, y, cs, d0, d_cmd)
+    return h * p[Lo.P_STEP_SCALE], coupled
+
+
+@njit(cache=True, error_model="numpy")
+def _step_rules(p, t, y, cs, d0, d_cmd):
     # a touching side: its penetration changes by a bounded share per step
     # (a fast run into the mouth lip sweeps the contact round the lip)
     h_rate = 1e300
     for side in range(2):
         if cs[Lo.C_GAPL + side] < 0.0:
+            h_rate = min(h_rate, p[Lo.P_H_RAIL])
             gdot = abs(cs[Lo.C_GDOTL + side])
             if gdot > 0.0:
                 h_rate = min(h_rate, RATE_LIMIT * (DELTA_SCALE - cs[Lo.C_GAPL + side]) / gdot)
