@@ -643,9 +643,12 @@ def _tuned_fingerprint() -> str:
 
 
 def settings_key(core: C.EnvCore) -> dict:
-    """The environment settings a schedule depends on."""
+    """The environment settings a schedule depends on (the integrator's version
+    too: a schedule optimized on other physics is not this one's optimum)."""
+    from terminal_entry.envs.physics.step import INTEGRATOR_VERSION
     return {"base": core.base.data, "control_dt": core.control_dt, "actuator_tau": core.tau,
-            "weights": dict(core.weights), "reference_force": core.f_ref}
+            "weights": dict(core.weights), "reference_force": core.f_ref,
+            "integrator": INTEGRATOR_VERSION}
 
 
 def cache_key(core: C.EnvCore, entry: Mapping, settings: OracleSettings) -> str:

@@ -11,6 +11,13 @@ VecMonitor -> VecNormalize), timing:
 
     python benchmarks/training_share.py --algo ppo --timesteps 50000
     python benchmarks/training_share.py --algo sac --timesteps 5000
+    python benchmarks/training_share.py --algo ppo --timesteps 32768 --pendulum --repeats 3
+
+``--pendulum`` trains the same algorithm with the same hyperparameters (the
+project's config, same number of rows, VecNormalize) on Gymnasium's
+``Pendulum-v1`` (rows in a DummyVecEnv) in the same process, alternating with
+TerminalEntry-v0 over ``--repeats`` rounds, and prints each round's ratio of
+training steps/s (TerminalEntry-v0 / Pendulum-v1) and their range.
 
 Prints a table and, with --json FILE, writes the figures (atomically).
 """
@@ -80,6 +87,27 @@ def measure(algo: str, timesteps: int, n_envs: int | None, torch_threads: int, s
             "torch_threads": torch_threads}
 
 
+def pendulum_rate(algo: str, timesteps: int, n_envs: int | None, torch_threads: int, seed: int = 0) -> float:
+    """Training steps/s of the same algorithm and hyperparameters on Pendulum-v1."""
+    import numba
+    import torch
+    from stable_baselines3.common.env_util import make_vec_env
+    from stable_baselines3.common.vec_env import VecNormalize
+    from terminal_entry.training import train as T
+    torch.set_num_threads(torch_threads)
+    numba.set_num_threads(min(torch_threads, numba.config.NUMBA_NUM_THREADS))
+    cfg = T.resolve_config(algo, T.load_config(algo), n_envs, timesteps)
+    env = VecNormalize(make_vec_env("Pendulum-v1", n_envs=int(cfg["n_envs"]), seed=seed))
+    model = T.algo_class(algo)(cfg.get("policy", "MlpPolicy"), env, seed=seed, device="cpu",
+                               **T.algorithm_kwargs(algo, cfg))
+    model.learn(total_timesteps=min(timesteps, int(cfg["n_envs"]) * 8), reset_num_timesteps=True)
+    t0 = time.perf_counter()
+    model.learn(total_timesteps=timesteps, reset_num_timesteps=True)
+    rate = model.num_timesteps / (time.perf_counter() - t0)
+    env.close()
+    return rate
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--algo", default="ppo", choices=("ppo", "sac", "td3", "a2c"))
@@ -87,7 +115,20 @@ def main(argv=None) -> int:
     p.add_argument("--n-envs", type=int, default=None)
     p.add_argument("--torch-threads", type=int, default=1)
     p.add_argument("--json", metavar="FILE")
+    p.add_argument("--pendulum", action="store_true", help="compare with the same training on Pendulum-v1")
+    p.add_argument("--repeats", type=int, default=1, help="alternating rounds (with --pendulum)")
     a = p.parse_args(argv)
+    if a.pendulum:
+        ratios = []
+        for k in range(a.repeats):
+            te = measure(a.algo, a.timesteps, a.n_envs, a.torch_threads)["steps_per_s"]
+            pe = pendulum_rate(a.algo, a.timesteps, a.n_envs, a.torch_threads)
+            ratios.append(te / pe)
+            print(f"round {k + 1}: TerminalEntry-v0 {te:.0f} steps/s, Pendulum-v1 {pe:.0f} steps/s, "
+                  f"ratio {te / pe:.3f}", flush=True)
+        print(f"{a.algo} training steps/s, TerminalEntry-v0 / Pendulum-v1: {min(ratios):.3f} to "
+              f"{max(ratios):.3f} over {len(ratios)} rounds")
+        return 0
     r = measure(a.algo, a.timesteps, a.n_envs, a.torch_threads)
     print(f"{r['algo']} x{r['n_envs']} rows, {r['timesteps']} steps in {r['wall_s']:.1f} s "
           f"= {r['steps_per_s']:.0f} steps/s (torch threads {r['torch_threads']})")

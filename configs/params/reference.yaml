@@ -34,7 +34,7 @@ swing: {amplitude: 0.2, phase: 1.8397}   # the study convention: phase 2 pi/3 at
 output: {dt: 0.001}
 numerics:
   max_step: 1.0e-2      # compliant mode: largest step while the trumpet is untouched [s]
-  contact_step: 1.0e-3  # compliant mode: largest step while the sheave touches the trumpet [s]
+  contact_step: 2.0e-3  # compliant mode: largest step while the sheave touches the trumpet [s]
   event_tol: 1.0e-6     # compliant mode: non-smooth points located to this width [s]
   step_scale: 1.0       # compliant mode: factor on every step the rules allow (< 1: finer)
   rtol: 1.0e-10         # rigid mode: solve_ivp relative tolerance

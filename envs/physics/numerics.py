@@ -22,7 +22,7 @@ from numba import njit
 
 from .chain import chain_constants, stiffness_matrix
 
-TYRE_LIMIT = 0.5        # h * omega of the trumpet's contact mode
+TYRE_LIMIT = 1.0        # h * omega of the trumpet's contact mode
 TYRE_DAMPING_LIMIT = 1.0  # h * c / m of the tyre damping against the trumpet
 RAIL_LIMIT = 0.1        # h * omega of the tyre on the rail (peak sampling)
 CHAIN_LIMIT = 0.5       # h * (fastest chain rate)

@@ -29,7 +29,7 @@ CONTACT_MODELS = ("compliant", "rigid")
 # Solver settings (the `numerics` mapping; MODEL.md leaves them to the project).
 NUMERICS_DEFAULTS = {
     "max_step": 1.0e-2,      # compliant mode: largest step, trumpet untouched [s]
-    "contact_step": 1.0e-3,  # compliant mode: largest step, sheave on the trumpet [s]
+    "contact_step": 2.0e-3,  # compliant mode: largest step, sheave on the trumpet [s]
     "event_tol": 1.0e-6,     # compliant mode: width to which non-smooth points are located [s]
     "step_scale": 1.0,       # compliant mode: factor on every step the rules allow (< 1: finer)
     "rtol": 1e-10,           # rigid mode: solve_ivp relative tolerance

@@ -40,6 +40,7 @@ from .chain import mass_and_forces, solve_small
 from .contact import compliant_sample
 from .profile import wall_eval
 
+INTEGRATOR_VERSION = 2  # results cached against the physics (the oracle's) key on this
 N_STATE = Lo.S_SIZE
 DAMPER_LIMIT = 2.0      # h * d x_d^2 / I_T in a trumpet-touched step
 GAP_SAFETY = 0.5        # a free step closes at most this share of the gap bound
@@ -58,13 +59,15 @@ def lagged(d0, d_cmd, tau, s):
 
 
 @njit(cache=True, error_model="numpy")
-def rhs(p, t, y, dy, d, coupled, M, Q, acc, cs):
+def rhs(p, t, y, dy, d, coupled, M, Q, acc, cs, sample=True):
     """Time derivatives at (t, y) with damper coefficient d.
 
     ``coupled``: the trumpet is integrated here (damper and contact moment);
-    otherwise its derivatives are 0 (its exact flow is applied by the step)."""
+    otherwise its derivatives are 0 (its exact flow is applied by the step).
+    ``sample``: False if ``cs`` already holds the contact sample at (t, y)."""
     nb = int(p[Lo.P_NB])
-    compliant_sample(p, t, y, cs, True)
+    if sample:
+        compliant_sample(p, t, y, cs, True)
     joint_loss = mass_and_forces(p, y, M, Q)
     Q[0] += cs[Lo.C_QPHI1]
     solve_small(nb, M, Q, acc)
@@ -134,10 +137,12 @@ def trumpet_free(p, phi, w, d0, d_cmd, tau, s0, h):
 
 
 @njit(cache=True, error_model="numpy")
-def step(p, t, y, d0, d_cmd, tau, s0, h, coupled, work):
+def step(p, t, y, d0, d_cmd, tau, s0, h, coupled, work, sampled=False):
     """Advance y (in place) from t to t + h by one RK4 step; the damper is
     lagged(d0, d_cmd, tau, s0 + elapsed). Returns True if the contact
-    signature at any stage or at the end differs from the one at the start."""
+    signature at any stage or at the end differs from the one at the start.
+    ``sampled``: the work's contact sample already is the one at (t, y) (the
+    previous step's end); the step leaves the one at its end there."""
     M = work[0:9].reshape((3, 3))
     Q = work[9:12]
     acc = work[12:15]
@@ -155,7 +160,7 @@ def step(p, t, y, d0, d_cmd, tau, s0, h, coupled, work):
         pm, wm = trumpet_free(p, y[Lo.S_PHIT], y[Lo.S_DPHIT], d0, d_cmd, tau, s0, 0.5 * h)
         p1, w1 = trumpet_free(p, pm, wm, d0, d_cmd, tau, s0 + 0.5 * h, 0.5 * h)
     dm = lagged(d0, d_cmd, tau, s0 + 0.5 * h)
-    rhs(p, t, y, k1, lagged(d0, d_cmd, tau, s0), coupled, M, Q, acc, cs)
+    rhs(p, t, y, k1, lagged(d0, d_cmd, tau, s0), coupled, M, Q, acc, cs, not sampled)
     sig = cs[Lo.C_SIG]
     changed = False
     for i in range(n):
@@ -325,7 +330,7 @@ def advance(p, t, y, d0, d_cmd, tau, t_stop, stats, work, last):
         s0 = t - t0
         for i in range(N_STATE):
             y0[i] = y[i]
-        if step(p, t, y, d0, d_cmd, tau, s0, h, coupled, work) and h > tol:
+        if step(p, t, y, d0, d_cmd, tau, s0, h, coupled, work, True) and h > tol:
             # a non-smooth point inside: the longest smooth step [0, lo] ...
             stats[Lo.R_EVENTS] += 1.0
             lo = 0.0
