@@ -45,7 +45,7 @@ N_STATE = Lo.S_SIZE
 DAMPER_LIMIT = 2.0      # h * d x_d^2 / I_T in a trumpet-touched step
 GAP_SAFETY = 0.5        # a free step closes at most this share of the gap bound
 V_MARGIN = 0.05         # [m/s] added to the closing-rate bound
-RATE_LIMIT = 0.2        # a touching side's penetration changes by at most this share of
+RATE_LIMIT = 0.05       # a touching side's penetration changes by at most this share of
 DELTA_SCALE = 1e-3      # [m] (penetration + this) in one step
 MAX_BISECT = 60
 
