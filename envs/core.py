@@ -183,8 +183,8 @@ def entry_step(p, aux, y, ctl, stats, work, last, cs, a, obs, terms):
 
     The step ends at (k+1)*control_dt, or at t_end on the last step, which
     is laid on the simulator's output grid (it stops at the last output sample
-    before t_end, then at t_end) so that a constant action reproduces
-    run.simulate's substeps exactly. Returns a CODE_*.
+    before t_end, then at t_end) as run.simulate's last rows are. Returns a
+    CODE_*.
     """
     dmin = p[Lo.P_DMIN]
     dmax = p[Lo.P_DMAX]

@@ -89,7 +89,7 @@ class TerminalEntryEnv(gym.Env):
     | 9   | line speed                                   | / 3 m/s                     |
     | 10  | damper coefficient now (actuator state)      | inverse action map, [-1, 1] |
     | 11  | contact force F_N (trumpet + rail) now       | / F_ref                     |
-    | 12  | running peak of F_N (every substep)          | / F_ref                     |
+    | 12  | running peak of F_N (every integration step) | / F_ref                     |
     | 13-15 | hanger rigid / articulated / double_articulated | one-hot                  |
 
     ``observation="sensors"`` (9 values, what a terminal can measure):
@@ -114,7 +114,7 @@ class TerminalEntryEnv(gym.Env):
     Per step, with ``E = E_vehicle + E_contact`` (the vehicle's energy with
     the tyre's spring energy, so that the return does not depend on where in
     a bounce against the rail the episode ends) and ``F_peak`` the running
-    peak contact force over every physics substep (trumpet and rail)::
+    peak contact force over every integration step (trumpet and rail)::
 
         r = w_E * (E_before - E_after) / E_ref - w_F * (F_peak_after - F_peak_before) / F_ref
 
