@@ -14,8 +14,9 @@ Two kinds of step, chosen by what the dynamics need at the step's start:
 * **Trumpet touched**: everything, the damper included, in one RK4 flow
   (splitting the stiff damper from the contact that loads the trumpet was
   the old scheme's error at high damping). The step is limited by the
-  damper's rate (h d x_d^2 / I_T <= 2: RK4's real-axis stability ends at
-  2.79), the tyre's contact mode and ``numerics.contact_step``.
+  damper's rate (h d x_d^2 / I_T <= 1: RK4 is stable to 2.79, but a hard
+  hit excites the damper's fast transient), the tyre's contact mode and
+  ``numerics.contact_step``.
 
 Non-smooth points (contact onset and release, a clipped tyre force, a
 polyline station, the trumpet-rail junction: any change of the contact
@@ -40,9 +41,10 @@ from .chain import mass_and_forces, solve_small
 from .contact import compliant_sample
 from .profile import wall_eval
 
-INTEGRATOR_VERSION = 2  # results cached against the physics (the oracle's) key on this
+INTEGRATOR_VERSION = 3  # results cached against the physics (the oracle's) key on this
 N_STATE = Lo.S_SIZE
-DAMPER_LIMIT = 2.0      # h * d x_d^2 / I_T in a trumpet-touched step
+DAMPER_LIMIT = 1.0      # h * d x_d^2 / I_T in a trumpet-touched step (stable to 2.79; a
+                        # trumpet kicked hard needs the damper's transient resolved)
 GAP_SAFETY = 0.5        # a free step closes at most this share of the gap bound
 V_MARGIN = 0.05         # [m/s] added to the closing-rate bound
 RATE_LIMIT = 0.05       # a touching side's penetration changes by at most this share of
