@@ -61,7 +61,7 @@ carrier mass moves the suite's masses with it (nothing else).
 Admissible swings
 -----------------
 A swing that makes the sheave reach the mouth with its centre behind a lip is
-a simulator error (MODEL.md section 6). Before the sheave reaches the mouth
+a simulator error (docs/model.md, section 8). Before the sheave reaches the mouth
 the vehicle swings freely, in its lowest mode: the sheave's transverse
 excursion is ``|sheave.distance| * sin(A |u_1|)`` with ``u_1`` the first-body
 component of the mode (last body normalized to 1). :func:`max_amplitude`

@@ -43,7 +43,7 @@ class TerminalEntryEnv(gym.Env):
     through an actuator with a first-order lag. The designer's objective is to
     take as much swing energy out of the vehicle as possible while keeping the
     peak contact force (trumpet and rail) low. The physics is the project's
-    simulator (``envs.physics``, model contract in MODEL.md): the same
+    simulator (``envs.physics``, model contract in docs/model.md): the same
     compiled integrator as ``envs.physics.run.simulate``, substeps of
     ``numerics.dt`` (0.25 ms) inside each control step, peaks over every
     substep. Internally everything is float64; observations are float32.

@@ -1,6 +1,6 @@
 """Charts in the style of the source study (its section 5).
 
-Top view (MODEL.md frames): travel x to the right, transverse y up. The trumpet
+Top view (docs/model.md, section 1): travel x to the right, transverse y up. The trumpet
 walls undeflected (brown) and at the run's largest deflection (black), the
 fixed guide rail, the sheave centre's path y_S(x) (blue; its rim in light blue
 for a sheave of non-zero radius) and, on a secondary axis, the contact force
@@ -32,7 +32,7 @@ RED = "#d62728"
 
 
 def _world(xi, eta, phi_t):
-    """Trumpet body frame -> world (MODEL.md section 4)."""
+    """Trumpet body frame -> world (docs/model.md, section 1)."""
     c, s = math.cos(phi_t), math.sin(phi_t)
     return -xi * c + eta * s, xi * s + eta * c
 

@@ -4,8 +4,8 @@ Every entry is the ``reference`` parameter set with a few keys changed, and
 every entry starts with the same carrier swing *as the sheave reaches the
 trumpet mouth*:
 
-* the swing is the lowest mode of the vehicle's linearization (MODEL.md
-  section 6), amplitude ``SWING_AMPLITUDE`` = 0.2 rad of the carrier (the last
+* the swing is the lowest mode of the vehicle's linearization (docs/model.md,
+  section 8), amplitude ``SWING_AMPLITUDE`` = 0.2 rad of the carrier (the last
   body), the envelope station guidance is designed for;
 * its phase is fixed at the mouth, not at t = 0: a free linear swing is
   phi = A cos(omega_1 t + phase) u, the sheave reaches the mouth at

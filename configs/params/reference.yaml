@@ -1,7 +1,7 @@
 # Reference terminal entry (the study's reference case): a gondola cabin on a
 # simply articulated hanger, 400 kg carrier, 3 m/s line speed, entering with a
 # 0.2 rad transverse swing (the design envelope of station guidance).
-# The default under every scenario (MODEL.md section 9). Calibrated so that the
+# The default under every scenario (docs/model.md, section 10). Calibrated so that the
 # study's findings hold with margin (tests/test_findings.py); sources and
 # assumptions of every value: docs/model.md, "Parameter sets".
 # Lowest transverse mode: T1 = 4.11 s.
@@ -21,7 +21,7 @@ vehicle:
 trumpet:
   inertia: 275.0                                        # hinged guide of ~3.2 m, ~80 kg steel: m L^2/3 = 275 kg m^2
   spring: {stiffness: 9000.0, lever: 4.5}               # restoring moment c x_c^2 = 182 kN m/rad
-  damper: {coefficient: 2200.0, lever: 4.5, min: 500.0, max: 80000.0}   # hydraulic damper; range as MODEL.md example
+  damper: {coefficient: 2200.0, lever: 4.5, min: 500.0, max: 80000.0}   # hydraulic damper; range as the example of docs/model.md, section 10
   profile:
     shape: polyline                                     # straight segments, as in the study
     stations:   [0.0, 1.08, 2.16, 3.24]                 # 3.24 m guide (typical 3-6 m)

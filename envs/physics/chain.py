@@ -1,4 +1,4 @@
-"""The hanger chain: 1 to 3 bodies in the y-z plane (MODEL.md section 2).
+"""The hanger chain: 1 to 3 bodies in the y-z plane (docs/model.md, section 2).
 
 Lagrange's equations for a chain of massless rods carrying point masses with
 rotary inertia, written once for any number of bodies:

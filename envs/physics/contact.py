@@ -1,4 +1,4 @@
-"""Sheave-wall contact (MODEL.md section 5).
+"""Sheave-wall contact (docs/model.md, section 7).
 
 The compliant law F_N = max(0, k delta + c ddelta) on each touching side, with
 the generalized forces it exerts on phi_1 and phi_T, its power losses and the
@@ -36,7 +36,7 @@ def contact_jacobian(p, y, nx, ny, qxi, qeta, on_rail):
         return j1, 0.0
     cT = math.cos(y[S_PHIT])
     sT = math.sin(y[S_PHIT])
-    # wall point velocity per unit dphi_T (MODEL.md section 4)
+    # wall point velocity per unit dphi_T (docs/model.md, section 1)
     vx = qxi * sT + qeta * cT
     vy = qxi * cT - qeta * sT
     return j1, -(nx * vx + ny * vy)

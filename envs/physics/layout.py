@@ -47,7 +47,7 @@ SHAPE_SPLINE = 1
 
 # --- state vector -----------------------------------------------------------
 # Positions and rates of the vehicle (padded to 3 bodies), trumpet, and the
-# cumulative works of MODEL.md section 7, each integrated from its own power.
+# cumulative works of docs/model.md, section 3, each integrated from its own power.
 S_PHI = 0           # phi_1..3
 S_DPHI = 3          # dphi_1..3
 S_PHIT = 6

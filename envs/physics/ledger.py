@@ -1,4 +1,4 @@
-"""Energy ledger (MODEL.md section 7): stored energies and the balance."""
+"""Energy ledger (docs/model.md, section 3): stored energies and the balance."""
 from __future__ import annotations
 
 from numba import njit

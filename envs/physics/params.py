@@ -1,6 +1,6 @@
 """Scenario parameters: the one parameter model of the project.
 
-A scenario (MODEL.md section 9) is a nested mapping merged over the
+A scenario (docs/model.md, section 10) is a nested mapping merged over the
 ``reference`` parameter set: mappings merge key by key, lists replace the whole
 default list. Every entry point (YAML file, ``--set key=value``, environment
 keyword arguments, ``reset(options=...)``) goes through :func:`load_scenario`

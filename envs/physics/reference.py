@@ -1,4 +1,4 @@
-"""The rigid-contact reference: event-driven integration (MODEL.md section 5).
+"""The rigid-contact reference: event-driven integration (docs/model.md, section 7).
 
 Method (the study's): SciPy ``solve_ivp`` (DOP853, ``numerics.rtol`` /
 ``numerics.atol``) on the smooth motion of one *mode*, the set of sides in
@@ -61,10 +61,10 @@ Tolerances and drift control:
   entries (``RunResult.diagnostics``).
 
 Geometry: ``rigid_contact`` is ``profile.side_contact`` except behind the
-trumpet's hinge end (see its docstring): there MODEL.md's sign rule makes the
+trumpet's hinge end (see its docstring): there the sign rule of docs/model.md, section 7, makes the
 signed gap jump inside the channel, which a rigid contact cannot pass.
 
-Results: the RunResult of compliant mode (MODEL.md columns, extras, summary;
+Results: the RunResult of compliant mode (docs/model.md, section 9: columns, extras, summary;
 peaks over every integration step and at every mode start, i.e. right after
 each impact), plus an ``impulse`` column (cumulative integral of F_N dt plus
 impact impulses, trumpet and rail), ``impacts`` as (t, side, impulse,
@@ -140,7 +140,7 @@ def signature(p, on_rail, feature, qxi):
 def rigid_contact(p, side, X, Y, cT, sT):
     """``side_contact`` with one change at the trumpet's hinge end (F_HINGE).
 
-    MODEL.md lets that end's side follow the adjacent segment's normal, also
+    docs/model.md, section 7, lets that end's side follow the adjacent segment's normal, also
     for centres beyond it; there the signed gap jumps from +d to -d across
     the extension of the first segment (d the distance to the end), inside
     the channel, in the sliver between the rotated trumpet's end and the rail.
@@ -810,7 +810,7 @@ class _Run:
 def simulate_rigid(s: Scenario) -> RunResult:
     """One entry with rigid contact (the event-driven reference method).
 
-    Returns the MODEL.md columns (plus the extras and a cumulative ``impulse``
+    Returns the columns of docs/model.md, section 9 (plus the extras and a cumulative ``impulse``
     column: integral of F_N dt plus impact impulses), the summary, the impacts
     as (t, side, impulse, on_rail), and ``events`` (impacts, contact starts,
     separations with the force just before them)."""

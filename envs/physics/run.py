@@ -1,9 +1,9 @@
-"""Scenario -> time series and summary (MODEL.md sections 6 to 8).
+"""Scenario -> time series and summary (docs/model.md, sections 8, 3 and 9).
 
 ``simulate`` runs one entry in the scenario's contact model: the compiled
 fixed-step integrator for ``compliant``, the event-driven reference
 (reference.py) for ``rigid``. Both return a :class:`RunResult` whose columns
-are the MODEL.md CSV columns, followed by per-side extras.
+are the CSV columns of docs/model.md, section 9, followed by per-side extras.
 """
 from __future__ import annotations
 

@@ -1,6 +1,6 @@
-"""Simulate one terminal entry and write its time series (MODEL.md section 8).
+"""Simulate one terminal entry and write its time series (docs/model.md, section 9).
 
-SCENARIO is a YAML scenario file (MODEL.md section 9, merged over the
+SCENARIO is a YAML scenario file (docs/model.md, section 10, merged over the
 `reference` parameter set) or the name of a parameter set (reference, chair,
 gondola, gondola_double); without it, the `reference` set. --set overrides any
 dotted key after the file. The contact model is the scenario's
@@ -17,7 +17,7 @@ from terminal_entry.envs.physics.params import PARAMETER_SETS, ScenarioError
 
 from . import add_set_argument, check_contact_available, check_output_file, parse_sets
 
-HELP = "simulate one entry: scenario file in, MODEL.md time-series CSV (and a chart) out"
+HELP = "simulate one entry: scenario file in, time-series CSV (docs/model.md, section 9) (and a chart) out"
 
 
 def add_arguments(p) -> None:

@@ -1,6 +1,6 @@
 """Re-run the source study's entries (training/study.py) and chart them.
 
-Writes into DIR, per entry, ENTRY.csv (MODEL.md time series) and ENTRY.png
+Writes into DIR, per entry, ENTRY.csv (time series, docs/model.md, section 9) and ENTRY.png
 (the study-style chart), and one summary table, summary.md and summary.csv:
 peak contact force on the trumpet and on the rail [N], impulse on the trumpet
 [N s], contact duration on the trumpet [s], number of trumpet contacts,
