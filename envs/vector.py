@@ -34,6 +34,7 @@ from gymnasium.vector.utils import batch_space
 
 from . import core as C
 from .physics.run import SimulationError, state_text
+from .terminal_entry import TerminalEntryEnv
 
 PARALLEL_MIN_ROWS = 64   # narrower batches step on one thread (thread start-up costs more)
 
@@ -382,15 +383,32 @@ class SB3VecEnv(_sb3_vecenv_base()):
     def close(self) -> None:
         self.venv.close()
 
+    # DummyVecEnv's semantics: index i is entry i, seen as a single
+    # environment (EntryView), so the single environment's attributes and
+    # methods (scenario, state, episode_summary, damper_coefficient, ...) work.
     def get_attr(self, attr_name, indices=None):
-        return [getattr(self.venv, attr_name) for _ in self._get_indices(indices)]
+        return [getattr(self._view(i), attr_name) for i in self._get_indices(indices)]
 
     def set_attr(self, attr_name, value, indices=None) -> None:
-        setattr(self.venv, attr_name, value)
+        rows = list(self._get_indices(indices))
+        if attr_name in EntryView.SHARED:
+            # one value for every entry (the spaces, the core): only all at once
+            if sorted(rows) != list(range(self.num_envs)):
+                raise ValueError(f"set_attr: {attr_name!r} is shared by all entries of SB3VecEnv; "
+                                 f"set it for every index, not {rows}")
+            setattr(self.venv, attr_name, value)
+            return
+        for i in rows:
+            setattr(self._view(i), attr_name, value)
 
     def env_method(self, method_name, *method_args, indices=None, **method_kwargs):
-        return [getattr(self.venv, method_name)(*method_args, **method_kwargs)
-                for _ in self._get_indices(indices)]
+        return [getattr(self._view(i), method_name)(*method_args, **method_kwargs)
+                for i in self._get_indices(indices)]
+
+    def _view(self, i):
+        if not hasattr(self, "_views"):
+            self._views = [EntryView(self.venv, r) for r in range(self.num_envs)]
+        return self._views[i]
 
     def env_is_wrapped(self, wrapper_class, indices=None):
         return [False for _ in self._get_indices(indices)]
@@ -401,6 +419,61 @@ class SB3VecEnv(_sb3_vecenv_base()):
     def _get_indices(self, indices):
         if indices is None:
             return range(self.num_envs)
-        if isinstance(indices, int):
-            return [indices]
-        return indices
+        if isinstance(indices, (int, np.integer)):
+            indices = [indices]
+        rows = [int(i) for i in indices]
+        bad = [i for i in rows if not -self.num_envs <= i < self.num_envs]
+        if bad:
+            raise IndexError(f"indices: {bad} out of range for {self.num_envs} entries")
+        return [i % self.num_envs for i in rows]
+
+
+class EntryView:
+    """Entry ``row`` of a :class:`TerminalEntryVectorEnv` seen as a single
+    ``TerminalEntryEnv``: its scenario, state, generator, summary and action
+    map, and (read-only) the spaces and arguments every entry shares.
+    Attributes set on a view stay with that entry (``SB3VecEnv.set_attr``)."""
+
+    SHARED = ("core", "observation_space", "action_space", "metadata", "render_mode", "spec")
+
+    def __init__(self, venv: TerminalEntryVectorEnv, row: int):
+        self.venv = venv
+        self.row = row
+
+    def __getattr__(self, name):
+        # only reached when the name is not a per-entry attribute
+        if name in self.SHARED:
+            if name == "observation_space":
+                return self.venv.single_observation_space
+            if name == "action_space":
+                return self.venv.single_action_space
+            return getattr(self.venv, name, None)
+        raise AttributeError(f"{name!r}: not an attribute of a TerminalEntry-v0 entry")
+
+    @property
+    def unwrapped(self):
+        return self
+
+    @property
+    def scenario(self):
+        return self.venv.scenarios[self.row]
+
+    @property
+    def np_random(self):
+        return self.venv._rngs[self.row]
+
+    @property
+    def state(self) -> np.ndarray:
+        return self.venv.row_state(self.row)
+
+    # the arrays the single environment's methods read
+    _p = property(lambda self: self.venv._P[self.row])
+    _aux = property(lambda self: self.venv._AUX[self.row])
+    _y = property(lambda self: self.venv._Y[self.row])
+    _ctl = property(lambda self: self.venv._CTL[self.row])
+    _stats = property(lambda self: self.venv._STATS[self.row])
+    _code = property(lambda self: int(self.venv._CODE[self.row]))
+
+    episode_summary = TerminalEntryEnv.episode_summary
+    damper_coefficient = TerminalEntryEnv.damper_coefficient
+    damper_action = TerminalEntryEnv.damper_action

@@ -186,3 +186,48 @@ def test_sb3_adapter_matches_vector_env_and_trains():
     model = PPO("MlpPolicy", VecMonitor(SB3VecEnv(4)), n_steps=64, batch_size=64, n_epochs=1, seed=0,
                 device="cpu")
     model.learn(256)
+
+
+def test_sb3_adapter_attributes_and_methods_per_index_as_dummy_vec_env():
+    """get_attr / set_attr / env_method act on the indexed entries only, as
+    DummyVecEnv does on its sub-environments, and reach the single
+    environment's own methods."""
+    from stable_baselines3.common.vec_env import DummyVecEnv
+    sb = SB3VecEnv(3)
+    dummy = DummyVecEnv([lambda: TerminalEntryEnv() for _ in range(3)])
+    sb.seed(5)
+    dummy.seed(5)
+    sb.reset()
+    dummy.reset()
+    for _ in range(40):
+        acts = np.array([[-0.5], [0.0], [0.7]], np.float32)
+        sb.step(acts)
+        dummy.step(acts)
+    for vec in (sb, dummy):
+        assert len(vec.get_attr("scenario")) == 3 and len(vec.get_attr("scenario", [2])) == 1
+    speeds = [s.data["speed"] for s in sb.get_attr("scenario")]
+    assert speeds == [s.data["speed"] for s in dummy.get_attr("scenario")]
+    assert len(set(speeds)) == 3          # three different entries, not one vector thrice
+    for vec in (sb, dummy):
+        summaries = vec.env_method("episode_summary", indices=[0, 2])
+        assert len(summaries) == 2 and "peak_contact_force" in summaries[0]
+    a = [s["peak_contact_force"] for s in sb.env_method("episode_summary")]
+    b = [s["peak_contact_force"] for s in dummy.env_method("episode_summary")]
+    assert np.allclose(a, b, rtol=1e-12, atol=0)
+    sa, da = sb.get_attr("state", 1)[0], dummy.get_attr("state", 1)[0]
+    assert np.allclose(sa, da, rtol=0, atol=1e-12)
+    assert sb.env_method("damper_coefficient", 0.0, indices=1) == \
+        dummy.env_method("damper_coefficient", 0.0, indices=1)
+    # set_attr honours indices: only entry 1 gets the value
+    for vec in (sb, dummy):
+        vec.set_attr("tag", "x", indices=[1])
+        assert vec.get_attr("tag", 1) == ["x"]
+        with pytest.raises(AttributeError):
+            vec.get_attr("tag", 0)
+    with pytest.raises(AttributeError, match="damper_cofficient"):
+        sb.env_method("damper_cofficient", 0.0)
+    with pytest.raises(IndexError, match="indices"):
+        sb.get_attr("scenario", [3])
+    with pytest.raises(ValueError, match="observation_space"):
+        sb.set_attr("observation_space", None, indices=[0])
+    assert sb.get_attr("observation_space")[0] == dummy.get_attr("observation_space")[0]
