@@ -31,12 +31,15 @@ from .base import Controller, ObservationView, Plant, plant_of
 from .passive import AsymmetricPassive, Passive
 from .semi_active import BalanceLogic, ForceLimit, Skyhook
 
-__all__ = ["make_agent", "known_agents", "load_tuned", "tuned_params", "TUNED_PATH", "Controller",
+__all__ = ["make_agent", "known_agents", "load_tuned", "tuned_params", "MODELS_DIR", "TUNED_PATH", "Controller",
            "ObservationView", "Plant", "Passive", "AsymmetricPassive", "BalanceLogic", "ForceLimit",
            "Skyhook", "TUNED_LAWS"]
 
 ROOT = Path(__file__).resolve().parents[1]
-TUNED_PATH = ROOT / "models" / "baselines" / "tuned.json"
+# The shipped models: the repository's models/ in a source tree or an editable
+# install, the package data terminal_entry/models/ in a regular install.
+MODELS_DIR = ROOT / "models"
+TUNED_PATH = MODELS_DIR / "baselines" / "tuned.json"
 
 # tuned name -> (class, parameter names in order)
 TUNED_LAWS = {

@@ -145,6 +145,14 @@ def test_help(capsys):
     assert "--set" in capsys.readouterr().out
 
 
+def test_version_is_the_distribution_version(capsys):
+    from importlib.metadata import version
+    import terminal_entry
+    assert main(["--version"]) == 0
+    assert capsys.readouterr().out.strip() == f"terminal-entry {version('terminal-entry')}"
+    assert terminal_entry.__version__ == version("terminal-entry")
+
+
 def test_console_script_bad_input(tmp_path):
     exe = Path(sys.executable).with_name("terminal-entry")
     exe = str(exe) if exe.exists() else shutil.which("terminal-entry")

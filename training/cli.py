@@ -22,6 +22,7 @@ COMMANDS = {
     "train": "terminal_entry.training.commands.train",
     "tune": "terminal_entry.training.commands.tune",
     "design": "terminal_entry.training.commands.design",
+    "export": "terminal_entry.training.commands.export",
 }
 
 EXIT_OK, EXIT_FAILED, EXIT_USAGE, EXIT_INTERRUPTED = 0, 1, 2, 130
@@ -58,6 +59,8 @@ def build_parser() -> argparse.ArgumentParser:
                      epilog="exit status: 0 done; 2 bad input (one line naming the key; nothing "
                             "runs); 1 the run stopped (mouth too narrow for the swing, blow-up) or "
                             "an output could not be written. Outputs are written whole or not at all.")
+    from terminal_entry import __version__
+    parser.add_argument("--version", action="version", version=f"terminal-entry {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     sub.required = True
     for name, module in COMMANDS.items():

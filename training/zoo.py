@@ -1,0 +1,82 @@
+"""RL Baselines3 Zoo's folder layout for the project's trained models.
+
+Zoo keeps a run as ``LOGS/ALGO/ENV_N/`` (N = 1, 2, ...: the run number) with
+the model ``ENV.zip`` and, in ``ENV/``, ``config.yml`` (the hyperparameters),
+``args.yml`` (the command's arguments; ``env_kwargs`` is read back) and
+``vecnormalize.pkl``. :func:`export_zoo` writes models/ALGO/TerminalEntry-v0_SEED
+folders that way, so that ``python -m rl_zoo3.enjoy --gym-packages
+terminal_entry`` runs them.
+
+Zoo's ``record_video`` has no ``--gym-packages`` and looks the environment up
+in Gymnasium's registry before making it, so it needs ``TerminalEntry-v0``
+registered first: ``python -m terminal_entry.training.zoo record_video ARGS``
+imports ``terminal_entry`` and then runs ``rl_zoo3.record_video ARGS`` (any
+Zoo script works the same way: ``enjoy``, ``train``, ...).
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+import runpy
+import sys
+
+import yaml
+
+from terminal_entry.envs.physics.params import ScenarioError
+from terminal_entry.envs.physics.run import atomic_write_bytes, atomic_write_text
+
+from .train import ENV_ID, is_run, read_run
+
+
+def next_run_id(algo_dir: Path) -> int:
+    """Zoo's next run number in ``algo_dir`` (latest + 1; runs start at 1)."""
+    ids = [int(p.name[len(ENV_ID) + 1:]) for p in algo_dir.glob(f"{ENV_ID}_*")
+           if p.name[len(ENV_ID) + 1:].isdigit()]
+    return max(ids, default=0) + 1
+
+
+def export_zoo(model_dir, dest) -> Path:
+    """Write the model folder ``model_dir`` (models/ALGO/TerminalEntry-v0_SEED)
+    as the next Zoo run under ``dest``; returns the run folder."""
+    model_dir, dest = Path(model_dir), Path(dest)
+    if not is_run(model_dir) or not (model_dir / "model.zip").is_file():
+        raise ScenarioError("MODEL", f"{str(model_dir)!r} is not a model folder "
+                                     "(model.zip with args.json and config.yml)")
+    args, cfg = read_run(model_dir)
+    algo = args["algo"]
+    run = dest / algo / f"{ENV_ID}_{next_run_id(dest / algo)}"
+    atomic_write_bytes(run / f"{ENV_ID}.zip", (model_dir / "model.zip").read_bytes())
+    stats = run / ENV_ID
+    # Zoo reads config.yml with yaml's UnsafeLoader and args.yml for env_kwargs
+    atomic_write_text(stats / "config.yml", yaml.safe_dump(dict(sorted(cfg.items()))))
+    zoo_args = {"algo": algo, "env": ENV_ID, "env_kwargs": args.get("env_kwargs") or None,
+                "gym_packages": ["terminal_entry"], "seed": args["seed"],
+                "n_timesteps": args["total_timesteps"], "exported_from": str(model_dir),
+                "terminal_entry_args": dict(args)}
+    atomic_write_text(stats / "args.yml", yaml.safe_dump(zoo_args, sort_keys=False))
+    norm = model_dir / "vecnormalize.pkl"
+    if cfg.get("normalize"):
+        if not norm.is_file():
+            raise ScenarioError("MODEL", f"{str(model_dir)!r} was trained with normalize but has no "
+                                         "vecnormalize.pkl")
+        atomic_write_bytes(stats / "vecnormalize.pkl", norm.read_bytes())
+    return run
+
+
+def main(argv=None) -> int:
+    """``python -m terminal_entry.training.zoo SCRIPT ARGS``: Zoo's SCRIPT with
+    TerminalEntry-v0 registered."""
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if not argv or argv[0].startswith("-"):
+        print("usage: python -m terminal_entry.training.zoo SCRIPT [ARGS] "
+              "(SCRIPT: a module of rl_zoo3, e.g. record_video, enjoy, train)", file=sys.stderr)
+        return 2
+    import terminal_entry  # noqa: F401  (registers TerminalEntry-v0)
+    script = argv[0].removeprefix("rl_zoo3.")
+    sys.argv = [f"rl_zoo3.{script}", *argv[1:]]
+    runpy.run_module(f"rl_zoo3.{script}", run_name="__main__", alter_sys=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
