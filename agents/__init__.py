@@ -26,6 +26,7 @@ from __future__ import annotations
 import json
 import math
 from pathlib import Path
+from typing import Any
 
 from .base import Controller, ObservationView, Plant, plant_of
 from .passive import AsymmetricPassive, Passive
@@ -107,7 +108,7 @@ def _parse_args(name, arg, names):
     return out
 
 
-def make_agent(spec: str, env=None, *, tuned_path=None) -> Controller:
+def make_agent(spec: str, env: Any = None, *, tuned_path: str | Path | None = None) -> Controller:
     """Build the controller named by ``spec`` and bind it to ``env`` (an
     environment, vector environment, SB3 VecEnv or observation space; None:
     the default environment). Unknown names raise ``ValueError`` with a

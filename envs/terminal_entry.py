@@ -2,7 +2,8 @@
 from __future__ import annotations
 
 import math
-from typing import Any
+import os
+from typing import Any, Mapping, Sequence
 
 import numpy as np
 import gymnasium as gym
@@ -10,9 +11,10 @@ import gymnasium as gym
 from . import core as C
 from .physics import layout as Lo
 from .physics.run import SimulationError, state_text
+from .scenarios import ScenarioDistribution
 
 
-def action_value(action) -> float:
+def action_value(action: np.ndarray | Sequence[float] | float) -> float:
     """The action as a float; NaN / infinite / wrongly shaped -> ValueError."""
     if type(action) is np.ndarray and action.shape == (1,):
         a = float(action[0])
@@ -72,36 +74,43 @@ class TerminalEntryEnv(gym.Env):
     differences between scenarios). Position ``s = (x_S + L) / L``: the grip's
     position along the trumpet (``x_S`` the sheave's x, ``L`` the trumpet
     length): below 0 in the approach, 0 at the mouth, 1 at the hinge, above 1
-    on the rail. Bounds: every normalized channel is clipped to [-100, 100]
-    (a valid entry stays far inside), forces and speed to [0, 100], the
-    damper channel is in [-1, 1] and the hanger code in [0, 1].
+    on the rail. Bounds (Min, Max below): every normalized channel is
+    clipped to them; a valid entry stays far inside [-100, 100].
 
     ``observation="full"`` (16 values):
 
-    | Num | Observation                                  | Scale / encoding            |
-    |-----|----------------------------------------------|-----------------------------|
-    | 0-2 | vehicle angles phi_1..phi_3                  | / 0.2 rad (0 if absent)     |
-    | 3-5 | vehicle rates dphi_1..dphi_3                 | / 1 rad/s (0 if absent)     |
-    | 6   | trumpet angle phi_T                          | / 0.02 rad                  |
-    | 7   | trumpet rate dphi_T                          | / 0.2 rad/s                 |
-    | 8   | grip position along the trumpet s            | (x_S + L) / L               |
-    | 9   | line speed                                   | / 3 m/s                     |
-    | 10  | damper coefficient now (actuator state)      | inverse action map, [-1, 1] |
-    | 11  | contact force F_N (trumpet + rail) now       | / F_ref                     |
-    | 12  | running peak of F_N (every substep)          | / F_ref                     |
-    | 13-15 | hanger rigid / articulated / double_articulated | one-hot                  |
+    | Num | Observation                                  | Scale / encoding            | Min  | Max |
+    |-----|----------------------------------------------|-----------------------------|------|-----|
+    | 0   | vehicle angle phi_1                          | / 0.2 rad                   | -100 | 100 |
+    | 1   | vehicle angle phi_2 (0 if absent)            | / 0.2 rad                   | -100 | 100 |
+    | 2   | vehicle angle phi_3 (0 if absent)            | / 0.2 rad                   | -100 | 100 |
+    | 3   | vehicle rate dphi_1                          | / 1 rad/s                   | -100 | 100 |
+    | 4   | vehicle rate dphi_2 (0 if absent)            | / 1 rad/s                   | -100 | 100 |
+    | 5   | vehicle rate dphi_3 (0 if absent)            | / 1 rad/s                   | -100 | 100 |
+    | 6   | trumpet angle phi_T                          | / 0.02 rad                  | -100 | 100 |
+    | 7   | trumpet rate dphi_T                          | / 0.2 rad/s                 | -100 | 100 |
+    | 8   | grip position along the trumpet s            | (x_S + L) / L               | -100 | 100 |
+    | 9   | line speed                                   | / 3 m/s                     | 0    | 100 |
+    | 10  | damper coefficient now (actuator state)      | inverse action map          | -1   | 1   |
+    | 11  | contact force F_N (trumpet + rail) now       | / F_ref                     | 0    | 100 |
+    | 12  | running peak of F_N (every substep)          | / F_ref                     | 0    | 100 |
+    | 13  | hanger is rigid                              | one-hot                     | 0    | 1   |
+    | 14  | hanger is articulated                        | one-hot                     | 0    | 1   |
+    | 15  | hanger is double_articulated                 | one-hot                     | 0    | 1   |
 
     ``observation="sensors"`` (9 values, what a terminal can measure):
 
-    | Num | Observation                                  | Scale / encoding            |
-    |-----|----------------------------------------------|-----------------------------|
-    | 0   | trumpet angle phi_T (encoder)                | / 0.02 rad                  |
-    | 1   | trumpet rate dphi_T                          | / 0.2 rad/s                 |
-    | 2   | contact force F_N (load cells, trumpet+rail) | / F_ref                     |
-    | 3   | peak-hold of the load-cell force             | / F_ref                     |
-    | 4   | grip position along the trumpet s            | (x_S + L) / L               |
-    | 5   | line speed                                   | / 3 m/s                     |
-    | 6-8 | hanger type (known configuration)            | one-hot                     |
+    | Num | Observation                                  | Scale / encoding            | Min  | Max |
+    |-----|----------------------------------------------|-----------------------------|------|-----|
+    | 0   | trumpet angle phi_T (encoder)                | / 0.02 rad                  | -100 | 100 |
+    | 1   | trumpet rate dphi_T                          | / 0.2 rad/s                 | -100 | 100 |
+    | 2   | contact force F_N (load cells, trumpet+rail) | / F_ref                     | 0    | 100 |
+    | 3   | peak-hold of the load-cell force             | / F_ref                     | 0    | 100 |
+    | 4   | grip position along the trumpet s            | (x_S + L) / L               | -100 | 100 |
+    | 5   | line speed                                   | / 3 m/s                     | 0    | 100 |
+    | 6   | hanger is rigid (known configuration)        | one-hot                     | 0    | 1   |
+    | 7   | hanger is articulated                        | one-hot                     | 0    | 1   |
+    | 8   | hanger is double_articulated                 | one-hot                     | 0    | 1   |
 
     Channels 0-5 may carry Gaussian noise (``sensor_noise``, std in the
     normalized units above, one number or six) and a delay of whole control
@@ -166,6 +175,41 @@ class TerminalEntryEnv(gym.Env):
       200 steps at 3 m/s. A non-finite state raises ``SimulationError``.
       Stepping after the end raises ``RuntimeError``.
 
+    ## Info
+
+    ``reset`` returns:
+
+    | key         | type  | meaning                                                         |
+    |-------------|-------|-----------------------------------------------------------------|
+    | t           | float | time [s], 0                                                     |
+    | E_ref       | float | the reward's energy scale [J] for this scenario                 |
+    | F_ref       | float | the reward's force scale [N]                                    |
+    | damper      | float | the actuator's starting coefficient [N s/m] (the passive one)   |
+    | overrides   | dict  | the scenario keys drawn and given in ``options`` (dotted keys)  |
+
+    ``step`` returns:
+
+    | key             | type  | meaning                                                         |
+    |-----------------|-------|-----------------------------------------------------------------|
+    | t               | float | time at the end of the step [s]                                 |
+    | damper          | float | the damper coefficient at the end of the step [N s/m]           |
+    | damper_command  | float | the coefficient the action commands [N s/m]                     |
+    | contact_force   | float | F_N at the end of the step, trumpet + rail [N]                  |
+    | reward_energy   | float | the reward's energy term                                        |
+    | reward_peak     | float | the reward's peak term (<= 0)                                   |
+    | energy_removed  | float | energy taken out of the vehicle in the step [J]                 |
+    | peak_rise       | float | rise of the running peak of F_N in the step [N]                 |
+    | status          | str   | last step only: ``rail_end`` or ``mouth_outside``               |
+    | summary         | dict  | last step only: the episode summary (below)                     |
+
+    ``summary`` (also ``episode_summary()`` at any time): ``status``, ``t``,
+    ``peak_contact_force`` [N] (with ``_trumpet`` and ``_rail``),
+    ``time_of_peak`` [s], ``impulse`` [N s], ``contact_time`` and
+    ``rail_contact_time`` [s], ``n_contacts``, ``max_trumpet_angle`` [rad],
+    ``energy_transferred`` [J, taken out of the vehicle], ``damper_work`` [J],
+    ``residual_swing`` [rad], ``E_ref``, ``F_ref`` and ``objective`` (the
+    episode's return); docs/model.md, section 5 defines them.
+
     ## Arguments
 
     ```python
@@ -173,27 +217,18 @@ class TerminalEntryEnv(gym.Env):
     env = gym.make("TerminalEntry-v0", params="gondola", observation="sensors")
     ```
 
-    * ``params``: the parameter set (``"reference"``, ``"chair"``,
-      ``"gondola"``, ``"gondola_double"``), a scenario YAML path or a dict
-      merged over ``reference``. Default ``reference`` (compliant contact).
-    * ``distribution``: ``"default"`` (the training distribution,
-      ``envs.scenarios.DEFAULT_DISTRIBUTION``), a suite name (``"train"``,
-      ``"validation"``, ``"test"``: draws one of its entries uniformly), a
-      ``ScenarioDistribution`` or a mapping of its ranges, or ``None``
-      (always the ``params`` scenario itself).
-    * ``control_dt``: control step [s], default 0.01; a whole number of
-      ``numerics.dt``.
-    * ``actuator_tau``: actuator time constant [s], default 0.015; 0 is an
-      ideal damper.
-    * ``observation``: ``"full"`` or ``"sensors"``.
-    * ``sensor_noise``: std of the sensor channels (normalized units), 0.
-    * ``sensor_delay``: delay of the sensor channels [s], a whole number of
-      control steps, 0.
-    * ``reward_weights``: ``{"energy": w_E, "peak": w_F}``, default 1 and 1.
-    * ``reference_force``: ``F_ref`` [N], default 5e4.
-    * ``render_mode``: ``None``, ``"rgb_array"`` or ``"human"``: top view of
-      the trumpet (rest and current position), the sheave and its path, and
-      the contact-force trace.
+    | argument          | type                                   | default       | meaning |
+    |-------------------|----------------------------------------|---------------|---------|
+    | `params`          | str, path, dict or None                | `None`        | None: `reference`; a parameter set (`reference`, `chair`, `gondola`, `gondola_double`), scenario YAML or a mapping merged over `reference`; compliant contact |
+    | `distribution`    | str, `ScenarioDistribution`, dict or None | `"default"` | scenario draw at reset: `"default"` (`envs.scenarios.DEFAULT_DISTRIBUTION`), a suite (`"train"`, `"validation"`, `"test"`: one of its entries, uniformly), a distribution or a mapping of its ranges, or `None` (always `params`) |
+    | `control_dt`      | float                                  | `0.01`        | control step [s], a whole number of `numerics.dt` |
+    | `actuator_tau`    | float                                  | `0.015`       | actuator time constant [s]; 0: an ideal damper |
+    | `observation`     | str                                    | `"full"`      | `"full"` or `"sensors"` |
+    | `sensor_noise`    | float or 6 floats                      | `0.0`         | std of the sensor channels (normalized units; `"sensors"` only) |
+    | `sensor_delay`    | float                                  | `0.0`         | delay of the sensor channels [s], whole control steps (`"sensors"` only) |
+    | `reward_weights`  | dict or None                           | `None`        | `{"energy": w_E, "peak": w_F}`; None: 1 and 1 |
+    | `reference_force` | float                                  | `5e4`         | `F_ref` [N] |
+    | `render_mode`     | str or None                            | `None`        | `"rgb_array"` or `"human"` (a window; needs a display): top view of the trumpet (rest and current position), the sheave and its path, the contact-force trace |
 
     Invalid arguments raise ``ValueError`` / ``ScenarioError`` naming the
     argument or key.
@@ -206,9 +241,12 @@ class TerminalEntryEnv(gym.Env):
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 100}
 
-    def __init__(self, params=None, distribution="default", control_dt=C.DEFAULT_CONTROL_DT,
-                 actuator_tau=C.DEFAULT_TAU, observation="full", sensor_noise=0.0, sensor_delay=0.0,
-                 reward_weights=None, reference_force=C.DEFAULT_F_REF, render_mode=None):
+    def __init__(self, params: str | os.PathLike | Mapping[str, Any] | None = None,
+                 distribution: str | ScenarioDistribution | Mapping[str, Any] | None = "default",
+                 control_dt: float = C.DEFAULT_CONTROL_DT, actuator_tau: float = C.DEFAULT_TAU,
+                 observation: str = "full", sensor_noise: float | Sequence[float] = 0.0,
+                 sensor_delay: float = 0.0, reward_weights: Mapping[str, float] | None = None,
+                 reference_force: float = C.DEFAULT_F_REF, render_mode: str | None = None) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode: expected None, 'human' or 'rgb_array', got {render_mode!r}")
         self.core = C.EnvCore(params, distribution, control_dt, actuator_tau, observation,
@@ -247,7 +285,8 @@ class TerminalEntryEnv(gym.Env):
     def _rng_of(self, row):
         return self.np_random
 
-    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+    def reset(self, *, seed: int | None = None,
+              options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict[str, Any]]:
         super().reset(seed=seed)
         drawn = self.core.draw(self.np_random)
         s = self.core.scenario(drawn, options)
@@ -264,7 +303,7 @@ class TerminalEntryEnv(gym.Env):
                 "damper": float(self._ctl[C.K_D]), "overrides": self.overrides}
         return self._obs_row.astype(np.float32), info
 
-    def step(self, action):
+    def step(self, action: np.ndarray | Sequence[float] | float) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         if self._code != C.CODE_RUNNING:
             raise RuntimeError("the episode has ended (or reset() was not called): call reset()")
         a = action_value(action)
@@ -288,12 +327,12 @@ class TerminalEntryEnv(gym.Env):
         return self._obs_row.astype(np.float32), r, terminated, False, info
 
     # ------------------------------------------------------------------
-    def episode_summary(self) -> dict:
+    def episode_summary(self) -> dict[str, Any]:
         """The summary of the episode so far (complete once it has terminated)."""
         return self.core.summary(self.scenario, self._p, self._aux, self._y, self._ctl, self._stats,
                                  self._code)
 
-    def damper_coefficient(self, action) -> float:
+    def damper_coefficient(self, action: np.ndarray | Sequence[float] | float) -> float:
         """The damper command [N s/m] an action maps to in the current scenario."""
         p = self._p if self.scenario is not None else self.core.entry(self.core.base)[0]
         return float(C.action_to_damper(action_value(action), p[Lo.P_DMIN], p[Lo.P_DMAX]))
@@ -323,7 +362,7 @@ class TerminalEntryEnv(gym.Env):
         if self.render_mode == "human":
             self._renderer.show()
 
-    def render(self):
+    def render(self) -> np.ndarray | None:
         if self.render_mode is None:
             gym.logger.warn("render() called without a render_mode; pass render_mode='rgb_array' or 'human'")
             return None
@@ -334,7 +373,7 @@ class TerminalEntryEnv(gym.Env):
         self._renderer.show()
         return None
 
-    def close(self):
+    def close(self) -> None:
         if self._renderer is not None:
             self._renderer.close()
             self._renderer = None

@@ -24,7 +24,8 @@ Autoreset follows Gymnasium 1.x (``gymnasium.vector.AutoresetMode``):
 """
 from __future__ import annotations
 
-from typing import Any
+import os
+from typing import Any, Mapping, Sequence
 
 import numpy as np
 import gymnasium as gym
@@ -34,6 +35,7 @@ from gymnasium.vector.utils import batch_space
 
 from . import core as C
 from .physics.run import SimulationError, state_text
+from .scenarios import ScenarioDistribution
 from .terminal_entry import TerminalEntryEnv
 
 PARALLEL_MIN_ROWS = 64   # narrower batches step on one thread (thread start-up costs more)
@@ -61,11 +63,13 @@ class TerminalEntryVectorEnv(VectorEnv):
     metadata = {"render_modes": ["rgb_array"], "render_fps": 100,
                 "autoreset_mode": AutoresetMode.NEXT_STEP}
 
-    def __init__(self, num_envs: int = 1, params=None, distribution="default",
-                 control_dt=C.DEFAULT_CONTROL_DT, actuator_tau=C.DEFAULT_TAU, observation="full",
-                 sensor_noise=0.0, sensor_delay=0.0, reward_weights=None,
-                 reference_force=C.DEFAULT_F_REF, render_mode=None,
-                 autoreset_mode=AutoresetMode.NEXT_STEP):
+    def __init__(self, num_envs: int = 1, params: str | os.PathLike | Mapping[str, Any] | None = None,
+                 distribution: str | ScenarioDistribution | Mapping[str, Any] | None = "default",
+                 control_dt: float = C.DEFAULT_CONTROL_DT, actuator_tau: float = C.DEFAULT_TAU,
+                 observation: str = "full", sensor_noise: float | Sequence[float] = 0.0,
+                 sensor_delay: float = 0.0, reward_weights: Mapping[str, float] | None = None,
+                 reference_force: float = C.DEFAULT_F_REF, render_mode: str | None = None,
+                 autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP) -> None:
         if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
             raise ValueError(f"num_envs: expected an integer >= 1, got {num_envs!r}")
         try:
@@ -156,7 +160,8 @@ class TerminalEntryVectorEnv(VectorEnv):
         t = self._CTL[:, C.K_T].copy()
         return {"E_ref": e_ref, "_E_ref": mask.copy(), "t": t, "_t": mask.copy()}
 
-    def reset(self, *, seed: int | list | None = None, options: dict[str, Any] | None = None):
+    def reset(self, *, seed: int | list | None = None,
+              options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict[str, Any]]:
         n = self.num_envs
         options = dict(options or {})
         mask = options.pop("reset_mask", None)
@@ -196,7 +201,7 @@ class TerminalEntryVectorEnv(VectorEnv):
         return self._OBS.astype(np.float32)
 
     # ------------------------------------------------------------ step
-    def step(self, actions):
+    def step(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
         if not self._started:
             raise RuntimeError("call reset() before step()")
         n = self.num_envs

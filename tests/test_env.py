@@ -421,10 +421,8 @@ def test_sensor_delay_shifts_measurements():
 def test_docstring_has_gymnasium_sections():
     doc = TerminalEntryEnv.__doc__
     for section in ("Description", "Action Space", "Observation Space", "Rewards", "Starting State",
-                    "Episode End", "Arguments", "Version History"):
+                    "Episode End", "Info", "Arguments", "Version History"):
         assert re.search(rf"^\s*## {section}\s*$", doc, re.M), section
-    # the observation tables list every channel
-    assert doc.count("| 13-15 |") == 1 and "| 6-8 |" in doc
 
 
 def test_render_rgb_array():
@@ -447,3 +445,49 @@ def test_record_video(tmp_path):
     run_episode(env, [np.zeros(1, np.float32)], seed=0)
     env.close()
     assert list(folder.glob("*.mp4"))
+
+
+def _doc_table(doc: str, header: str) -> list[list[str]]:
+    """Rows of the markdown table whose header line starts with ``header``."""
+    lines = [ln.strip() for ln in doc.splitlines()]
+    i = next(k for k, ln in enumerate(lines) if ln.startswith(header))
+    rows = []
+    for ln in lines[i + 2:]:
+        if not ln.startswith("|"):
+            break
+        rows.append([c.strip() for c in ln.strip("|").split("|")])
+    return rows
+
+
+def test_docstring_tables_match_the_spaces_info_and_signature():
+    """The Gymnasium-style tables of the docstring say what the code does:
+    per-channel bounds, the info keys of reset and step, every argument with
+    its default."""
+    import inspect
+    doc = TerminalEntryEnv.__doc__
+    sections = doc.split("``observation=")
+    for mode in ("full", "sensors"):
+        env = TerminalEntryEnv(observation=mode)
+        part = next(s for s in sections if s.startswith(f'"{mode}"'))
+        rows = _doc_table(part, "| Num")
+        space = env.observation_space
+        assert [int(r[0]) for r in rows] == list(range(space.shape[0]))
+        assert np.array_equal([float(r[3]) for r in rows], space.low)
+        assert np.array_equal([float(r[4]) for r in rows], space.high)
+    env = TerminalEntryEnv()
+    _, info = env.reset(seed=3)
+    tables = doc.split("## Info")[1].split("## Arguments")[0].split("``step`` returns")
+    assert {r[0] for r in _doc_table(tables[0], "| key")} == set(info)
+    step_keys = {r[0] for r in _doc_table(tables[1], "| key")}
+    _, _, term, _, info = env.step(np.zeros(1, np.float32))
+    assert set(info) == step_keys - {"status", "summary"}
+    while not term:
+        _, _, term, _, info = env.step(np.zeros(1, np.float32))
+    assert set(info) == step_keys
+    args = {r[0].strip("`"): r[2].strip("`") for r in _doc_table(doc.split("## Arguments")[1], "| argument")}
+    sig = inspect.signature(TerminalEntryEnv.__init__).parameters
+    assert set(args) == set(sig) - {"self"}
+    for name, text in args.items():
+        default = sig[name].default
+        assert (text == "None" and default is None) or float(text) == default if not isinstance(default, str) \
+            else text == f'"{default}"', name

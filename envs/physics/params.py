@@ -562,7 +562,8 @@ def parameter_set(name: str) -> dict:
     return read_yaml(PARAMS_DIR / f"{name}.yaml")
 
 
-def load_scenario(source=None, overrides: Mapping[str, Any] | None = None) -> Scenario:
+def load_scenario(source: str | Path | Mapping[str, Any] | Scenario | None = None,
+                  overrides: Mapping[str, Any] | None = None) -> Scenario:
     """Validate a scenario.
 
     ``source``: None (the ``reference`` set), a parameter-set name, a path to a

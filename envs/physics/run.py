@@ -12,6 +12,7 @@ import os
 import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any, Mapping
 
 import numpy as np
 
@@ -233,7 +234,8 @@ def simulate_compliant(s: Scenario, d_schedule=None) -> RunResult:
     return res
 
 
-def simulate(scenario=None, overrides=None) -> RunResult:
+def simulate(scenario: str | os.PathLike | Mapping[str, Any] | Scenario | None = None,
+             overrides: Mapping[str, Any] | None = None) -> RunResult:
     """Run one terminal entry. ``scenario``: anything :func:`load_scenario` takes."""
     s = load_scenario(scenario, overrides)
     if s.data["contact"]["model"] == "rigid":
