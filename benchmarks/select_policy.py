@@ -32,20 +32,21 @@ def _returns(ev, spec, entries):
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--models", default="models")
+    ap.add_argument("--models", default=None, help="models folder (default: the shipped models)")
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--out", default="benchmarks/results")
     a = ap.parse_args(argv)
     files = model_files(a.models)
     if not files:
-        print(f"no model.zip under {a.models}", file=sys.stderr)
+        print(f"no model.zip under {a.models or 'the shipped models'}", file=sys.stderr)
         return 1
     val, test = suite_entries("validation"), suite_entries("test")
     with Evaluator(a.workers, progress=False) as ev:
         val_bp = _returns(ev, "best-passive", val).mean()
-        scores = {str(p.parent): float(_returns(ev, f"sb3:{p}", val).mean()) for p in files}
+        paths = dict(files)
+        scores = {label: float(_returns(ev, f"sb3:{p}", val).mean()) for label, p in files}
         chosen = max(scores, key=scores.get)
-        pol = _returns(ev, f"sb3:{Path(chosen) / 'model.zip'}", test)
+        pol = _returns(ev, f"sb3:{paths[chosen]}", test)
         rows = []
         for law in LAWS:
             ref = _returns(ev, law, test)

@@ -355,12 +355,21 @@ class TerminalEntryEnv(gym.Env):
         self._renderer.reset(0.0, self._y, scenario=self.scenario, contact_sample=self._cs,
                              d=float(self._ctl[C.K_D]))
         if self.render_mode == "human":
-            self._renderer.show()
+            self._show()
 
     def _render_update(self):
         self._renderer.update(self._ctl[C.K_T], self._y, self._cs, float(self._ctl[C.K_D]))
         if self.render_mode == "human":
-            self._renderer.show()
+            self._show()
+
+    def _show(self):
+        # no window is possible without a display: say so once, not silently
+        if not self._renderer.show() and not getattr(self, "_said_no_window", False):
+            self._said_no_window = True
+            gym.logger.warn("render_mode='human' shows nothing here: no display, or a non-interactive "
+                            "matplotlib backend. Set DISPLAY (or an interactive MPLBACKEND such as "
+                            "TkAgg), or use render_mode='rgb_array' and record the frames "
+                            "(gymnasium.wrappers.RecordVideo)")
 
     def render(self) -> np.ndarray | None:
         if self.render_mode is None:
@@ -370,7 +379,7 @@ class TerminalEntryEnv(gym.Env):
             raise RuntimeError("call reset() before render()")
         if self.render_mode == "rgb_array":
             return self._renderer.frame()
-        self._renderer.show()
+        self._show()
         return None
 
     def close(self) -> None:

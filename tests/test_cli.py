@@ -127,8 +127,6 @@ def test_missing_scenario_and_bad_options(capsys, tmp_path, no_run):
     assert rc == 2 and "--out" in err
     rc, _, err = cli(capsys, "simulate", "--out", tmp_path / "r.csv", "--plot", tmp_path / "c.gif")
     assert rc == 2 and "--plot" in err
-    rc, _, err = cli(capsys, "simulate")  # --out is required
-    assert rc == 2 and "--out" in err and len(err.strip().splitlines()) == 1
     rc, _, err = cli(capsys, "study", "--out", tmp_path / "s", "--contact", "compliant", "--entries", "nope")
     assert rc == 2 and "--entries" in err
     rc, _, err = cli(capsys, "study", "--out", tmp_path / "s", "--contact", "compliant",
@@ -168,6 +166,17 @@ def test_console_script_bad_input(tmp_path):
 
 # --------------------------------------------------------------------------
 # simulate
+
+def test_simulate_without_out_writes_name_csv_here(capsys, tmp_path, monkeypatch):
+    """The README's first line: no --out writes NAME.csv in the current folder and says so."""
+    monkeypatch.chdir(tmp_path)
+    rc, stdout, err = cli(capsys, "simulate")
+    assert rc == 0, err
+    assert stdout.startswith("wrote reference.csv (")
+    assert read_csv(tmp_path / "reference.csv")[0][:len(MODEL_COLUMNS)] == MODEL_COLUMNS
+    rc, stdout, err = cli(capsys, "simulate", "chair")
+    assert rc == 0 and stdout.startswith("wrote chair.csv (") and (tmp_path / "chair.csv").is_file()
+
 
 def test_simulate_writes_model_csv(capsys, tmp_path):
     out = tmp_path / "run.csv"

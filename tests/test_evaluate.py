@@ -238,3 +238,35 @@ def test_benchmark_quick_writes_table_csv_and_plots(tmp_path, capsys):
     js = json.loads((out / "benchmark.json").read_text())
     assert js["episodes"] == 8 and js["quick"] is True
     assert list((out / "episodes").glob("*.csv"))
+
+
+def test_shipped_models_are_found_from_any_folder(tmp_path, monkeypatch, capsys):
+    """The benchmark's default and ``sb3:models/...`` resolve against the
+    installed package's models/, not the current folder; a --models folder
+    without models is refused."""
+    from terminal_entry.training.benchmark import controller_list
+    monkeypatch.chdir(tmp_path)
+    learned = [c for c in controller_list(oracle=False) if c.group == "learned"]
+    assert len(learned) == 12
+    assert {c.label.split("/")[1] for c in learned} == {"ppo", "ppo_cv", "sac", "td3"}
+    assert all(c.label.startswith("models/") and Path(c.spec[4:]).is_file() for c in learned)
+    assert E.shipped_model_spec("sb3:models/ppo/TerminalEntry-v0_0/model.zip") == \
+        f"sb3:{learned[0].spec[4:]}"
+    assert E.shipped_model_spec("sb3:elsewhere/model.zip") == "sb3:elsewhere/model.zip"
+    rc, stdout, err = cli(capsys, "evaluate", "sb3:models/ppo/TerminalEntry-v0_0/model.zip", "--episodes", 2,
+                          "--workers", 1, "--out", tmp_path / "ev")
+    assert rc == 0, err
+    rc, _, err = cli(capsys, "benchmark", "--models", tmp_path / "none", "--out", tmp_path / "b")
+    assert rc == 2 and "--models" in err and len(err.strip().splitlines()) == 1
+
+
+def test_progress_lines_when_not_on_a_terminal(capsys):
+    bar = E.progress_bar(10, "skyhook", None)      # pytest's stderr is not a terminal
+    assert isinstance(bar, E.LineProgress)
+    bar.every = 0.0
+    bar.update(4)
+    bar.update(6)
+    bar.close()
+    lines = capsys.readouterr().err.splitlines()
+    assert lines[0].startswith("skyhook: 4/10 episodes, ") and lines[-1].startswith("skyhook: 10/10 episodes, ")
+    assert not isinstance(E.progress_bar(10, "x", False), E.LineProgress)

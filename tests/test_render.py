@@ -112,6 +112,26 @@ def test_show_without_a_display_is_harmless(monkeypatch):
     r.close()
 
 
+def test_human_mode_without_a_display_warns_once(monkeypatch):
+    import warnings
+    import gymnasium
+    import terminal_entry  # noqa: F401  (registers TerminalEntry-v0)
+    if __import__("sys").platform in ("darwin", "win32"):
+        pytest.skip("a display is assumed there")
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    env = gymnasium.make("TerminalEntry-v0", render_mode="human").unwrapped
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        env.reset(seed=0)
+        for _ in range(3):
+            env.step(env.action_space.sample())
+        env.render()
+    said = [w for w in caught if "render_mode='human'" in str(w.message)]
+    assert len(said) == 1 and "rgb_array" in str(said[0].message)
+    env.close()
+
+
 def test_bad_size():
     with pytest.raises(ValueError):
         Renderer(None, width=0)

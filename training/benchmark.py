@@ -120,15 +120,22 @@ def law_specs() -> list[str]:
     return [E.REFERENCE] + out
 
 
-def model_files(models_dir: str | Path = "models") -> list[Path]:
-    root = Path(models_dir)
+def model_files(models_dir: str | Path | None = None) -> list[tuple[str, Path]]:
+    """(label, model.zip) of every trained model under ``models_dir`` (None:
+    the shipped models, agents.MODELS_DIR, labelled ``models/...`` from
+    whatever folder the benchmark runs in)."""
+    from terminal_entry.agents import MODELS_DIR
+    root = Path(models_dir) if models_dir is not None else MODELS_DIR
     if not root.is_dir():
         return []
-    return sorted(p for p in root.glob("**/model.zip") if p.is_file())
+    found = sorted(p for p in root.glob("**/model.zip") if p.is_file())
+    if models_dir is None:
+        return [(Path("models", p.parent.relative_to(root)).as_posix(), p) for p in found]
+    return [(str(p.parent), p) for p in found]
 
 
 def controller_list(env_kwargs: Mapping | None = None, quick: bool = False, oracle: bool = True,
-                    models_dir: str | Path = "models", reference: str = E.REFERENCE) -> list[Entry]:
+                    models_dir: str | Path | None = None, reference: str = E.REFERENCE) -> list[Entry]:
     """The benchmark's controllers (module doc). ``reference``: the spec of the
     paired differences and of the headroom's base (default ``best-passive``)."""
     kw = dict(env_kwargs or {})
@@ -146,8 +153,8 @@ def controller_list(env_kwargs: Mapping | None = None, quick: bool = False, orac
             out.append(Entry("oracle (quick)", CheapOracle(), "oracle", dict(kw)))
         else:
             out.append(Entry("oracle", "oracle", "oracle", dict(kw)))
-    for p in model_files(models_dir):
-        out.append(Entry(str(p.parent), f"sb3:{p}", "learned", dict(kw)))
+    for label, p in model_files(models_dir):
+        out.append(Entry(label, f"sb3:{p}", "learned", dict(kw)))
     return out
 
 
@@ -193,7 +200,7 @@ def build(entry: Entry) -> None:
 
 def run_benchmark(suite: str = "test", episodes: int | None = None, workers: int = 1, seed: int = 0,
                   out: str | Path | None = None, env_kwargs: Mapping | None = None, quick: bool = False,
-                  oracle: bool = True, models_dir: str | Path = "models", progress: bool | None = None,
+                  oracle: bool = True, models_dir: str | Path | None = None, progress: bool | None = None,
                   controllers: list[Entry] | None = None, command: str | None = None,
                   reference: str = E.REFERENCE) -> dict:
     """Run the benchmark and write its outputs into ``out``. Returns

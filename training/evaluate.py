@@ -49,6 +49,7 @@ import multiprocessing
 import os
 import pickle
 import re
+import sys
 import time
 import zipfile
 from concurrent.futures import ProcessPoolExecutor
@@ -137,6 +138,20 @@ def _agent_error_text(e: BaseException) -> str:
     return " ".join(text.split())
 
 
+def shipped_model_spec(spec: str) -> str:
+    """``sb3:models/...`` names a shipped model from any folder: a relative
+    path that does not exist here but does under the installed package's
+    ``models/`` (agents.MODELS_DIR) is resolved there."""
+    if not spec.startswith("sb3:"):
+        return spec
+    path = Path(spec[4:])
+    if path.is_absolute() or path.exists() or not path.parts or path.parts[0] != "models":
+        return spec
+    from terminal_entry.agents import MODELS_DIR
+    shipped = MODELS_DIR.joinpath(*path.parts[1:])
+    return f"sb3:{shipped}" if shipped.exists() else spec
+
+
 def load_agent(spec, env):
     """``agents.make_agent(spec, env)`` with its errors as :class:`AgentError`.
 
@@ -153,7 +168,7 @@ def load_agent(spec, env):
     except ImportError as e:
         raise AgentError(f"cannot build {spec!r}: the agents package is not available ({e})") from None
     try:
-        return agents.make_agent(spec, env)
+        return agents.make_agent(shipped_model_spec(spec), env)
     except ScenarioError as e:
         raise AgentError(f"{spec}: {e}") from None
     except (ValueError, TypeError, KeyError, OSError, EOFError, zipfile.BadZipFile, RuntimeError,
@@ -406,6 +421,43 @@ def blocks(entries: Sequence[Mapping], env_kwargs: Mapping | None = None, size: 
     return [sorted(int(j) for j in order[a:a + size]) for a in range(0, len(order), size)]
 
 
+PROGRESS_EVERY_S = 30.0   # progress lines when stderr is not a terminal
+
+
+class LineProgress:
+    """tqdm's interface for a stderr that is not a terminal (a log file, a
+    pipe): a line every PROGRESS_EVERY_S seconds and one at the end, so that a
+    redirected benchmark still shows it is alive."""
+
+    def __init__(self, total: int, desc: str, every: float = PROGRESS_EVERY_S):
+        self.total, self.desc, self.every = total, desc, every
+        self.n = 0
+        self.t0 = self.last = time.monotonic()
+
+    def update(self, k: int) -> None:
+        self.n += k
+        now = time.monotonic()
+        if now - self.last >= self.every and self.n < self.total:
+            self.last = now
+            self._line(now)
+
+    def _line(self, now) -> None:
+        print(f"{self.desc}: {self.n}/{self.total} episodes, {now - self.t0:.0f} s", file=sys.stderr, flush=True)
+
+    def close(self) -> None:
+        self._line(time.monotonic())
+
+
+def progress_bar(total: int, desc: str, progress: bool | None):
+    """tqdm on a terminal (or when ``progress`` is True), lines otherwise
+    (``progress`` None), nothing when ``progress`` is False."""
+    from tqdm import tqdm
+    if progress is None and not sys.stderr.isatty():
+        return LineProgress(total, desc)
+    return tqdm(total=total, desc=desc, unit="ep", leave=False,
+                disable=(not progress) if progress is not None else None)
+
+
 class Evaluator:
     """Runs evaluations, in this process (``workers=1``) or over a pool of
     ``workers`` spawned processes kept for every evaluation it runs (the
@@ -440,15 +492,13 @@ class Evaluator:
             indices: Sequence[int] | None = None, desc: str | None = None) -> list[dict]:
         """Per-episode rows of ``spec`` on ``entries`` (suite indices
         ``indices``, default 0..n-1), sorted by suite index."""
-        from tqdm import tqdm
         env_kwargs = dict(env_kwargs or {})
         idx = list(range(len(entries))) if indices is None else [int(i) for i in indices]
         seeds = [episode_seed(seed, i) for i in idx]
         jobs = [([idx[j] for j in b], [dict(entries[j]) for j in b], [seeds[j] for j in b])
                 for b in blocks(entries, env_kwargs)]
         rows: list[dict] = []
-        bar = tqdm(total=len(idx), desc=desc or agent_label(spec), unit="ep", leave=False,
-                   disable=(not self.progress) if self.progress is not None else None)
+        bar = progress_bar(len(idx), desc or agent_label(spec), self.progress)
         try:
             if self.workers == 1 or len(jobs) == 1:
                 for job in jobs:

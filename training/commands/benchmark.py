@@ -40,8 +40,9 @@ def add_arguments(p) -> None:
     p.add_argument("--no-oracle", action="store_true", help="leave the oracle out")
     p.add_argument("--reference", default="best-passive", metavar="SPEC",
                    help="controller of the paired differences and the headroom (default: best-passive)")
-    p.add_argument("--models", default="models", metavar="DIR",
-                   help="where trained models are found as DIR/**/model.zip (default: models)")
+    p.add_argument("--models", metavar="DIR",
+                   help="where trained models are found as DIR/**/model.zip (default: the shipped models, "
+                        "found from the installed package whatever the current folder)")
     p.add_argument("--retrain", action="store_true",
                    help="first train every model of --models again from scratch (same config, seed and "
                         "timesteps) into DIR/runs/, export them to DIR/models/ and benchmark those")
@@ -75,9 +76,14 @@ def run(args) -> int:
     episodes, workers, seed, env_kwargs = parse_common(args)
     suite_entries(args.suite, episodes, env_kwargs)
     out = check_output_dir(args.out, "--out")
+    from terminal_entry.agents import MODELS_DIR
+    from terminal_entry.envs.physics.params import ScenarioError
+    from ..benchmark import model_files
     models_dir = args.models
+    if models_dir is not None and not model_files(models_dir):
+        raise ScenarioError("--models", f"no trained model (DIR/**/model.zip) under {models_dir!r}")
     if args.retrain:
-        models_dir = retrain_all(args.models, out, progress=not args.quick)
+        models_dir = retrain_all(args.models or MODELS_DIR, out, progress=not args.quick)
     command = "terminal-entry benchmark " + " ".join(shlex.quote(a) for a in sys.argv[2:]) \
         if len(sys.argv) > 1 and sys.argv[1] == "benchmark" else None
     res = run_benchmark(suite=args.suite, episodes=episodes, workers=workers, seed=seed, out=out,

@@ -24,7 +24,9 @@ def add_arguments(p) -> None:
     p.add_argument("scenario", nargs="?", metavar="SCENARIO",
                    help="scenario YAML file or parameter-set name (default: reference)")
     add_set_argument(p)
-    p.add_argument("--out", required=True, metavar="RUN.csv", help="time-series CSV to write")
+    p.add_argument("--out", metavar="RUN.csv",
+                   help="time-series CSV to write (default: NAME.csv in the current folder, NAME the "
+                        "scenario file's stem or the parameter set's name, e.g. reference.csv)")
     p.add_argument("--plot", metavar="CHART.png",
                    help="also write the study-style chart (.png, .pdf or .svg)")
 
@@ -48,7 +50,8 @@ def run(args) -> int:
     from ..plots import atomic_write_bytes, entry_figure, figure_bytes, plot_format
 
     # everything that can be refused is refused before the run
-    out = check_output_file(args.out, "--out")
+    name = Path(args.scenario).stem if args.scenario else "reference"
+    out = check_output_file(args.out if args.out else f"{name}.csv", "--out")
     plot = check_output_file(args.plot, "--plot") if args.plot else None
     if plot is not None and not plot_format(plot):
         raise ScenarioError("--plot", f"unsupported chart format {plot.suffix or '(none)'!r}; use .png, .pdf or .svg")
@@ -59,7 +62,6 @@ def run(args) -> int:
     # render first: a chart that fails leaves no CSV behind either
     chart = None
     if plot is not None:
-        name = Path(args.scenario).stem if args.scenario else "reference"
         title = ", ".join(args.sets) or "terminal entry"
         title = title if len(title) <= 90 else title[:87] + "..."
         chart = figure_bytes(entry_figure(result, name, title), plot_format(plot))
