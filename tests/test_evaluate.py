@@ -270,3 +270,19 @@ def test_progress_lines_when_not_on_a_terminal(capsys):
     lines = capsys.readouterr().err.splitlines()
     assert lines[0].startswith("skyhook: 4/10 episodes, ") and lines[-1].startswith("skyhook: 10/10 episodes, ")
     assert not isinstance(E.progress_bar(10, "x", False), E.LineProgress)
+
+
+def test_benchmark_plot_styles_are_distinct_and_titles_have_units():
+    """Every controller of the benchmark but the passive sweep's points has a
+    (colour, marker) of its own in the plots; the time-history title names
+    its quantities with units."""
+    from terminal_entry.training import benchmark as B
+    ctrls = B.controller_list(oracle=True)
+    styles = B.controller_styles(ctrls)
+    own = [(styles[c.label]["color"], styles[c.label]["marker"]) for c in ctrls
+           if not (c.group == "passive" and c.spec.startswith("passive:"))]
+    assert len(own) >= 17 and len(set(own)) == len(own)
+    text = B.entry_text({"speed": 5.045, "vehicle.bodies.1.masses.0.mass": 499.9,
+                         "vehicle.bodies.1.masses.0.inertia": 425.0, "swing.amplitude": 0.1718,
+                         "swing.phase": 2.8919})
+    assert text == "line speed 5.04 m/s, carrier mass 500 kg, swing amplitude 0.172 rad, swing phase 2.89 rad"

@@ -442,20 +442,90 @@ def plot_returns(ctrls):
     return fig
 
 
-def plot_peak_energy(ctrls):
-    fig = _figure(7, 5)
-    ax = fig.add_subplot()
+# Every controller but the passive points gets its own (colour, marker): a
+# colour per controller or per family of trained models (models/ALGO/...),
+# a marker per member of the family, so no two lines or points look alike.
+_PALETTE = ("#2ca02c", "#ff7f0e", "#8c564b", "#e377c2", "#bcbd22", "#17becf", "#9467bd", "#98df8a",
+            "#ffbb78", "#c49c94", "#f7b6d2", "#dbdb8d", "#9edae5", "#c5b0d5", "#aec7e8", "#ff9896")
+_MARKERS = "osD^v<>PXh*p"
+
+
+def _sweep_point(c) -> bool:
+    return c.group == "passive" and isinstance(c.spec, str) and c.spec.startswith("passive:")
+
+
+def _family(c) -> str:
+    if c.group != "learned":
+        return c.label
+    parts = Path(c.label).parts
+    return "/".join(parts[:-1]) if len(parts) > 1 else c.label
+
+
+def controller_styles(ctrls) -> dict:
+    """label -> {"color", "marker"}, distinct for every controller but the
+    passive sweep's points (grey)."""
+    styles, families, members = {}, {}, {}
     for c in ctrls:
-        if not c.summary:
+        if _sweep_point(c):
+            styles[c.label] = {"color": GROUP_COLORS["passive"], "marker": "o"}
             continue
-        x = c.summary["energy_transferred"]["mean"]
-        y = c.summary["peak_contact_force"]["mean"] / 1e3
-        ax.scatter([x], [y], color=GROUP_COLORS.get(c.group, "k"), zorder=3)
-        ax.annotate(c.label, (x, y), textcoords="offset points", xytext=(4, 3), fontsize=7)
-    ax.set_xlabel("energy taken out of the vehicle, mean [J]")
+        fam = _family(c)
+        if fam not in families:
+            families[fam] = sum(1 for f in families.values() if f >= 0) if c.group not in ("reference", "oracle") \
+                else -1
+        i, k = families[fam], members.setdefault(fam, -1) + 1
+        members[fam] = k
+        if i < 0:
+            styles[c.label] = {"color": GROUP_COLORS[c.group], "marker": "*" if c.group == "oracle" else "o"}
+            continue
+        # past the palette's end a colour comes back with other markers
+        lap = i // len(_PALETTE)
+        styles[c.label] = {"color": _PALETTE[i % len(_PALETTE)], "marker": _MARKERS[(k + 4 * lap) % len(_MARKERS)]}
+    return styles
+
+
+def plot_peak_energy(ctrls):
+    """All controllers (left; the passive sweep as a labelled grey line) and a
+    zoom on the others (right), one legend entry per controller."""
+    done = [c for c in ctrls if c.summary]
+    styles = controller_styles(done)
+    fig = _figure(12, 5.2)
+    ax, zoom = fig.subplots(1, 2)
+
+    def xy(c):
+        return c.summary["energy_transferred"]["mean"], c.summary["peak_contact_force"]["mean"] / 1e3
+
+    passive = sorted((c for c in done if _sweep_point(c)), key=lambda c: c.params.get("coefficient", 0.0))
+    if passive:
+        px, py = zip(*(xy(c) for c in passive))
+        ax.plot(px, py, "-o", color=GROUP_COLORS["passive"], ms=5, lw=1, label="passive sweep", zorder=2)
+        for k, c in enumerate(passive):
+            d = c.params.get("coefficient")
+            text = f"{d:g}" if d is not None else c.label
+            ax.annotate(text, xy(c), textcoords="offset points", xytext=(6, -10 if k % 2 else 4), fontsize=7,
+                        color="0.35")
+    rest = [c for c in done if not _sweep_point(c)]
+    for target in (ax, zoom):
+        for c in rest:
+            x, y = xy(c)
+            # the reference large and underneath: laws that end up at its point stay visible
+            size = 110 if c.group == "reference" else 80 if c.group == "oracle" else 36
+            target.scatter([x], [y], s=size, edgecolors="k", linewidths=0.4, zorder=2 if size > 100 else 3,
+                           label=c.label if target is zoom else None, **styles[c.label])
+        target.grid(alpha=0.3)
+        target.set_xlabel("energy taken out of the vehicle, mean [J]")
     ax.set_ylabel("peak contact force, mean [kN]")
-    ax.grid(alpha=0.3)
-    ax.set_title("Peak force against energy taken out (suite means)")
+    ax.set_title("All controllers (passive sweep labelled in N s/m)", fontsize=10)
+    zoom.set_title("Zoom on the other controllers", fontsize=10)
+    if rest:
+        xs, ys = zip(*(xy(c) for c in rest))
+        pad_x, pad_y = 0.08 * (max(xs) - min(xs) or 1.0), 0.08 * (max(ys) - min(ys) or 1.0)
+        zoom.set_xlim(min(xs) - pad_x, max(xs) + pad_x)
+        zoom.set_ylim(min(ys) - pad_y, max(ys) + pad_y)
+        fig.legend(*zoom.get_legend_handles_labels(), loc="outside right center", fontsize=7, frameon=False)
+    if passive:
+        ax.legend(fontsize=7, loc="upper right")
+    fig.suptitle("Peak contact force against energy taken out (suite means)")
     return fig
 
 
@@ -472,7 +542,7 @@ def _bins_mean(x, v, edges):
 
 def plot_breakdown(ctrls):
     shown = [c for c in ctrls if c.summary and c.group != "passive"] or [c for c in ctrls if c.summary]
-    fig = _figure(11, 4.5)
+    fig = _figure(13, 4.8)
     axes = fig.subplots(1, 2, sharey=True)
     rows0 = shown[0].rows
     speed = E.column(rows0, "speed") if "speed" in rows0[0] else None
@@ -482,10 +552,10 @@ def plot_breakdown(ctrls):
         edges = np.array(SPEED_BINS) if lo >= SPEED_BINS[0] and hi <= SPEED_BINS[-1] else np.linspace(lo, hi, 5)
     q = np.unique(np.quantile(mass, np.linspace(0, 1, MASS_BINS + 1)))
     q[-1] += 1e-9
+    styles = controller_styles([c for c in ctrls if c.summary])   # the same as in the other plots
     for c in shown:
         r = E.column(c.rows, "return")
-        style = dict(marker="o", label=c.label, color=GROUP_COLORS.get(c.group) if c.group in
-                     ("reference", "oracle") else None)
+        style = dict(label=c.label, ms=5, lw=1.2, **styles[c.label])
         if speed is not None:
             axes[0].plot(*_bins_mean(speed, r, edges), **style)
         if len(q) > 1:
@@ -495,7 +565,9 @@ def plot_breakdown(ctrls):
     axes[0].set_ylabel("mean return in the bin")
     for ax in axes:
         ax.grid(alpha=0.3)
-    axes[1].legend(fontsize=7, loc="best")
+    # outside the axes: the legend of 17 lines would cover the data
+    fig.legend(*axes[0 if speed is not None else 1].get_legend_handles_labels(), loc="outside right center",
+               fontsize=7, frameon=False)
     fig.suptitle("Return by line speed and by carrier mass")
     return fig
 
@@ -557,6 +629,22 @@ def plot_sweep(ctrls, meta):
     return fig
 
 
+# the scenario keys of a suite entry, as a title: name, unit
+_ENTRY_UNITS = {"speed": ("line speed", "m/s"), "mass": ("carrier mass", "kg"),
+                "amplitude": ("swing amplitude", "rad"), "phase": ("swing phase", "rad")}
+
+
+def entry_text(entry: Mapping) -> str:
+    """``speed=5.045, ...`` as ``line speed 5.05 m/s, carrier mass 500 kg, ...``."""
+    out = []
+    for k, v in entry.items():
+        name, unit = _ENTRY_UNITS.get(k.split(".")[-1], (k, ""))
+        if k.endswith("inertia"):
+            continue
+        out.append(f"{name} {v:.3g} {unit}".rstrip() if isinstance(v, (int, float)) else f"{name} {v}")
+    return ", ".join(out)
+
+
 def plot_histories(histories):
     runs = [r for r in histories.get("runs", []) if "history" in r]
     fig = _figure(4 * max(1, len(runs)), 7)
@@ -580,9 +668,7 @@ def plot_histories(histories):
     axes[2, 0].set_ylabel("damper [N s/m]")
     axes[2, 0].legend(fontsize=7)
     e = histories.get("entry", {})
-    fig.suptitle(f"Suite entry {histories.get('index')}: " +
-                 ", ".join(f"{k.split('.')[-1] if 'mass' not in k else 'carrier ' + k.split('.')[-1]}={v}"
-                           for k, v in e.items() if not k.endswith("inertia")), fontsize=9)
+    fig.suptitle(f"Suite entry {histories.get('index')}: " + entry_text(e), fontsize=9)
     return fig
 
 
