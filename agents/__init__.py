@@ -18,7 +18,7 @@ spec                        controller
 ==========================  ==================================================
 
 Tuned laws take their parameters from ``models/baselines/tuned.json``
-(written by ``python -m agents.tuning``); a spec may override them:
+(written by ``python -m terminal_entry.agents.tuning``); a spec may override them:
 ``balance:gain=1.5``, ``force-limit:8000``, ``asymmetric-passive:2000,9000``.
 """
 from __future__ import annotations
@@ -63,7 +63,7 @@ def load_tuned(path=None) -> dict:
     """The tuned-parameter file (``models/baselines/tuned.json``) as a dict."""
     p = Path(path) if path is not None else TUNED_PATH
     if not p.is_file():
-        raise FileNotFoundError(f"tuned parameters: {p} does not exist; run `python -m agents.tuning` "
+        raise FileNotFoundError(f"tuned parameters: {p} does not exist; run `python -m terminal_entry.agents.tuning` "
                                 "to tune the baselines")
     try:
         data = json.loads(p.read_text())
@@ -80,7 +80,7 @@ def tuned_params(name: str, path=None) -> dict:
     entry = data["controllers"].get(name)
     if not isinstance(entry, dict) or not isinstance(entry.get("params"), dict):
         raise ValueError(f"tuned parameters: no entry for {name!r} in {path or TUNED_PATH}; "
-                         f"run `python -m agents.tuning --only {name}`")
+                         f"run `python -m terminal_entry.agents.tuning --only {name}`")
     return dict(entry["params"])
 
 

@@ -29,7 +29,7 @@ parameter value; no noise, so the objective is deterministic):
   :data:`LAW_BOUNDS` (gain 1 / c_sky 1e5 N s/m, off state at best-passive),
   initial steps ln 4.
 
-``python -m agents.tuning`` tunes everything (a few minutes on two cores) and
+``python -m terminal_entry.agents.tuning`` tunes everything (a few minutes on two cores) and
 writes ``models/baselines/tuned.json`` (sample, seed, optimizer results, the
 command), the sweep CSV and PNG; ``--only NAME`` re-tunes one law (the others
 are kept). :func:`tune` does one law and returns its entry.
@@ -74,7 +74,7 @@ LAW_BOUNDS = {
                 ("d_off", 500.0, 80000.0, "best-passive")),
 }
 _CLASSES = {"balance": BalanceLogic, "force-limit": ForceLimit, "skyhook": Skyhook}
-COMMAND = "python -m agents.tuning --n-scenarios {n} --seed {seed}"
+COMMAND = "python -m terminal_entry.agents.tuning --n-scenarios {n} --seed {seed}"
 
 
 def train_sample(n: int = DEFAULT_N, seed: int = DEFAULT_SEED, params=None):
@@ -431,7 +431,7 @@ def tune_all(n_scenarios: int = DEFAULT_N, seed: int = DEFAULT_SEED, out_dir=Non
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m agents.tuning", description=__doc__.split("\n")[0])
+    ap = argparse.ArgumentParser(prog="python -m terminal_entry.agents.tuning", description=__doc__.split("\n")[0])
     ap.add_argument("--n-scenarios", type=int, default=DEFAULT_N, help="train entries in the sample (64)")
     ap.add_argument("--seed", type=int, default=DEFAULT_SEED, help="seed of the sample draw (0)")
     ap.add_argument("--out", default=None, help="output folder (models/baselines)")
