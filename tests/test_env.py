@@ -17,6 +17,7 @@ from terminal_entry.envs import core as C
 from terminal_entry.envs.physics import layout as Lo
 from terminal_entry.envs.physics.params import ScenarioError, load_scenario
 from terminal_entry.envs.physics.run import simulate
+from terminal_entry.envs.render import display_available
 from terminal_entry.envs.terminal_entry import TerminalEntryEnv
 
 from env_helpers import HANGER_SETS, hanger_params
@@ -91,7 +92,13 @@ def test_env_checkers_pass_without_warnings(mode, hanger):
         check_env(env.unwrapped)
         env.close()
         sb3_check_env(TerminalEntryEnv(params=params, observation=mode), warn=True)
-    assert [str(w.message) for w in caught] == []
+    said = [str(w.message) for w in caught]
+    if not display_available():
+        # Gymnasium's checker renders a render_mode="human" copy: without a
+        # display the environment says once that nothing is shown
+        # (tests/test_render.py); that is the one warning allowed here
+        said = [m for m in said if "render_mode='human' shows nothing" not in m]
+    assert said == []
 
 
 @pytest.mark.parametrize("hanger", HANGER_SETS)

@@ -62,6 +62,8 @@ def test_export_bad_input_exits_2_writing_nothing(tmp_path, capsys):
     rc, _, err = cli(capsys, "export", "--zoo", tmp_path / "z", MODELS_DIR / "ppo", MODELS_DIR / "baselines")
     assert rc == 2 and "MODEL" in err and "not a model folder" in err and len(err.splitlines()) == 1
     assert not (tmp_path / "z").exists()
+    from terminal_entry.training.zoo import main
+    assert main([]) == 2 and "SCRIPT" in capsys.readouterr().err
 
 
 @pytest.mark.slow

@@ -8,8 +8,11 @@ model "SOURCE -> RUN". Then, for example:
 
     python -m rl_zoo3.enjoy --algo ppo --env TerminalEntry-v0 -f DIR --exp-id 1 \\
         --gym-packages terminal_entry --no-render -n 1000
-    python -m rl_zoo3.record_video --algo ppo --env TerminalEntry-v0 -f DIR \\
-        --exp-id 1 --gym-packages terminal_entry -n 300
+    python -m terminal_entry.training.zoo record_video --algo ppo \\
+        --env TerminalEntry-v0 -f DIR --exp-id 1 -n 300 -o videos
+
+(Zoo's record_video has no --gym-packages; terminal_entry.training.zoo
+registers the environment and then runs the Zoo script named.)
 
 Exit status: 0 done; 2 bad input (no --zoo, a MODEL that is not a model
 folder; nothing is written).
