@@ -354,7 +354,7 @@ class SB3VecEnv(_sb3_vecenv_base()):
         self.render_mode = venv.render_mode
         self._actions = None
 
-    def reset(self):
+    def reset(self) -> np.ndarray:
         seeds = self._seeds if any(s is not None for s in self._seeds) else None
         opts = self._options if any(self._options) else None
         options = None
@@ -367,10 +367,10 @@ class SB3VecEnv(_sb3_vecenv_base()):
         self._reset_options()
         return obs
 
-    def step_async(self, actions) -> None:
+    def step_async(self, actions: np.ndarray) -> None:
         self._actions = actions
 
-    def step_wait(self):
+    def step_wait(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[dict[str, Any]]]:
         obs, rew, term, trunc, info = self.venv.step(self._actions)
         cols = [info[k].tolist() for k in STEP_INFO_KEYS]
         infos = [dict(zip(STEP_INFO_KEYS, vals)) for vals in zip(*cols)]
@@ -391,10 +391,10 @@ class SB3VecEnv(_sb3_vecenv_base()):
     # DummyVecEnv's semantics: index i is entry i, seen as a single
     # environment (EntryView), so the single environment's attributes and
     # methods (scenario, state, episode_summary, damper_coefficient, ...) work.
-    def get_attr(self, attr_name, indices=None):
+    def get_attr(self, attr_name: str, indices: int | Sequence[int] | None = None) -> list[Any]:
         return [getattr(self._view(i), attr_name) for i in self._get_indices(indices)]
 
-    def set_attr(self, attr_name, value, indices=None) -> None:
+    def set_attr(self, attr_name: str, value: Any, indices: int | Sequence[int] | None = None) -> None:
         rows = list(self._get_indices(indices))
         if attr_name in EntryView.SHARED:
             # one value for every entry (the spaces, the core): only all at once
@@ -406,7 +406,8 @@ class SB3VecEnv(_sb3_vecenv_base()):
         for i in rows:
             setattr(self._view(i), attr_name, value)
 
-    def env_method(self, method_name, *method_args, indices=None, **method_kwargs):
+    def env_method(self, method_name: str, *method_args, indices: int | Sequence[int] | None = None,
+                   **method_kwargs) -> list[Any]:
         return [getattr(self._view(i), method_name)(*method_args, **method_kwargs)
                 for i in self._get_indices(indices)]
 
