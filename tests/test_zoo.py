@@ -68,8 +68,9 @@ def test_export_bad_input_exits_2_writing_nothing(tmp_path, capsys):
 
 @pytest.mark.slow
 def test_zoo_enjoy_record_video_and_train(tmp_path, capsys):
-    """enjoy and record_video on exported models; train with --gym-packages
-    terminal_entry for a few hundred steps, then enjoy on what it saved."""
+    """enjoy and record_video on exported models; rl_zoo3.train (with
+    --gym-packages terminal_entry) continues an exported model for a few
+    hundred steps, then enjoy runs what it saved."""
     sac = MODELS_DIR / "sac" / f"{ENV_ID}_0"
     ppo = MODELS_DIR / "ppo_cv" / f"{ENV_ID}_0"
     rc, _, err = cli(capsys, "export", "--zoo", tmp_path / "logs", ppo, sac)
@@ -82,12 +83,14 @@ def test_zoo_enjoy_record_video_and_train(tmp_path, capsys):
     zoo("record_video", "--algo", "ppo", "--env", ENV_ID, "-f", tmp_path / "logs", "--exp-id", 1,
         "-n", 60, "-o", tmp_path / "video", cwd=tmp_path, module="terminal_entry")
     assert list((tmp_path / "video").glob("*.mp4"))
+    # Zoo trains on from the exported model and its statistics (-i), a few hundred steps
     out = zoo("train", "--algo", "ppo", "--env", ENV_ID, "--gym-packages", "terminal_entry",
-              "-conf", ROOT / "configs" / "ppo.yml", "-n", 256, "--hyperparams", "n_envs:2", "n_steps:64",
-              "batch_size:64", "n_epochs:1", "-f", tmp_path / "trained", "--eval-freq", -1, "--seed", 0,
-              "--device", "cpu", cwd=tmp_path)
-    run = tmp_path / "trained" / "ppo" / f"{ENV_ID}_1"
+              "-conf", ROOT / "configs" / "ppo_init.yml", "-i", tmp_path / "logs" / "ppo" / f"{ENV_ID}_1" /
+              f"{ENV_ID}.zip", "-n", 256, "--hyperparams", "n_envs:2", "n_steps:64", "batch_size:64",
+              "n_epochs:1", "-f", tmp_path / "logs", "--eval-freq", -1, "--seed", 0, "--device", "cpu", cwd=tmp_path)
+    assert "Loading saved VecNormalize stats" in out and "Loading pretrained agent" in out
+    run = tmp_path / "logs" / "ppo" / f"{ENV_ID}_2"
     assert (run / f"{ENV_ID}.zip").is_file() and (run / ENV_ID / "vecnormalize.pkl").is_file()
-    out = zoo("enjoy", "--algo", "ppo", "--env", ENV_ID, "-f", tmp_path / "trained", "--exp-id", 1,
+    out = zoo("enjoy", "--algo", "ppo", "--env", ENV_ID, "-f", tmp_path / "logs", "--exp-id", 2,
               "--gym-packages", "terminal_entry", "--no-render", "-n", 300, cwd=tmp_path)
     assert "Mean reward" in out
