@@ -1,5 +1,5 @@
-"""Accuracy figures of the simulator against the test vectors in
-tests/vectors and its energy ledger:
+"""Accuracy figures of the simulator against the shared test vectors
+(../shared/vectors, else tests/vectors) and its energy ledger:
 
     python benchmarks/accuracy.py
 
@@ -16,20 +16,10 @@ from pathlib import Path
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT / "tests"))
-from conftest import DEFAULT_DT, VECTOR_NAMES  # noqa: E402
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+from conftest import VECTOR_NAMES, VECTORS_DIR, vector_scenario  # noqa: E402
 
-from terminal_entry.envs.physics.params import load_scenario  # noqa: E402
 from terminal_entry.envs.physics.run import simulate  # noqa: E402
-
-VECTORS_DIR = ROOT / "tests" / "vectors"   # the repository's own copy, nothing outside it
-
-
-def vector_scenario(name, overrides=None):
-    """A vector's scenario (every key given), compliant, at the default step."""
-    return load_scenario(VECTORS_DIR / f"{name}.yaml").replace(
-        {"numerics.dt": DEFAULT_DT, **(overrides or {})})
 
 
 def main() -> int:

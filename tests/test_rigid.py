@@ -315,7 +315,7 @@ def test_summary_counts_impact_impulses(runs):
 
 
 # ---------------------------------------------------------------------------
-# compliant -> rigid (docs/model.md, section 11)
+# compliant -> rigid (MODEL.md section 10)
 
 
 def _compliant_track(s, times):
