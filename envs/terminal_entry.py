@@ -45,7 +45,7 @@ class TerminalEntryEnv(gym.Env):
     through an actuator with a first-order lag. The designer's objective is to
     take as much swing energy out of the vehicle as possible while keeping the
     peak contact force (trumpet and rail) low. The physics is the project's
-    simulator (``envs.physics``, model contract in docs/model.md): the same
+    simulator (``envs.physics``, model contract in MODEL.md): the same
     compiled integrator as ``envs.physics.run.simulate``, substeps of
     ``numerics.dt`` (0.25 ms) inside each control step, peaks over every
     substep. Internally everything is float64; observations are float32.
@@ -221,7 +221,7 @@ class TerminalEntryEnv(gym.Env):
     |-------------------|----------------------------------------|---------------|---------|
     | `params`          | str, path, dict or None                | `None`        | None: `reference`; a parameter set (`reference`, `chair`, `gondola`, `gondola_double`), scenario YAML or a mapping merged over `reference`; compliant contact |
     | `distribution`    | str, `ScenarioDistribution`, dict or None | `"default"` | scenario draw at reset: `"default"` (`envs.scenarios.DEFAULT_DISTRIBUTION`), a suite (`"train"`, `"validation"`, `"test"`: one of its entries, uniformly), a distribution or a mapping of its ranges, or `None` (always `params`) |
-    | `control_dt`      | float                                  | `0.01`        | control step [s], a whole number of `numerics.dt` |
+    | `control_dt`      | float                                  | `0.01`        | control step [s] |
     | `actuator_tau`    | float                                  | `0.015`       | actuator time constant [s]; 0: an ideal damper |
     | `observation`     | str                                    | `"full"`      | `"full"` or `"sensors"` |
     | `sensor_noise`    | float or 6 floats                      | `0.0`         | std of the sensor channels (normalized units; `"sensors"` only) |
