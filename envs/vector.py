@@ -24,7 +24,8 @@ Autoreset follows Gymnasium 1.x (``gymnasium.vector.AutoresetMode``):
 """
 from __future__ import annotations
 
-from typing import Any
+import os
+from typing import Any, Mapping, Sequence
 
 import numpy as np
 import gymnasium as gym
@@ -35,6 +36,8 @@ from gymnasium.vector.utils import batch_space
 from . import core as C
 from .physics import layout as Lo
 from .physics.run import SimulationError, state_text
+from .scenarios import ScenarioDistribution
+from .terminal_entry import TerminalEntryEnv
 
 PARALLEL_MIN_ROWS = 64   # narrower batches step on one thread (thread start-up costs more)
 
@@ -61,11 +64,13 @@ class TerminalEntryVectorEnv(VectorEnv):
     metadata = {"render_modes": ["rgb_array"], "render_fps": 100,
                 "autoreset_mode": AutoresetMode.NEXT_STEP}
 
-    def __init__(self, num_envs: int = 1, params=None, distribution="default",
-                 control_dt=C.DEFAULT_CONTROL_DT, actuator_tau=C.DEFAULT_TAU, observation="full",
-                 sensor_noise=0.0, sensor_delay=0.0, reward_weights=None,
-                 reference_force=C.DEFAULT_F_REF, render_mode=None,
-                 autoreset_mode=AutoresetMode.NEXT_STEP):
+    def __init__(self, num_envs: int = 1, params: str | os.PathLike | Mapping[str, Any] | None = None,
+                 distribution: str | ScenarioDistribution | Mapping[str, Any] | None = "default",
+                 control_dt: float = C.DEFAULT_CONTROL_DT, actuator_tau: float = C.DEFAULT_TAU,
+                 observation: str = "full", sensor_noise: float | Sequence[float] = 0.0,
+                 sensor_delay: float = 0.0, reward_weights: Mapping[str, float] | None = None,
+                 reference_force: float = C.DEFAULT_F_REF, render_mode: str | None = None,
+                 autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP) -> None:
         if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
             raise ValueError(f"num_envs: expected an integer >= 1, got {num_envs!r}")
         try:
@@ -155,7 +160,8 @@ class TerminalEntryVectorEnv(VectorEnv):
         t = self._CTL[:, C.K_T].copy()
         return {"E_ref": e_ref, "_E_ref": mask.copy(), "t": t, "_t": mask.copy()}
 
-    def reset(self, *, seed: int | list | None = None, options: dict[str, Any] | None = None):
+    def reset(self, *, seed: int | list | None = None,
+              options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict[str, Any]]:
         n = self.num_envs
         options = dict(options or {})
         mask = options.pop("reset_mask", None)
@@ -195,7 +201,7 @@ class TerminalEntryVectorEnv(VectorEnv):
         return self._OBS.astype(np.float32)
 
     # ------------------------------------------------------------ step
-    def step(self, actions):
+    def step(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
         if not self._started:
             raise RuntimeError("call reset() before step()")
         n = self.num_envs
@@ -348,7 +354,7 @@ class SB3VecEnv(_sb3_vecenv_base()):
         self.render_mode = venv.render_mode
         self._actions = None
 
-    def reset(self):
+    def reset(self) -> np.ndarray:
         seeds = self._seeds if any(s is not None for s in self._seeds) else None
         opts = self._options if any(self._options) else None
         options = None
@@ -361,10 +367,10 @@ class SB3VecEnv(_sb3_vecenv_base()):
         self._reset_options()
         return obs
 
-    def step_async(self, actions) -> None:
+    def step_async(self, actions: np.ndarray) -> None:
         self._actions = actions
 
-    def step_wait(self):
+    def step_wait(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[dict[str, Any]]]:
         obs, rew, term, trunc, info = self.venv.step(self._actions)
         cols = [info[k].tolist() for k in STEP_INFO_KEYS]
         infos = [dict(zip(STEP_INFO_KEYS, vals)) for vals in zip(*cols)]
@@ -382,15 +388,33 @@ class SB3VecEnv(_sb3_vecenv_base()):
     def close(self) -> None:
         self.venv.close()
 
-    def get_attr(self, attr_name, indices=None):
-        return [getattr(self.venv, attr_name) for _ in self._get_indices(indices)]
+    # DummyVecEnv's semantics: index i is entry i, seen as a single
+    # environment (EntryView), so the single environment's attributes and
+    # methods (scenario, state, episode_summary, damper_coefficient, ...) work.
+    def get_attr(self, attr_name: str, indices: int | Sequence[int] | None = None) -> list[Any]:
+        return [getattr(self._view(i), attr_name) for i in self._get_indices(indices)]
 
-    def set_attr(self, attr_name, value, indices=None) -> None:
-        setattr(self.venv, attr_name, value)
+    def set_attr(self, attr_name: str, value: Any, indices: int | Sequence[int] | None = None) -> None:
+        rows = list(self._get_indices(indices))
+        if attr_name in EntryView.SHARED:
+            # one value for every entry (the spaces, the core): only all at once
+            if sorted(rows) != list(range(self.num_envs)):
+                raise ValueError(f"set_attr: {attr_name!r} is shared by all entries of SB3VecEnv; "
+                                 f"set it for every index, not {rows}")
+            setattr(self.venv, attr_name, value)
+            return
+        for i in rows:
+            setattr(self._view(i), attr_name, value)
 
-    def env_method(self, method_name, *method_args, indices=None, **method_kwargs):
-        return [getattr(self.venv, method_name)(*method_args, **method_kwargs)
-                for _ in self._get_indices(indices)]
+    def env_method(self, method_name: str, *method_args, indices: int | Sequence[int] | None = None,
+                   **method_kwargs) -> list[Any]:
+        return [getattr(self._view(i), method_name)(*method_args, **method_kwargs)
+                for i in self._get_indices(indices)]
+
+    def _view(self, i):
+        if not hasattr(self, "_views"):
+            self._views = [EntryView(self.venv, r) for r in range(self.num_envs)]
+        return self._views[i]
 
     def env_is_wrapped(self, wrapper_class, indices=None):
         return [False for _ in self._get_indices(indices)]
@@ -401,6 +425,61 @@ class SB3VecEnv(_sb3_vecenv_base()):
     def _get_indices(self, indices):
         if indices is None:
             return range(self.num_envs)
-        if isinstance(indices, int):
-            return [indices]
-        return indices
+        if isinstance(indices, (int, np.integer)):
+            indices = [indices]
+        rows = [int(i) for i in indices]
+        bad = [i for i in rows if not -self.num_envs <= i < self.num_envs]
+        if bad:
+            raise IndexError(f"indices: {bad} out of range for {self.num_envs} entries")
+        return [i % self.num_envs for i in rows]
+
+
+class EntryView:
+    """Entry ``row`` of a :class:`TerminalEntryVectorEnv` seen as a single
+    ``TerminalEntryEnv``: its scenario, state, generator, summary and action
+    map, and (read-only) the spaces and arguments every entry shares.
+    Attributes set on a view stay with that entry (``SB3VecEnv.set_attr``)."""
+
+    SHARED = ("core", "observation_space", "action_space", "metadata", "render_mode", "spec")
+
+    def __init__(self, venv: TerminalEntryVectorEnv, row: int):
+        self.venv = venv
+        self.row = row
+
+    def __getattr__(self, name):
+        # only reached when the name is not a per-entry attribute
+        if name in self.SHARED:
+            if name == "observation_space":
+                return self.venv.single_observation_space
+            if name == "action_space":
+                return self.venv.single_action_space
+            return getattr(self.venv, name, None)
+        raise AttributeError(f"{name!r}: not an attribute of a TerminalEntry-v0 entry")
+
+    @property
+    def unwrapped(self):
+        return self
+
+    @property
+    def scenario(self):
+        return self.venv.scenarios[self.row]
+
+    @property
+    def np_random(self):
+        return self.venv._rngs[self.row]
+
+    @property
+    def state(self) -> np.ndarray:
+        return self.venv.row_state(self.row)
+
+    # the arrays the single environment's methods read
+    _p = property(lambda self: self.venv._P[self.row])
+    _aux = property(lambda self: self.venv._AUX[self.row])
+    _y = property(lambda self: self.venv._Y[self.row])
+    _ctl = property(lambda self: self.venv._CTL[self.row])
+    _stats = property(lambda self: self.venv._STATS[self.row])
+    _code = property(lambda self: int(self.venv._CODE[self.row]))
+
+    episode_summary = TerminalEntryEnv.episode_summary
+    damper_coefficient = TerminalEntryEnv.damper_coefficient
+    damper_action = TerminalEntryEnv.damper_action

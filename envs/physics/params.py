@@ -1,6 +1,6 @@
 """Scenario parameters: the one parameter model of the project.
 
-A scenario (MODEL.md section 9) is a nested mapping merged over the
+A scenario (docs/model.md, section 10) is a nested mapping merged over the
 ``reference`` parameter set: mappings merge key by key, lists replace the whole
 default list. Every entry point (YAML file, ``--set key=value``, environment
 keyword arguments, ``reset(options=...)``) goes through :func:`load_scenario`
@@ -26,7 +26,7 @@ HANGERS = {"rigid": 1, "articulated": 2, "double_articulated": 3}
 PROFILE_SHAPES = ("polyline", "spline")
 CONTACT_MODELS = ("compliant", "rigid")
 
-# Solver settings (the `numerics` mapping; MODEL.md leaves them to the project).
+# Solver settings (the `numerics` mapping; the project defines them, docs/model.md).
 NUMERICS_DEFAULTS = {
     "max_step": 1.0e-2,      # compliant mode: largest step, trumpet untouched [s]
     "contact_step": 2.0e-3,  # compliant mode: largest step, sheave on the trumpet [s]
@@ -544,7 +544,8 @@ def parameter_set(name: str) -> dict:
     return read_yaml(PARAMS_DIR / f"{name}.yaml")
 
 
-def load_scenario(source=None, overrides: Mapping[str, Any] | None = None) -> Scenario:
+def load_scenario(source: str | Path | Mapping[str, Any] | Scenario | None = None,
+                  overrides: Mapping[str, Any] | None = None) -> Scenario:
     """Validate a scenario.
 
     ``source``: None (the ``reference`` set), a parameter-set name, a path to a

@@ -1,9 +1,9 @@
-"""Scenario -> time series and summary (MODEL.md sections 6 to 8).
+"""Scenario -> time series and summary (docs/model.md, sections 8, 3 and 9).
 
 ``simulate`` runs one entry in the scenario's contact model: the compiled
 fixed-step integrator for ``compliant``, the event-driven reference
 (reference.py) for ``rigid``. Both return a :class:`RunResult` whose columns
-are the MODEL.md CSV columns, followed by per-side extras.
+are the CSV columns of docs/model.md, section 9, followed by per-side extras.
 """
 from __future__ import annotations
 
@@ -12,6 +12,7 @@ import os
 import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any, Mapping
 
 import numpy as np
 
@@ -232,7 +233,8 @@ def simulate_compliant(s: Scenario, d_schedule=None) -> RunResult:
     return res
 
 
-def simulate(scenario=None, overrides=None) -> RunResult:
+def simulate(scenario: str | os.PathLike | Mapping[str, Any] | Scenario | None = None,
+             overrides: Mapping[str, Any] | None = None) -> RunResult:
     """Run one terminal entry. ``scenario``: anything :func:`load_scenario` takes."""
     s = load_scenario(scenario, overrides)
     if s.data["contact"]["model"] == "rigid":
