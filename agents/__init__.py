@@ -14,6 +14,9 @@ spec                        controller
 ``skyhook``                 skyhook on the vehicle's swing (full state), tuned
                             c_sky and off state
 ``oracle``                  ``agents.oracle.OracleController`` (lazy import)
+``mpc``                     ``agents.mpc.MPC``: model-predictive control from
+                            the full state, nominal carrier mass
+                            (``mpc:replan=2,mass=600,...``)
 ``sb3:PATH.zip``            ``agents.policy.load_sb3_agent(PATH, env)``
 ==========================  ==================================================
 
@@ -47,7 +50,7 @@ TUNED_LAWS = {
     "skyhook": (Skyhook, ("c_sky", "d_off")),
 }
 _KNOWN = ("passive:D", "best-passive", "asymmetric-passive", "balance", "force-limit", "skyhook",
-          "oracle", "sb3:PATH.zip")
+          "oracle", "mpc", "sb3:PATH.zip")
 
 
 def known_agents() -> tuple[str, ...]:
@@ -124,6 +127,14 @@ def make_agent(spec: str, env=None, *, tuned_path=None) -> Controller:
         ctrl = OracleController(env, arg) if arg else OracleController(env)
         return ctrl
     target = env if env is not None else Plant.reference("full")
+    if name == "mpc":
+        from .mpc import MPC
+        try:
+            d = tuned_params("best-passive", tuned_path)["coefficient"]
+        except (FileNotFoundError, ValueError):
+            d = None                      # not tuned yet: the scenario's nominal coefficient
+        ctrl = MPC(arg, d_passive=d)
+        return ctrl.bind(target)
     if name == "passive":
         plant = plant_of(target)
         if arg:

@@ -1,0 +1,293 @@
+"""Model-predictive control of the trumpet damper (``mpc``).
+
+A causal controller: at a replanning step it copies the *observed* state
+into a row of its own plant model (the environment's row, stepped with the
+environment's own compiled ``row_step``: the physics is not copied here),
+rolls every candidate plan out from that snapshot to the episode's end, and
+applies the first commands of the best one; between replans it plays the
+rest of that plan.
+
+What the model knows (and what it does not)
+-------------------------------------------
+The model scenario is the environment's base parameter set (the
+installation's design values) with
+
+* the line speed read from the observation (``speed``);
+* the carrier mass **not** taken from the scenario: ``mass=KG`` (default
+  :data:`NOMINAL_LOAD` times the set's carrier mass, 1.5: the middle of the
+  default distribution's load range, 600 kg on ``reference``; its inertia
+  scaled with it, as the distribution scales it);
+* at each replan, the state of the ``full`` observation: the vehicle's
+  angles and rates (every body: an ideal state estimator's output, the
+  premise of the ``full`` mode), the trumpet's angle and rate, the actuator
+  state (``damper``) and the running peak contact force; the time from the
+  controller's own count of control steps. The swing amplitude and phase,
+  the true carrier mass and inertia are never read.
+
+So the model is wrong exactly where a terminal's would be: the load. The
+hanger type must be the base set's (refused otherwise).
+
+Candidate plans (vectorized: one batch of rows per replan)
+----------------------------------------------------------
+``levels`` constant commands log-spaced over the damper range, the tuned
+``best-passive`` coefficient, bang-bang plans between ``d_min`` and
+``d_max`` with one switch after ``s`` steps and with two switches (after
+``s1`` and ``s2``), ``s`` from ``switches``, both directions; and the rest
+of the plan in force (so a replan never picks a plan its model rates worse
+than the current one). The horizon is the episode's end (``horizon=0``): the
+plan must see the rail impact, about 1 s ahead.
+
+When it replans
+---------------
+Every ``replan`` control steps from ``lead`` steps before the sheave reaches
+the trumpet's mouth until it passes the hinge (position s = 1; after that
+the trumpet no longer touches it and the command has no effect on the
+return). Before that the command is ``best-passive``'s coefficient (the
+trumpet is at rest: only the actuator lag carries over). Deterministic: the
+rollouts are serial and exact; the first best candidate wins ties.
+
+Spec: ``mpc`` or ``mpc:replan=2,lead=10,levels=4,switches=2/5/10/15/20/30/45,mass=600,horizon=0``.
+Cost counters (``stats``): model steps, replans, their wall time, control
+steps; ``benchmarks/mpc_cost.py`` reports per control step and the
+real-time factor.
+"""
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+from numba import njit
+
+from terminal_entry.envs import core as C
+from terminal_entry.envs.physics import layout as Lo
+from terminal_entry.envs.scenarios import carrier_key, value_at
+
+from .base import Controller, damper_actions, find_core
+from .passive import positive
+
+__all__ = ["MPC", "parse_mpc", "NOMINAL_LOAD", "MAX_PLAN"]
+
+NOMINAL_LOAD = 1.5             # model carrier mass / the set's carrier mass (default distribution: 1 to 2)
+MAX_PLAN = 1024                # control steps a plan holds (episodes: 80 to 300)
+DEFAULTS = {"replan": 2, "lead": 10, "levels": 4, "switches": (2, 5, 10, 15, 20, 30, 45),
+            "mass": None, "horizon": 0}
+# state columns: step count, last position, step the plan started at, then the plan
+S_STEP, S_POS, S_PLAN0, S_PLAN = 0, 1, 2, 3
+
+
+@njit(cache=True)
+def _plan_returns(row0, A, RET):
+    """Roll every plan A[b] out from row0 (to termination or A's length);
+    RET[b] = the return's value w_E (E0 - E_end)/E_ref - w_F peak/F_ref
+    (-inf if the rollout blew up or reached a lip). Returns model steps taken."""
+    steps = 0
+    for b in range(A.shape[0]):
+        row = row0.copy()
+        code = C.CODE_RUNNING
+        for k in range(A.shape[1]):
+            code = C.row_step(row, A[b, k])
+            steps += 1
+            if code != C.CODE_RUNNING:
+                break
+        if code == C.CODE_NONFINITE or code == C.CODE_MOUTH:
+            RET[b] = -np.inf
+        else:
+            aux = row[C.O_AUX:C.O_Y]
+            ctl = row[C.O_CTL:C.O_STATS]
+            RET[b] = (aux[C.A_WE] * (ctl[C.K_E0] - ctl[C.K_E]) / aux[C.A_EREF]
+                      - aux[C.A_WP] * row[C.O_STATS + Lo.R_PEAK] / aux[C.A_FREF])
+    return steps
+
+
+def parse_mpc(arg: str | None) -> dict:
+    """Settings from ``"replan=2,switches=2/5/10,mass=600"`` (ValueError naming the key)."""
+    st = dict(DEFAULTS)
+    for part in (p.strip() for p in (arg or "").split(",") if p.strip()):
+        k, sep, v = (x.strip() for x in part.partition("="))
+        if not sep or k not in DEFAULTS:
+            raise ValueError(f"agent 'mpc': expected key=value settings (keys: {', '.join(DEFAULTS)}), got {part!r}")
+        try:
+            if k == "switches":
+                vals = tuple(int(x) for x in v.split("/"))
+                if not vals or min(vals) < 1 or list(vals) != sorted(set(vals)):
+                    raise ValueError
+                st[k] = vals
+            elif k == "mass":
+                st[k] = positive("agent 'mpc': mass", float(v), "expected a carrier mass > 0 kg")
+            else:
+                n = int(v)
+                if n < {"replan": 1, "lead": 0, "levels": 2, "horizon": 0}[k]:
+                    raise ValueError
+                st[k] = n
+        except ValueError as e:
+            if str(e).startswith("agent"):
+                raise
+            raise ValueError(f"agent 'mpc': {k}={v!r} is not valid (replan >= 1, lead >= 0, levels >= 2, "
+                             "horizon >= 0 steps, switches increasing integers >= 1 joined by '/', "
+                             "mass > 0 kg)") from None
+    return st
+
+
+class MPC(Controller):
+    """Plan-selection model-predictive control (module doc)."""
+
+    name = "mpc"
+    requires = "full"
+    state_size = S_PLAN + MAX_PLAN
+
+    def __init__(self, settings: str | dict | None = None, d_passive: float | None = None):
+        super().__init__()
+        self.settings = parse_mpc(settings) if not isinstance(settings, dict) else {**DEFAULTS, **settings}
+        self.d_passive = d_passive
+        self.core = None
+        self._templates: dict = {}
+        self.stats = {"model_steps": 0, "replans": 0, "plan_seconds": 0.0, "control_steps": 0}
+
+    # -- binding: the model's parameter set ------------------------------
+    def bind(self, env):
+        super().bind(env)
+        core = find_core(env) if not isinstance(env, C.EnvCore) else env
+        self.core = core if core is not None else C.EnvCore(distribution=None)
+        if self.core.mode != "full":
+            raise ValueError("mpc: needs observation='full'")
+        base = self.core.base
+        ck = carrier_key(base)
+        m0 = float(value_at(base.data, ck))
+        m = self.settings["mass"] or NOMINAL_LOAD * m0
+        over = {ck: m}
+        ik = ck[:-len("mass")] + "inertia"
+        try:
+            over[ik] = float(value_at(base.data, ik)) * m / m0
+        except Exception:
+            pass
+        self.model_mass = m
+        self._over = over
+        self.nbodies = base.nbodies
+        if self.d_passive is None:
+            self.d_passive = self.plant.d_nominal
+        self._templates = {}
+        return self
+
+    def params(self):
+        s = self.settings
+        return {"replan": s["replan"], "lead": s["lead"], "levels": s["levels"],
+                "switches": "/".join(str(x) for x in s["switches"]), "model_mass": self.model_mass,
+                "horizon": s["horizon"]}
+
+    def _template(self, speed: float):
+        """The model row at reset for line speed ``speed`` (cached), its episode's steps."""
+        key = float(speed)
+        t = self._templates.get(key)
+        if t is None:
+            s = self.core.scenario({}, {**self._over, "speed": key})
+            p, y0, aux = self.core.entry(s)
+            row = np.zeros(C.ROW_SIZE)
+            v = C.row_views(row)
+            v["p"][:], v["y"][:], v["aux"][:] = p, y0, aux
+            C.row_reset(row)
+            n = int(math.ceil(float(p[Lo.P_TEND]) / self.core.control_dt - 1e-9))
+            t = (row, n)
+            if len(self._templates) > 256:
+                self._templates.clear()
+            self._templates[key] = t
+        return t
+
+    def model_row(self, q, i: int, step: int):
+        """The model's row with the observed state of row ``i`` at control step ``step``."""
+        row0, n = self._template(q.speed[i])
+        row = row0.copy()
+        y = row[C.O_Y:C.O_CTL]
+        y[:] = 0.0
+        for j in range(self.nbodies):
+            y[Lo.S_PHI + j] = getattr(q, f"phi_{j + 1}")[i]
+            y[Lo.S_DPHI + j] = getattr(q, f"dphi_{j + 1}")[i]
+        y[Lo.S_PHIT] = q.phi_T[i]
+        y[Lo.S_DPHIT] = q.dphi_T[i]
+        ctl = row[C.O_CTL:C.O_STATS]
+        ctl[C.K_T] = step * self.core.control_dt
+        ctl[C.K_STEP] = step
+        ctl[C.K_D] = ctl[C.K_CMD] = q.damper[i]
+        ctl[C.K_PEAK] = q.peak_contact_force[i]
+        ctl[C.K_E] = ctl[C.K_E0] = 0.0        # a common offset: plans compare by energy at their end
+        row[C.O_STATS:C.O_WORK] = 0.0
+        row[C.O_STATS + Lo.R_PEAK] = q.peak_contact_force[i]
+        return row, n
+
+    # -- candidates --------------------------------------------------------
+    def candidates(self, H: int, tail: np.ndarray | None) -> np.ndarray:
+        """Candidate plans (B, H) in action units (module doc)."""
+        s = self.settings
+        lo, hi = -1.0, 1.0
+        plans = [np.full(H, a) for a in np.linspace(lo, hi, s["levels"])]
+        plans.append(np.full(H, float(damper_actions(self.d_passive, self.plant.d_min, self.plant.d_max))))
+        sw = [x for x in s["switches"] if x < H]
+        for a, b in ((lo, hi), (hi, lo)):
+            for s1 in sw:
+                p = np.full(H, b)
+                p[:s1] = a
+                plans.append(p)
+                for s2 in sw:
+                    if s2 > s1:
+                        p2 = p.copy()
+                        p2[s2:] = a
+                        plans.append(p2)
+        if tail is not None and len(tail):
+            p = np.empty(H)
+            m = min(H, len(tail))
+            p[:m] = tail[:m]
+            p[m:] = tail[m - 1]
+            plans.append(p)
+        return np.clip(np.stack(plans).astype(np.float32).astype(np.float64), -1.0, 1.0)
+
+    def plan(self, q, i: int, step: int, tail):
+        """The best candidate plan for row ``i`` at ``step`` and its model return."""
+        row, n = self.model_row(q, i, step)
+        H = max(1, n - step)
+        if self.settings["horizon"]:
+            H = min(H, self.settings["horizon"])
+        A = self.candidates(H, tail)
+        R = np.empty(A.shape[0])
+        t0 = time.perf_counter()
+        self.stats["model_steps"] += int(_plan_returns(row, A, R))
+        self.stats["plan_seconds"] += time.perf_counter() - t0
+        self.stats["replans"] += 1
+        b = int(np.argmax(R))
+        return A[b], float(R[b])
+
+    # -- acting --------------------------------------------------------------
+    def initial_state(self, n: int):
+        st = np.zeros((n, self.state_size))
+        st[:, S_POS] = -np.inf
+        st[:, S_PLAN0] = -1.0                      # no plan yet
+        return st
+
+    def predict_actions(self, q, state):
+        pl = self.plant
+        if int(q.nbodies[0]) != self.nbodies:
+            raise ValueError(f"mpc: the observed hanger has {int(q.nbodies[0])} bodies, the model's parameter "
+                             f"set {self.nbodies}")
+        a = np.full(q.n, float(damper_actions(self.d_passive, pl.d_min, pl.d_max)))
+        dt = self.core.control_dt
+        L = pl.trumpet_length
+        for i in range(q.n):
+            pos = q.position[i]
+            if pos < state[i, S_POS] - 1e-9:        # the sheave went back: a new episode (autoreset)
+                state[i] = self.initial_state(1)[0]
+            state[i, S_POS] = pos
+            k = int(state[i, S_STEP])
+            k0 = int(state[i, S_PLAN0])
+            to_mouth = -pos * L / max(q.speed[i] * dt, 1e-12)    # control steps until the mouth
+            if pos < 1.0 and to_mouth <= self.settings["lead"] and (k0 < 0 or k - k0 >= self.settings["replan"]):
+                since = k - k0
+                tail = state[i, S_PLAN + since:] if 0 <= k0 and since < MAX_PLAN else None
+                plan, _ = self.plan(q, i, k, tail)
+                m = min(len(plan), MAX_PLAN)
+                state[i, S_PLAN:S_PLAN + m] = plan[:m]
+                state[i, S_PLAN + m:] = plan[m - 1]
+                state[i, S_PLAN0] = k0 = k
+            if k0 >= 0:
+                a[i] = state[i, S_PLAN + min(k - k0, MAX_PLAN - 1)]
+            state[i, S_STEP] = k + 1
+        self.stats["control_steps"] += q.n
+        return a, state
