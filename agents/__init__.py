@@ -14,6 +14,11 @@ spec                        controller
 ``skyhook``                 skyhook on the vehicle's swing (full state), tuned
                             c_sky and off state
 ``oracle``                  ``agents.oracle.OracleController`` (lazy import)
+``scheduled-passive``       ``agents.scheduled.ScheduledPassive``: one
+                            coefficient per entry from speed and the swing
+                            seen ahead of the mouth (table
+                            ``models/baselines/scheduled_passive.json``;
+                            ``scheduled-passive:PATH.json`` another)
 ``mpc``                     ``agents.mpc.MPC``: model-predictive control from
                             the full state, nominal carrier mass
                             (``mpc:replan=2,mass=600,...``)
@@ -50,7 +55,7 @@ TUNED_LAWS = {
     "skyhook": (Skyhook, ("c_sky", "d_off")),
 }
 _KNOWN = ("passive:D", "best-passive", "asymmetric-passive", "balance", "force-limit", "skyhook",
-          "oracle", "mpc", "sb3:PATH.zip")
+          "scheduled-passive", "oracle", "mpc", "sb3:PATH.zip")
 
 
 def known_agents() -> tuple[str, ...]:
@@ -127,6 +132,9 @@ def make_agent(spec: str, env=None, *, tuned_path=None) -> Controller:
         ctrl = OracleController(env, arg) if arg else OracleController(env)
         return ctrl
     target = env if env is not None else Plant.reference("full")
+    if name == "scheduled-passive":
+        from .scheduled import ScheduledPassive, load_table
+        return ScheduledPassive(load_table(arg or None)).bind(target)
     if name == "mpc":
         from .mpc import MPC
         try:
