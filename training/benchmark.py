@@ -7,6 +7,8 @@ Controllers (:func:`controller_list`):
   coefficient;
 * ``best-passive`` (the reference), ``asymmetric-passive`` and the classical
   semi-active laws: every named spec of ``agents.known_agents()``;
+* ``scheduled-passive`` and ``mpc`` (group ``adaptive``; ``--quick`` runs a
+  cheap ``mpc``: replanned every 8 steps, 3 switching times);
 * ``oracle`` (per-scenario schedules; ``--quick`` uses a cheap oracle: a
   small optimization budget, constant warm starts only, no cache);
 * every trained model ``models/**/model.zip`` as ``sb3:PATH``.
@@ -20,7 +22,9 @@ Outputs (in ``--out``): ``benchmark.md`` (the table), ``benchmark.csv`` (one
 row per controller), ``benchmark.json`` (everything, with the per-controller
 summaries), ``episodes/<controller>.csv`` (per-episode rows) and the plots
 ``return_ci.png``, ``peak_vs_energy.png``, ``breakdown.png``,
-``passive_sweep.png``, ``time_histories.png``.
+``passive_sweep.png``, ``time_histories.png``, and the breakdown by
+scenario group (``training.groups``: ``groups.md``, ``groups.csv``,
+``groups.png``).
 
 Headroom captured: ``(R - R_best-passive) / (R_oracle - R_best-passive)``
 with the suite means: 0 for best-passive, 1 for the oracle.
@@ -45,6 +49,8 @@ PASSIVE_POINTS = 7          # log-spaced passive coefficients over [d_min, d_max
 QUICK_PASSIVE_POINTS = 3
 QUICK_EPISODES = 8
 QUICK_ORACLE_BUDGET = 1500  # env steps per scenario of the cheap oracle
+ADAPTIVE = ("scheduled-passive", "mpc")
+QUICK_MPC = "mpc:replan=8,switches=5/15/30"
 SPEED_BINS = (2.0, 3.0, 4.0, 5.0, 6.0)
 MASS_BINS = 4               # quantile bins of the carrier mass
 
@@ -76,7 +82,8 @@ class CheapOracle:
 
     def __call__(self, env):
         from terminal_entry.agents.oracle import OracleController, OracleSettings
-        return OracleController(env, OracleSettings(budget_steps=self.budget_steps, warm_specs=()),
+        return OracleController(env, OracleSettings(budget_steps=self.budget_steps, warm_specs=(),
+                                                    global_steps=self.budget_steps),
                                 cache_dir=None)
 
 
@@ -139,8 +146,10 @@ def controller_list(env_kwargs: Mapping | None = None, quick: bool = False, orac
     if reference != E.REFERENCE:
         specs = [reference] + specs
     for s in specs:
-        out.append(Entry(s, s, "reference" if s == reference else
-                         ("passive" if "passive" in s else "semi-active"), dict(kw)))
+        group = "reference" if s == reference else ("adaptive" if s in ADAPTIVE else
+                                                    ("passive" if "passive" in s else "semi-active"))
+        spec = QUICK_MPC if (quick and s == "mpc") else s
+        out.append(Entry(f"{s} (quick)" if spec != s else s, spec, group, dict(kw)))
     if oracle:
         if quick:
             out.append(Entry("oracle (quick)", CheapOracle(), "oracle", dict(kw)))
@@ -249,7 +258,7 @@ def _histories(ctrls: Sequence[Entry], entries, seed):
     if ref is None:
         return {}
     orc = next(iter(by.get("oracle", [])), None)
-    active = [c for c in by.get("semi-active", []) + by.get("learned", [])]
+    active = [c for c in by.get("semi-active", []) + by.get("adaptive", []) + by.get("learned", [])]
     best = max(active, key=lambda c: c.summary["return"]["mean"]) if active else None
     r_ref = E.column(ref.rows, "return")
     key = E.column(orc.rows, "return") - r_ref if orc is not None else r_ref
@@ -399,7 +408,7 @@ def _figure(w, h):
 
 
 GROUP_COLORS = {"passive": "#7f7f7f", "reference": "#1f77b4", "semi-active": "#2ca02c",
-                "oracle": "#d62728", "learned": "#9467bd"}
+                "adaptive": "#ff7f0e", "oracle": "#d62728", "learned": "#9467bd"}
 
 
 def plot_returns(ctrls):
@@ -595,9 +604,17 @@ def figures(ctrls, meta, histories) -> dict:
 
 def write_outputs(out: Path, ctrls, table, meta, entries, histories) -> None:
     from terminal_entry.envs.physics.run import atomic_write_text
-    from .plots import atomic_write_bytes
+    from . import groups as G
+    from .plots import atomic_write_bytes, figure_bytes
     figs = figures(ctrls, meta, histories)          # rendered first: a failing plot writes nothing
     md = table_markdown(table, meta, ctrls)
+    ref = next((c for c in ctrls if c.group == "reference" and c.rows), None)
+    by_group = G.breakdown(ctrls, ref)
+    if by_group:
+        figs["groups.png"] = figure_bytes(G.figure(by_group, GROUP_COLORS))
+        atomic_write_text(out / "groups.md", G.markdown(by_group, ref.label))
+        atomic_write_text(out / "groups.csv", E.csv_text(by_group, G.FIELDS))
+        md += "\nBy scenario group (speed thirds x carrier-mass halves x amplitude halves): `groups.md`.\n"
     for c in ctrls:
         if c.rows:
             atomic_write_text(out / "episodes" / f"{E.slug(c.label)}.csv", E.episodes_csv(c.rows))

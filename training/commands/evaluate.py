@@ -33,14 +33,15 @@ HELP = "evaluate a controller on a scenario suite: per-episode CSV and summary J
 
 def default_workers(agent: str | None = None) -> int:
     """The CPUs up to 4 for the expensive controllers (oracle: a per-scenario
-    optimization; sb3: a policy network) and for the benchmark; 1 for the
+    optimization; mpc: rollouts of its plans at every replan; sb3: a policy
+    network) and for the benchmark; 1 for the
     cheap laws, whose 100 episodes take about 1 s (a worker costs a few seconds
     to start: it imports and loads the compiled kernels)."""
     cpus = max(1, min(os.cpu_count() or 1, 4))
     if agent is None:
         return cpus
     name = agent.strip().lower()
-    return cpus if (name.startswith("oracle") or name.startswith("sb3:")) else 1
+    return cpus if name.startswith(("oracle", "sb3:", "mpc")) else 1
 
 
 def positive_int(option):
