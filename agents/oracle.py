@@ -82,7 +82,14 @@ scenario's passive coefficient) and, when ``agents.make_agent`` can build
 them, the realized schedules of the baseline controllers (``WARM_SPECS``):
 their episode is run on the scenario and the actions they took (clipped to
 [-1, 1], i.e. the damper commands through the inverse action map) are
-replayed. The best one starts the optimization.
+replayed (``scheduled-passive`` and ``mpc`` among them, so the oracle is at
+least every causal controller of the benchmark on every scenario, by
+construction). Then a global search over bang-bang schedules
+(:func:`global_search`: switching times between ``d_min`` and ``d_max``,
+up to ``global_switches`` of them in the window, differential evolution
+within ``global_steps`` environment steps): the local SLP below cannot
+leave the basin of its start, and the optimal schedules are mostly
+bang-bang. The best of all starts the optimization.
 
 Using it (the evaluator)
 ------------------------
@@ -120,16 +127,17 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 from numba import njit, prange
-from scipy.optimize import linprog, minimize
+from scipy.optimize import differential_evolution, linprog, minimize
 
 from terminal_entry.envs import core as C
 from terminal_entry.envs.physics import layout as Lo
 
-ORACLE_VERSION = 1
+ORACLE_VERSION = 2    # 2: the global bang-bang search and the scheduled-passive / mpc warm starts
 DEFAULT_CACHE_DIR = Path(__file__).resolve().parents[1] / "models" / "oracle_cache"
 LEAD = 5               # window steps before the first trumpet contact (actuator lag 15 ms)
 N_CONSTANT = 9         # log-spaced constant warm starts over the damper range
-WARM_SPECS = ("best-passive", "asymmetric-passive", "balance", "force-limit", "skyhook")
+WARM_SPECS = ("best-passive", "asymmetric-passive", "balance", "force-limit", "skyhook", "scheduled-passive",
+              "mpc")
 
 
 # --------------------------------------------------------------------------
@@ -379,6 +387,9 @@ class OracleSettings:
     max_iter: int = 400
     lse_temperature: float = 0.01  # surrogate: softness of the peak (return units)
     lbfgs_share: float = 0.5       # share of the budget for the surrogate stage
+    global_switches: int = 4       # bang-bang search: switches d_min <-> d_max in the window (0: off)
+    global_steps: int = 60_000     # its budget of environment steps (per scenario)
+    global_popsize: int = 6        # differential evolution's population per variable
     warm_specs: tuple = WARM_SPECS
 
     def key(self) -> dict:
@@ -577,6 +588,50 @@ def _lbfgs(problem: ScheduleProblem, x: np.ndarray, ev: Evaluation, settings: Or
     return xb, eb
 
 
+def bang_bang(problem: ScheduleProblem, z: np.ndarray) -> np.ndarray:
+    """Schedules (S, n) of bang-bang points z (S, 1 + K) in [0, 1]: z[0] < 0.5
+    starts at d_min, else d_max; z[1:] are the K switching times as fractions
+    of the window (sorted; two at the same step cancel). Outside the window the
+    level in force is held."""
+    w = problem.window
+    w0, m = int(w[0]), len(w)
+    S, K = z.shape[0], z.shape[1] - 1
+    sw = np.sort(np.floor(np.clip(z[:, 1:], 0.0, 1.0) * m).astype(np.int64), axis=1) + w0
+    k = np.arange(problem.n)
+    flips = (k[None, None, :] >= sw[:, :, None]).sum(axis=1) if K else np.zeros((S, problem.n), np.int64)
+    high = (z[:, :1] >= 0.5) ^ (flips % 2 == 1)
+    return np.where(high, 1.0, -1.0)
+
+
+def global_search(problem: ScheduleProblem, settings: OracleSettings):
+    """The best bang-bang schedule between d_min and d_max with up to
+    ``global_switches`` switches in the window: SciPy's differential evolution
+    (deterministic seed, one batch of rows per generation) within
+    ``global_steps`` environment steps. Returns (schedule, return) or None."""
+    K = int(settings.global_switches)
+    if K <= 0 or not len(problem.window):
+        return None
+    best = [None, -math.inf]
+    end = problem.env_steps + int(settings.global_steps)
+
+    def f(Z):                              # vectorized: Z (1 + K, S)
+        if problem.env_steps >= end:
+            return np.full(Z.shape[1], -best[1])
+        A = bang_bang(problem, Z.T)
+        R, _, _, _ = problem.run(A)
+        j = int(np.argmax(R))
+        if R[j] > best[1]:
+            best[0], best[1] = A[j].copy(), float(R[j])
+        return -np.where(np.isfinite(R), R, -1e6)
+
+    pop = max(5, int(settings.global_popsize)) * (K + 1)
+    gens = max(1, int(settings.global_steps) // max(1, pop * problem.n) - 1)
+    differential_evolution(f, [(0.0, 1.0)] * (K + 1), popsize=max(5, int(settings.global_popsize)),
+                           maxiter=gens, seed=0, polish=False, vectorized=True, updating="deferred",
+                           tol=0.0)
+    return (best[0], best[1]) if best[0] is not None else None
+
+
 def optimize_schedule(core: C.EnvCore, entry: Mapping, settings: OracleSettings | None = None,
                       controllers: Mapping | None = None, parallel: bool = False) -> OracleResult:
     """The oracle's schedule for one scenario (see the module docstring).
@@ -589,6 +644,9 @@ def optimize_schedule(core: C.EnvCore, entry: Mapping, settings: OracleSettings 
     prob = ScheduleProblem(core, entry)
     prob._parallel = parallel
     ws = warm_starts(prob, settings, controllers)
+    bb = global_search(prob, settings)
+    if bb is not None:
+        ws["bang-bang"] = bb[0]
     names = list(ws)
     A = np.stack([ws[k] for k in names])
     R, _, _, _ = prob.run(A)
@@ -667,7 +725,8 @@ def parse_settings(arg: str | OracleSettings | None) -> OracleSettings:
         k = k.strip()
         if not sep or k not in OracleSettings.__dataclass_fields__ or k == "warm_specs":
             raise ValueError(f"agent 'oracle': expected key=value settings "
-                             f"(keys: budget_steps, method, eps, radius, min_radius, max_iter), got {part!r}")
+                             f"(keys: budget_steps, method, eps, radius, min_radius, max_iter, "
+                             f"global_switches, global_steps, global_popsize), got {part!r}")
         cur = getattr(st, k)
         try:
             setattr(st, k, type(cur)(float(v) if isinstance(cur, int) else v) if not isinstance(cur, str) else v)

@@ -24,7 +24,8 @@ seconds). Schedules go to the oracle's cache (``models/oracle_cache/``) so
 that the evaluator's ``oracle`` agent replays them without re-optimizing.
 
     python benchmarks/oracle_suite.py --suite test [--n N] [--workers K] \\
-        [--budget STEPS] [--method slp|lbfgs] --out benchmarks/results/oracle/
+        [--budget STEPS] [--method slp|lbfgs] [--global-steps STEPS] [--warm SPECS] \\
+        --out benchmarks/results/oracle/
 """
 from __future__ import annotations
 
@@ -74,7 +75,9 @@ def run_suite(suite: str = "test", n: int | None = None, workers: int = 1,
     core = _core()
     t0 = time.perf_counter()
     ctrl = {}
-    for spec in settings.warm_specs:
+    # with workers the controllers' schedules are computed per scenario in the
+    # workers (mpc costs seconds per entry); here, in one batch
+    for spec in settings.warm_specs if workers == 1 else ():
         s = O.controller_schedules(spec, entries, core)
         if s is not None:
             ctrl[spec] = s
@@ -87,7 +90,7 @@ def run_suite(suite: str = "test", n: int | None = None, workers: int = 1,
             if r is not None:
                 results[i] = r.to_json()
                 continue
-        jobs.append((i, e, {k: v[i] for k, v in ctrl.items()}, settings))
+        jobs.append((i, e, {k: v[i] for k, v in ctrl.items()} if workers == 1 else None, settings))
     bar = None
     if progress:
         try:
@@ -113,7 +116,8 @@ def run_suite(suite: str = "test", n: int | None = None, workers: int = 1,
             done(*_work(job))
     if bar is not None:
         bar.close()
-    return entries, results, sorted(ctrl), time.perf_counter() - t0
+    used = sorted({k for r in results for k in r["warm_starts"] if k in settings.warm_specs})
+    return entries, results, used, time.perf_counter() - t0
 
 
 def summarize(entries, results, controllers, wall, settings, suite, command):
@@ -224,6 +228,10 @@ def main(argv=None):
     ap.add_argument("--budget", type=int, default=O.OracleSettings.budget_steps,
                     help="environment control steps per scenario for the optimization")
     ap.add_argument("--method", default="slp", choices=("slp", "lbfgs"))
+    ap.add_argument("--global-steps", type=int, default=O.OracleSettings.global_steps,
+                    help="environment steps per scenario of the global bang-bang search (0: off)")
+    ap.add_argument("--warm", default=",".join(O.WARM_SPECS),
+                    help="controllers whose realized schedules are warm starts (comma-separated; '' none)")
     ap.add_argument("--out", default="benchmarks/results/oracle/")
     ap.add_argument("--cache", default=str(O.DEFAULT_CACHE_DIR),
                     help="oracle cache directory ('none': no cache)")
@@ -233,7 +241,10 @@ def main(argv=None):
         ap.error("--n must be >= 1")
     if args.workers < 1:
         ap.error("--workers must be >= 1")
-    settings = O.OracleSettings(method=args.method, budget_steps=args.budget)
+    settings = O.OracleSettings(method=args.method, budget_steps=args.budget,
+                                global_switches=O.OracleSettings.global_switches if args.global_steps > 0 else 0,
+                                global_steps=max(0, args.global_steps),
+                                warm_specs=tuple(w.strip() for w in args.warm.split(",") if w.strip()))
     cache = None if args.cache.lower() == "none" else args.cache
     entries, results, ctrl, wall = run_suite(args.suite, args.n, args.workers, settings, cache, args.fresh)
     command = "python benchmarks/oracle_suite.py " + " ".join(argv if argv is not None else sys.argv[1:])

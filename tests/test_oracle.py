@@ -21,7 +21,9 @@ from terminal_entry.envs.vector import TerminalEntryVectorEnv
 # test-suite entries with trumpet contact (the damper has authority) and large
 # oracle gains at full budget (about 18 % and 15 %)
 HARD = (0, 13)
-SMALL = O.OracleSettings(budget_steps=8000)
+# the baselines' warm starts without mpc (seconds per entry) and a short global search
+SMALL = O.OracleSettings(budget_steps=8000, global_steps=4000,
+                         warm_specs=tuple(s for s in O.WARM_SPECS if s != "mpc"))
 
 
 @pytest.fixture(scope="module")
@@ -192,7 +194,8 @@ def test_oracle_suite_script_small(tmp_path):
         sys.path.pop(0)
     out = tmp_path / "out"
     rc = oracle_suite.main(["--suite", "test", "--n", "3", "--budget", "4000", "--out", str(out),
-                            "--cache", "none"])
+                            "--cache", "none", "--global-steps", "2000",
+                            "--warm", "best-passive,skyhook,scheduled-passive"])
     summary = json.loads((out / "oracle_test.json").read_text())
     assert summary["n_scenarios"] == 3
     assert rc == (0 if summary["criterion_met"] else 1)

@@ -1,0 +1,182 @@
+"""The strong baselines (issue 11): scheduled-passive, mpc, the oracle's global
+search, the benchmark's breakdown by group."""
+from __future__ import annotations
+
+import csv
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import terminal_entry  # noqa: F401  (registers TerminalEntry-v0)
+from terminal_entry.agents import make_agent
+from terminal_entry.agents import oracle as O
+from terminal_entry.agents import scheduled as SP
+from terminal_entry.agents.mpc import MPC, NOMINAL_LOAD
+from terminal_entry.agents.rollout import rollout
+from terminal_entry.envs import core as C
+from terminal_entry.envs.physics import layout as Lo
+from terminal_entry.envs.scenarios import carrier_key, suite
+from terminal_entry.envs.terminal_entry import TerminalEntryEnv
+
+from conftest import cli
+
+ROOT = Path(__file__).resolve().parents[1]
+EPISODES = ROOT / "benchmarks" / "results" / "episodes"
+CHEAP_MPC = "mpc:replan=6,switches=5/20"
+
+
+def _fast_entry():
+    """The shortest train entry (highest speed): a short episode."""
+    return max(suite("train"), key=lambda e: e["speed"])
+
+
+# ---------------------------------------------------------------- bad specs
+@pytest.mark.parametrize("spec", ["mpc:replan=0", "mpc:nonsense", "mpc:switches=5/2", "mpc:mass=-3",
+                                  "scheduled-passive:/nonexistent/table.json",
+                                  "oracle:global_switches=many"])
+def test_bad_specs_exit_2_one_line(spec, capsys, tmp_path):
+    rc, _, err = cli(capsys, "evaluate", spec, "--suite", "validation", "--episodes", 1,
+                     "--out", tmp_path / "ev")
+    assert rc == 2
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("terminal-entry evaluate: error:"), err
+    assert not (tmp_path / "ev").exists()
+
+
+def test_mpc_refused_on_sensors():
+    with pytest.raises(ValueError, match="full state"):
+        make_agent("mpc", TerminalEntryEnv(observation="sensors"))
+
+
+# ---------------------------------------------------------------- scheduled-passive
+def test_scheduled_passive_refit_reproduces_stored_table():
+    """The command's fit from its stored returns gives the committed table, and
+    the stored returns are this simulator's (a few entries rerun)."""
+    table = SP.load_table()
+    data, coefs = SP.read_returns(SP.TABLE_PATH.parent / SP.RETURNS_FILE)
+    assert SP.refit(data, coefs, table["default"]) == table
+    entries = suite("train")[:3]
+    np.testing.assert_allclose(SP.entry_features(entries), data["train"][0][:3], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(SP.constant_returns(entries, coefs), data["train"][1][:3], rtol=0, atol=1e-12)
+
+
+def test_scheduled_passive_plays_its_table_constant():
+    """In the environment it holds the table's constant from the first step, so
+    its return is that constant's stored return; it never reads the load."""
+    table = SP.load_table()
+    data, coefs = SP.read_returns(SP.TABLE_PATH.parent / SP.RETURNS_FILE)
+    entries = suite("validation")[:4]
+    got = rollout(make_agent("scheduled-passive"), entries).returns
+    want = SP.table_returns(table, data["validation"][0][:4], data["validation"][1][:4], coefs)
+    np.testing.assert_array_equal(got, want)
+    heavy = [{**e, carrier_key_of(e): 2 * e[carrier_key_of(e)]} for e in entries[:1]]
+    r = rollout(make_agent("scheduled-passive"), heavy, record=True)
+    assert np.unique(r.commands[0]).size == 1        # one coefficient for the entry
+
+
+def carrier_key_of(entry):
+    return next(k for k in entry if k.endswith(".mass"))
+
+
+# ---------------------------------------------------------------- mpc
+def test_mpc_model_row_is_the_environment_with_the_true_mass():
+    """With the scenario's own mass the model row built from the observation
+    steps exactly like the environment: what the MPC copies is the state."""
+    entry = _fast_entry()
+    env = TerminalEntryEnv(distribution=None)
+    ck = carrier_key(env.core.base)
+    ctrl = MPC(f"mass={entry[ck]}").bind(env)
+    ctrl._over[ck[:-len("mass")] + "inertia"] = entry[ck[:-len("mass")] + "inertia"]
+    obs, _ = env.reset(options=entry)
+    a = np.float32(0.3)
+    for k in range(60):
+        obs, *_ = env.step(np.array([a]))
+    q = ctrl.view(obs)
+    row, n = ctrl.model_row(q, 0, 60)
+    obs1, *_ = env.step(np.array([a]))
+    C.row_step(row, a)
+    np.testing.assert_allclose(row[C.O_OBS:C.O_OBS + len(obs1)], obs1, rtol=2e-5, atol=2e-5)
+    assert n == int(math.ceil(env.scenario.t_end / env.core.control_dt - 1e-9))
+
+
+def test_mpc_deterministic_within_range_and_nominal_mass():
+    entry = _fast_entry()
+    env = TerminalEntryEnv(distribution=None)
+    runs = []
+    for _ in range(2):
+        ctrl = make_agent(CHEAP_MPC, env)
+        r = rollout(ctrl, [entry], record=True)
+        runs.append(r)
+    np.testing.assert_array_equal(runs[0].actions[0], runs[1].actions[0])
+    assert runs[0].returns[0] == runs[1].returns[0]
+    pl = ctrl.plant
+    cmd = runs[0].commands[0]
+    assert np.all(cmd >= pl.d_min * (1 - 1e-12)) and np.all(cmd <= pl.d_max * (1 + 1e-12))
+    assert ctrl.stats["replans"] > 0 and ctrl.stats["model_steps"] > 0
+    m0 = env.core.base.data["vehicle"]["bodies"][-1]["masses"][-1]["mass"]
+    assert ctrl.model_mass == pytest.approx(NOMINAL_LOAD * m0) != entry[carrier_key(env.core.base)]
+    bp = rollout(make_agent("best-passive", env), [entry]).returns[0]
+    assert runs[0].returns[0] >= bp - 0.01          # its candidates hold best-passive's constant
+
+
+# ---------------------------------------------------------------- oracle
+def test_bang_bang_schedules_switch_in_the_window():
+    core = C.EnvCore(distribution=None)
+    prob = O.ScheduleProblem(core, suite("test")[0])
+    w0, w1 = int(prob.window[0]), int(prob.window[-1])
+    A = O.bang_bang(prob, np.array([[0.2, 0.25, 0.5], [0.9, 0.5, 0.5], [0.7, 0.1, 0.1]]))
+    m = len(prob.window)
+    assert set(np.unique(A)) <= {-1.0, 1.0}
+    assert np.all(A[0, :w0 + int(0.25 * m)] == -1) and np.all(A[0, w0 + int(0.25 * m):w0 + int(0.5 * m)] == 1)
+    assert np.all(A[0, w0 + int(0.5 * m):] == -1)
+    assert np.all(A[1] == 1.0) and np.all(A[2] == 1.0)      # two switches at one step cancel
+
+
+def test_global_search_is_a_warm_start_and_the_oracle_keeps_the_best():
+    core = C.EnvCore(distribution=None)
+    st = O.OracleSettings(budget_steps=1000, global_steps=3000, warm_specs=())
+    res = O.optimize_schedule(core, suite("test")[0], st)
+    assert "bang-bang" in res.warm_starts
+    assert res.ret >= max(res.warm_starts.values())
+    off = O.optimize_schedule(core, suite("test")[0], O.OracleSettings(budget_steps=1000, global_switches=0,
+                                                                        warm_specs=()))
+    assert "bang-bang" not in off.warm_starts
+    assert O.cache_key(core, suite("test")[0], st) != O.cache_key(core, suite("test")[0], O.OracleSettings())
+
+
+def _returns(path):
+    with open(path, newline="") as f:
+        return {int(r["suite_index"]): float(r["return"]) for r in csv.DictReader(f)}
+
+
+@pytest.mark.skipif(not (EPISODES / "oracle.csv").is_file(), reason="no stored benchmark episodes")
+def test_oracle_at_least_every_controller_on_every_stored_entry():
+    oracle = _returns(EPISODES / "oracle.csv")
+    for p in sorted(EPISODES.glob("*.csv")):
+        r = _returns(p)
+        worse = [i for i, v in r.items() if v > oracle[i] + 1e-9 * max(1.0, abs(v))]
+        assert not worse, f"{p.name} beats the oracle on entries {worse[:10]}"
+
+
+# ---------------------------------------------------------------- breakdown
+def test_group_breakdown():
+    from terminal_entry.training import groups as G
+    from terminal_entry.training.benchmark import Entry
+    rng = np.random.default_rng(0)
+    n = 60
+    rows = [{"suite_index": i, "speed": float(rng.uniform(2, 6)), "carrier_mass": float(rng.uniform(400, 800)),
+             "swing.amplitude": float(rng.uniform(0.05, 0.2)), "return": float(rng.normal()),
+             "peak_contact_force": float(rng.uniform(1e4, 5e4))} for i in range(n)]
+    better = [{**r, "return": r["return"] + 0.1} for r in rows]
+    ref = Entry("best-passive", "best-passive", "reference", rows=rows)
+    other = Entry("x", "x", "adaptive", rows=better)
+    out = G.breakdown([ref, other], ref)
+    assert len(out) == 2 * 12
+    assert sum(r["entries"] for r in out if r["controller"] == "x") == n
+    for r in out:
+        if r["entries"] > 1:
+            assert r["diff"] == pytest.approx(0.0 if r["controller"] == "best-passive" else 0.1)
+    assert "| x |" in G.markdown(out, "best-passive")
