@@ -27,8 +27,8 @@ installation's design values) with
 So the model is wrong exactly where a terminal's would be: the load. The
 hanger type must be the base set's (refused otherwise).
 
-Candidate plans (vectorized: one batch of rows per replan)
-----------------------------------------------------------
+Candidate plans (one compiled call per replan, shared prefixes stepped once)
+----------------------------------------------------------------------------
 ``levels`` constant commands log-spaced over the damper range, the tuned
 ``best-passive`` coefficient, bang-bang plans between ``d_min`` and
 ``d_max`` with one switch after ``s`` steps and with two switches (after
@@ -77,26 +77,47 @@ S_STEP, S_POS, S_PLAN0, S_PLAN = 0, 1, 2, 3
 
 
 @njit(cache=True)
-def _plan_returns(row0, A, RET):
-    """Roll every plan A[b] out from row0 (to termination or A's length);
-    RET[b] = the return's value w_E (E0 - E_end)/E_ref - w_F peak/F_ref
-    (-inf if the rollout blew up or reached a lip). Returns model steps taken."""
+def _row_return(row):
+    aux = row[C.O_AUX:C.O_Y]
+    ctl = row[C.O_CTL:C.O_STATS]
+    return (aux[C.A_WE] * (ctl[C.K_E0] - ctl[C.K_E]) / aux[C.A_EREF]
+            - aux[C.A_WP] * row[C.O_STATS + Lo.R_PEAK] / aux[C.A_FREF])
+
+
+@njit(cache=True)
+def _plan_returns(row0, A, PARENT, SLOT, START, SOFF, SNAP_STEP, SNAPS, RET):
+    """Roll every plan A[b] out to termination (or A's length). A plan that
+    differs from an earlier one (PARENT[b]) only from step START[b] on starts
+    from that plan's row before step START[b] (snapshot SNAPS[SLOT[b]], taken
+    while the parent ran: SNAP_STEP[SOFF[p]:SOFF[p + 1]] are the steps plan p
+    keeps), so shared prefixes are stepped once; the rows are exact
+    snapshots, so the returns equal separate rollouts. RET[b]: the return's
+    value (-inf if the rollout blew up or reached a lip). Returns model steps."""
     steps = 0
+    H = A.shape[1]
+    done = np.zeros(SNAPS.shape[0], dtype=np.bool_)
     for b in range(A.shape[0]):
-        row = row0.copy()
+        if PARENT[b] >= 0 and done[SLOT[b]]:
+            RET[b] = RET[PARENT[b]]          # the parent ended before this plan departs from it
+            continue
+        row = row0.copy() if PARENT[b] < 0 else SNAPS[SLOT[b]].copy()
+        j = SOFF[b]
         code = C.CODE_RUNNING
-        for k in range(A.shape[1]):
+        for k in range(START[b], H):
+            while j < SOFF[b + 1] and SNAP_STEP[j] == k:
+                SNAPS[j, :] = row
+                j += 1
             code = C.row_step(row, A[b, k])
             steps += 1
             if code != C.CODE_RUNNING:
                 break
+        while j < SOFF[b + 1]:
+            done[j] = True
+            j += 1
         if code == C.CODE_NONFINITE or code == C.CODE_MOUTH:
             RET[b] = -np.inf
         else:
-            aux = row[C.O_AUX:C.O_Y]
-            ctl = row[C.O_CTL:C.O_STATS]
-            RET[b] = (aux[C.A_WE] * (ctl[C.K_E0] - ctl[C.K_E]) / aux[C.A_EREF]
-                      - aux[C.A_WP] * row[C.O_STATS + Lo.R_PEAK] / aux[C.A_FREF])
+            RET[b] = _row_return(row)
     return steps
 
 
@@ -215,30 +236,49 @@ class MPC(Controller):
         return row, n
 
     # -- candidates --------------------------------------------------------
-    def candidates(self, H: int, tail: np.ndarray | None) -> np.ndarray:
-        """Candidate plans (B, H) in action units (module doc)."""
+    def candidates(self, H: int, tail: np.ndarray | None):
+        """Candidate plans (B, H) in action units (module doc) and their prefix
+        tree for :func:`_plan_returns`: (A, PARENT, SLOT, START, SOFF, SNAP_STEP)."""
         s = self.settings
-        lo, hi = -1.0, 1.0
-        plans = [np.full(H, a) for a in np.linspace(lo, hi, s["levels"])]
-        plans.append(np.full(H, float(damper_actions(self.d_passive, self.plant.d_min, self.plant.d_max))))
+        plans, parent, start, keep = [], [], [], []       # keep[b]: steps plan b snapshots
+
+        def add(p, par=-1, k0=0):
+            plans.append(p)
+            parent.append(par)
+            start.append(k0)
+            keep.append([])
+            return len(plans) - 1
+
         sw = [x for x in s["switches"] if x < H]
-        for a, b in ((lo, hi), (hi, lo)):
+        levels = np.linspace(-1.0, 1.0, s["levels"])
+        trunk = {float(a): add(np.full(H, a)) for a in levels}
+        add(np.full(H, float(damper_actions(self.d_passive, self.plant.d_min, self.plant.d_max))))
+        for a, b in ((-1.0, 1.0), (1.0, -1.0)):
+            t = trunk[a]
             for s1 in sw:
                 p = np.full(H, b)
                 p[:s1] = a
-                plans.append(p)
+                keep[t].append(s1)
+                one = add(p, t, s1)
                 for s2 in sw:
                     if s2 > s1:
                         p2 = p.copy()
                         p2[s2:] = a
-                        plans.append(p2)
+                        keep[one].append(s2)
+                        add(p2, one, s2)
         if tail is not None and len(tail):
             p = np.empty(H)
             m = min(H, len(tail))
             p[:m] = tail[:m]
             p[m:] = tail[m - 1]
-            plans.append(p)
-        return np.clip(np.stack(plans).astype(np.float32).astype(np.float64), -1.0, 1.0)
+            add(p)
+        soff = np.zeros(len(plans) + 1, dtype=np.int64)
+        soff[1:] = np.cumsum([len(k) for k in keep])
+        slot = np.array([soff[par] + keep[par].index(k0) if par >= 0 else -1
+                         for par, k0 in zip(parent, start)], dtype=np.int64)
+        A = np.clip(np.stack(plans).astype(np.float32).astype(np.float64), -1.0, 1.0)
+        return (A, np.array(parent, dtype=np.int64), slot, np.array(start, dtype=np.int64), soff,
+                np.array([k for ks in keep for k in ks], dtype=np.int64))
 
     def plan(self, q, i: int, step: int, tail):
         """The best candidate plan for row ``i`` at ``step`` and its model return."""
@@ -246,10 +286,11 @@ class MPC(Controller):
         H = max(1, n - step)
         if self.settings["horizon"]:
             H = min(H, self.settings["horizon"])
-        A = self.candidates(H, tail)
+        A, parent, slot, start, soff, snap_step = self.candidates(H, tail)
         R = np.empty(A.shape[0])
+        snaps = np.empty((max(1, len(snap_step)), C.ROW_SIZE))
         t0 = time.perf_counter()
-        self.stats["model_steps"] += int(_plan_returns(row, A, R))
+        self.stats["model_steps"] += int(_plan_returns(row, A, parent, slot, start, soff, snap_step, snaps, R))
         self.stats["plan_seconds"] += time.perf_counter() - t0
         self.stats["replans"] += 1
         b = int(np.argmax(R))

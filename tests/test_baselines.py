@@ -102,6 +102,28 @@ def test_mpc_model_row_is_the_environment_with_the_true_mass():
     assert n == int(math.ceil(env.scenario.t_end / env.core.control_dt - 1e-9))
 
 
+def test_mpc_prefix_tree_equals_separate_rollouts():
+    """Plans started from their parent's snapshot return exactly what separate
+    rollouts of the whole plans return."""
+    from terminal_entry.agents import mpc as M
+    env = TerminalEntryEnv(distribution=None)
+    ctrl = make_agent("mpc:switches=2/5/10/20", env)
+    obs, _ = env.reset(options=_fast_entry())
+    for _ in range(35):
+        obs, *_ = env.step(np.array([0.0], np.float32))
+    row, n = ctrl.model_row(ctrl.view(obs), 0, 35)
+    A, par, slot, start, soff, ss = ctrl.candidates(n - 35, np.zeros(3))
+    assert (par >= 0).sum() > 0
+    tree, flat = np.empty(len(A)), np.empty(len(A))
+    s1 = M._plan_returns(row, A, par, slot, start, soff, ss, np.empty((len(ss), C.ROW_SIZE)), tree)
+    B = len(A)
+    none = -np.ones(B, np.int64)
+    s2 = M._plan_returns(row, A, none, none, np.zeros(B, np.int64), np.zeros(B + 1, np.int64),
+                         np.zeros(0, np.int64), np.empty((1, C.ROW_SIZE)), flat)
+    np.testing.assert_array_equal(tree, flat)
+    assert s1 < s2
+
+
 def test_mpc_deterministic_within_range_and_nominal_mass():
     entry = _fast_entry()
     env = TerminalEntryEnv(distribution=None)

@@ -221,6 +221,10 @@ def test_benchmark_quick_writes_table_csv_and_plots(tmp_path, capsys):
     assert any(n.startswith("passive:500") for n in names)          # the damper's minimum
     assert any(n.startswith("passive:8e+04") or n == "passive:80000" for n in names)  # and maximum
     assert "oracle (quick)" in names and status["oracle (quick)"] == "ok"
+    assert status["mpc (quick)"] == "ok" and status["scheduled-passive"] == "ok"
+    groups = (out / "groups.md").read_text()
+    assert "| mpc (quick) |" in groups and "| scheduled-passive |" in groups
+    assert (out / "groups.png").read_bytes()[:4] == b"\x89PNG"
     # a model that fails to load is reported, not skipped
     broken = [n for n in names if n.endswith("broken")]
     assert broken and status[broken[0]].startswith("failed to load")

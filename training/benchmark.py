@@ -8,7 +8,7 @@ Controllers (:func:`controller_list`):
 * ``best-passive`` (the reference), ``asymmetric-passive`` and the classical
   semi-active laws: every named spec of ``agents.known_agents()``;
 * ``scheduled-passive`` and ``mpc`` (group ``adaptive``; ``--quick`` runs a
-  cheap ``mpc``: replanned every 8 steps, 3 switching times);
+  cheap ``mpc``: replanned every 10 steps, 2 switching times);
 * ``oracle`` (per-scenario schedules; ``--quick`` uses a cheap oracle: a
   small optimization budget, constant warm starts only, no cache);
 * every trained model ``models/**/model.zip`` as ``sb3:PATH``.
@@ -50,7 +50,7 @@ QUICK_PASSIVE_POINTS = 3
 QUICK_EPISODES = 8
 QUICK_ORACLE_BUDGET = 1500  # env steps per scenario of the cheap oracle
 ADAPTIVE = ("scheduled-passive", "mpc")
-QUICK_MPC = "mpc:replan=8,switches=5/15/30"
+QUICK_MPC = "mpc:replan=10,levels=2,switches=10/30"
 SPEED_BINS = (2.0, 3.0, 4.0, 5.0, 6.0)
 MASS_BINS = 4               # quantile bins of the carrier mass
 
