@@ -45,11 +45,14 @@ the trumpet no longer touches it and the command has no effect on the
 return). Before that the command is ``best-passive``'s coefficient (the
 trumpet is at rest: only the actuator lag carries over). Deterministic: the
 rollouts are serial and exact; the first best candidate wins ties.
+``replan=4`` was chosen on validation entries 0-13 (old integrator): 78 %
+of the oracle's headroom on entries 0-5 against 77 % at ``replan=2``, at
+half the cost (``benchmarks/strong_baselines.py`` measures it).
 
-Spec: ``mpc`` or ``mpc:replan=2,lead=10,levels=4,switches=2/5/10/15/20/30/45,mass=600,horizon=0``.
+Spec: ``mpc`` or ``mpc:replan=4,lead=10,levels=4,switches=2/5/10/15/20/30/45,mass=600,horizon=0``.
 Cost counters (``stats``): model steps, replans, their wall time, control
-steps; ``benchmarks/mpc_cost.py`` reports per control step and the
-real-time factor.
+steps; ``benchmarks/strong_baselines.py`` reports them per control step
+and the real-time factor.
 """
 from __future__ import annotations
 
@@ -70,7 +73,7 @@ __all__ = ["MPC", "parse_mpc", "NOMINAL_LOAD", "MAX_PLAN"]
 
 NOMINAL_LOAD = 1.5             # model carrier mass / the set's carrier mass (default distribution: 1 to 2)
 MAX_PLAN = 1024                # control steps a plan holds (episodes: 80 to 300)
-DEFAULTS = {"replan": 2, "lead": 10, "levels": 4, "switches": (2, 5, 10, 15, 20, 30, 45),
+DEFAULTS = {"replan": 4, "lead": 10, "levels": 4, "switches": (2, 5, 10, 15, 20, 30, 45),
             "mass": None, "horizon": 0}
 # state columns: step count, last position, step the plan started at, then the plan
 S_STEP, S_POS, S_PLAN0, S_PLAN = 0, 1, 2, 3
@@ -280,7 +283,7 @@ class MPC(Controller):
         return (A, np.array(parent, dtype=np.int64), slot, np.array(start, dtype=np.int64), soff,
                 np.array([k for ks in keep for k in ks], dtype=np.int64))
 
-    def plan(self, q, i: int, step: int, tail):
+    def best_plan(self, q, i: int, step: int, tail):
         """The best candidate plan for row ``i`` at ``step`` and its model return."""
         row, n = self.model_row(q, i, step)
         H = max(1, n - step)
@@ -322,7 +325,7 @@ class MPC(Controller):
             if pos < 1.0 and to_mouth <= self.settings["lead"] and (k0 < 0 or k - k0 >= self.settings["replan"]):
                 since = k - k0
                 tail = state[i, S_PLAN + since:] if 0 <= k0 and since < MAX_PLAN else None
-                plan, _ = self.plan(q, i, k, tail)
+                plan, _ = self.best_plan(q, i, k, tail)
                 m = min(len(plan), MAX_PLAN)
                 state[i, S_PLAN:S_PLAN + m] = plan[:m]
                 state[i, S_PLAN + m:] = plan[m - 1]
