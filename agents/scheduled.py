@@ -29,9 +29,12 @@ best-passive. The bin counts are chosen on the ``validation`` suite.
 every train and validation entry (``scheduled_passive_returns.csv``: the
 data the table is fitted from), chooses the bins on validation and writes
 ``models/baselines/scheduled_passive.json`` (the table, readable) and
-``scheduled_passive.md``. Because a passive run's command is the same from
-the first step on, an entry's return under the table is exactly that
-constant's return in the stored data.
+``scheduled_passive.md``. One coefficient per entry, not per section: before
+the first contact the command acts only through the actuator lag and after
+the hinge not at all, so the trumpet is the only section it could differ in.
+No carrier-load input (the environment observes no load signal). Because a
+passive run's command is the same from the first step on, an entry's return
+under the table is exactly that constant's return in the stored data.
 """
 from __future__ import annotations
 
