@@ -89,7 +89,9 @@ construction). Then a global search over bang-bang schedules
 up to ``global_switches`` of them in the window, differential evolution
 within ``global_steps`` environment steps): the local SLP below cannot
 leave the basin of its start, and the optimal schedules are mostly
-bang-bang. The best of all starts the optimization.
+bang-bang. The best of all starts the local search; when that is one of the
+starts version 2 added (``V2_STARTS``), the best of the others does too, and
+the better result is kept: so the bound is at least the version-1 oracle's.
 
 Using it (the evaluator)
 ------------------------
@@ -136,6 +138,7 @@ ORACLE_VERSION = 2    # 2: the global bang-bang search and the scheduled-passive
 DEFAULT_CACHE_DIR = Path(__file__).resolve().parents[1] / "models" / "oracle_cache"
 LEAD = 5               # window steps before the first trumpet contact (actuator lag 15 ms)
 N_CONSTANT = 9         # log-spaced constant warm starts over the damper range
+V2_STARTS = ("bang-bang", "scheduled-passive", "mpc")     # the warm starts version 2 added
 WARM_SPECS = ("best-passive", "asymmetric-passive", "balance", "force-limit", "skyhook", "scheduled-passive",
               "mpc")
 
@@ -657,20 +660,30 @@ def optimize_schedule(core: C.EnvCore, entry: Mapping, settings: OracleSettings 
     history = [(prob.env_steps, best_ret, settings.radius)]
     it = 0
     ret = best_ret
+    if settings.method not in ("slp", "lbfgs"):
+        raise ValueError(f"method: expected 'slp' or 'lbfgs', got {settings.method!r}")
+    # the local search from the best start and, when that is one of the
+    # version-2 starts, from the best of the others too (the version-1 start:
+    # its local optimum may be the better one), so the bound never falls
+    # below the version-1 oracle's
+    starts = [ib]
+    old = [j for j, k in enumerate(names) if k not in V2_STARTS]
+    if best_name in V2_STARTS and old:
+        starts.append(max(old, key=lambda j: R[j]))
     if len(prob.window) and math.isfinite(best_ret):
-        budget_end = prob.env_steps + settings.budget_steps
-        x0 = a_best[prob.window].copy()
-        ev = prob.set_base(a_best)
-        x = x0
-        if settings.method == "lbfgs":
-            x, ev = _lbfgs(prob, x, ev, settings,
-                           prob.env_steps + int(settings.lbfgs_share * settings.budget_steps), history)
-        elif settings.method != "slp":
-            raise ValueError(f"method: expected 'slp' or 'lbfgs', got {settings.method!r}")
-        x, ev, it = _slp(prob, x, ev, settings, budget_end, history)
-        if ev.ret > best_ret:
-            a_best = prob.expand(x, a_best)
-            ret = ev.ret
+        for j in starts:
+            a0 = A[j].copy()
+            budget_end = prob.env_steps + settings.budget_steps
+            ev = prob.set_base(a0)
+            x = a0[prob.window].copy()
+            if settings.method == "lbfgs":
+                x, ev = _lbfgs(prob, x, ev, settings,
+                               prob.env_steps + int(settings.lbfgs_share * settings.budget_steps), history)
+            x, ev, n_it = _slp(prob, x, ev, settings, budget_end, history)
+            it += n_it
+            if ev.ret > ret:
+                a_best = prob.expand(x, a0)
+                ret = ev.ret
     return OracleResult(a_best, float(ret), warm, best_name, best_ret, prob.rollouts, prob.env_steps,
                         time.perf_counter() - t0, it,
                         (int(prob.window[0]), int(prob.window[-1])) if len(prob.window) else (-1, -1),
