@@ -16,7 +16,11 @@ installation's design values) with
 * the carrier mass **not** taken from the scenario: ``mass=KG`` (default
   :data:`NOMINAL_LOAD` times the set's carrier mass, 1.5: the middle of the
   default distribution's load range, 600 kg on ``reference``; its inertia
-  scaled with it, as the distribution scales it);
+  scaled with it, as the distribution scales it), or ``mass=auto``: an
+  online estimate, the mass of :data:`LOAD_GRID` (times the set's carrier
+  mass: the empty to the fully loaded carrier) whose model has predicted the
+  observed vehicle and trumpet state one control step ahead best so far,
+  summed over the steps with contact (the nominal mass until then);
 * at each replan, the state of the ``full`` observation: the vehicle's
   angles and rates (every body: an ideal state estimator's output, the
   premise of the ``full`` mode), the trumpet's angle and rate, the actuator
@@ -72,11 +76,17 @@ from .passive import positive
 __all__ = ["MPC", "parse_mpc", "NOMINAL_LOAD", "MAX_PLAN"]
 
 NOMINAL_LOAD = 1.5             # model carrier mass / the set's carrier mass (default distribution: 1 to 2)
+LOAD_GRID = (1.0, 1.25, 1.5, 1.75, 2.0)   # mass=auto: the loads it tells apart (same factor)
+PREDICTED = ("phi_1", "phi_2", "phi_3", "dphi_1", "dphi_2", "dphi_3", "phi_T", "dphi_T")
 MAX_PLAN = 1024                # control steps a plan holds (episodes: 80 to 300)
 DEFAULTS = {"replan": 4, "lead": 10, "levels": 4, "switches": (2, 5, 10, 15, 20, 30, 45),
             "mass": None, "horizon": 0}
-# state columns: step count, last position, step the plan started at, then the plan
-S_STEP, S_POS, S_PLAN0, S_PLAN = 0, 1, 2, 3
+# state columns: step count, last position, step the plan started at, the
+# load estimate's squared prediction errors, the last action and observation, the plan
+S_STEP, S_POS, S_PLAN0, S_ERR = 0, 1, 2, 3
+S_PREV_A = S_ERR + len(LOAD_GRID)
+S_PREV_OBS = S_PREV_A + 1
+S_PLAN = S_PREV_OBS + len(C.FULL_NAMES)
 
 
 @njit(cache=True)
@@ -138,7 +148,8 @@ def parse_mpc(arg: str | None) -> dict:
                     raise ValueError
                 st[k] = vals
             elif k == "mass":
-                st[k] = positive("agent 'mpc': mass", float(v), "expected a carrier mass > 0 kg")
+                st[k] = "auto" if v == "auto" else positive("agent 'mpc': mass", float(v),
+                                                            "expected a carrier mass > 0 kg or auto")
             else:
                 n = int(v)
                 if n < {"replan": 1, "lead": 0, "levels": 2, "horizon": 0}[k]:
@@ -149,7 +160,7 @@ def parse_mpc(arg: str | None) -> dict:
                 raise
             raise ValueError(f"agent 'mpc': {k}={v!r} is not valid (replan >= 1, lead >= 0, levels >= 2, "
                              "horizon >= 0 steps, switches increasing integers >= 1 joined by '/', "
-                             "mass > 0 kg)") from None
+                             "mass > 0 kg or auto)") from None
     return st
 
 
@@ -176,17 +187,17 @@ class MPC(Controller):
         if self.core.mode != "full":
             raise ValueError("mpc: needs observation='full'")
         base = self.core.base
-        ck = carrier_key(base)
-        m0 = float(value_at(base.data, ck))
-        m = self.settings["mass"] or NOMINAL_LOAD * m0
-        over = {ck: m}
-        ik = ck[:-len("mass")] + "inertia"
+        self._ck = carrier_key(base)
+        self._m0 = float(value_at(base.data, self._ck))
+        ik = self._ck[:-len("mass")] + "inertia"
         try:
-            over[ik] = float(value_at(base.data, ik)) * m / m0
+            self._inertia = (ik, float(value_at(base.data, ik)))
         except Exception:
-            pass
-        self.model_mass = m
-        self._over = over
+            self._inertia = None
+        m = self.settings["mass"]
+        self.auto = m == "auto"
+        self.model_mass = NOMINAL_LOAD * self._m0 if (m is None or self.auto) else m
+        self.mass_grid = tuple(f * self._m0 for f in LOAD_GRID)
         self.nbodies = base.nbodies
         if self.d_passive is None:
             self.d_passive = self.plant.d_nominal
@@ -196,15 +207,24 @@ class MPC(Controller):
     def params(self):
         s = self.settings
         return {"replan": s["replan"], "lead": s["lead"], "levels": s["levels"],
-                "switches": "/".join(str(x) for x in s["switches"]), "model_mass": self.model_mass,
+                "switches": "/".join(str(x) for x in s["switches"]),
+                "model_mass": "auto" if self.auto else self.model_mass,
                 "horizon": s["horizon"]}
 
-    def _template(self, speed: float):
-        """The model row at reset for line speed ``speed`` (cached), its episode's steps."""
-        key = float(speed)
+    def overrides(self, mass: float) -> dict:
+        """The model scenario's carrier keys at ``mass`` (inertia scaled with it)."""
+        over = {self._ck: float(mass)}
+        if self._inertia is not None:
+            over[self._inertia[0]] = self._inertia[1] * mass / self._m0
+        return over
+
+    def _template(self, speed: float, mass: float):
+        """The model row at reset for line speed ``speed`` and carrier ``mass``
+        (cached), and its episode's steps."""
+        key = (float(speed), float(mass))
         t = self._templates.get(key)
         if t is None:
-            s = self.core.scenario({}, {**self._over, "speed": key})
+            s = self.core.scenario({}, {**self.overrides(mass), "speed": key[0]})
             p, y0, aux = self.core.entry(s)
             row = np.zeros(C.ROW_SIZE)
             v = C.row_views(row)
@@ -217,9 +237,10 @@ class MPC(Controller):
             self._templates[key] = t
         return t
 
-    def model_row(self, q, i: int, step: int):
-        """The model's row with the observed state of row ``i`` at control step ``step``."""
-        row0, n = self._template(q.speed[i])
+    def model_row(self, q, i: int, step: int, mass: float | None = None):
+        """The model's row (carrier ``mass``, default the model's) with the
+        observed state of row ``i`` at control step ``step``."""
+        row0, n = self._template(q.speed[i], self.model_mass if mass is None else mass)
         row = row0.copy()
         y = row[C.O_Y:C.O_CTL]
         y[:] = 0.0
@@ -283,9 +304,9 @@ class MPC(Controller):
         return (A, np.array(parent, dtype=np.int64), slot, np.array(start, dtype=np.int64), soff,
                 np.array([k for ks in keep for k in ks], dtype=np.int64))
 
-    def best_plan(self, q, i: int, step: int, tail):
+    def best_plan(self, q, i: int, step: int, tail, mass: float | None = None):
         """The best candidate plan for row ``i`` at ``step`` and its model return."""
-        row, n = self.model_row(q, i, step)
+        row, n = self.model_row(q, i, step, mass)
         H = max(1, n - step)
         if self.settings["horizon"]:
             H = min(H, self.settings["horizon"])
@@ -306,6 +327,24 @@ class MPC(Controller):
         st[:, S_PLAN0] = -1.0                      # no plan yet
         return st
 
+    def estimate(self, q, i: int, state) -> float:
+        """mass=auto: add row ``i``'s one-step prediction errors of each load
+        (from the last observation and action) and return the best load so far."""
+        err = state[i, S_ERR:S_ERR + len(LOAD_GRID)]
+        k = int(state[i, S_STEP])
+        if k > 0 and (q.contact_force[i] > 0.0 or state[i, S_PREV_OBS + C.FULL_NAMES.index("contact_force")] > 0.0):
+            prev = self.view(state[i, S_PREV_OBS:S_PLAN])
+            obs = q.raw[i, [C.FULL_NAMES.index(c) for c in PREDICTED]]
+            for j, m in enumerate(self.mass_grid):
+                row, _ = self.model_row(prev, 0, k - 1, m)
+                C.row_step(row, float(state[i, S_PREV_A]))
+                pred = row[C.O_OBS:C.O_OBS + len(C.FULL_NAMES)][[C.FULL_NAMES.index(c) for c in PREDICTED]]
+                err[j] += float(np.sum((pred - obs) ** 2))
+            self.stats["model_steps"] += len(self.mass_grid)
+        if not np.any(err > 0.0):
+            return self.model_mass
+        return self.mass_grid[int(np.argmin(err))]
+
     def predict_actions(self, q, state):
         pl = self.plant
         if int(q.nbodies[0]) != self.nbodies:
@@ -322,10 +361,11 @@ class MPC(Controller):
             k = int(state[i, S_STEP])
             k0 = int(state[i, S_PLAN0])
             to_mouth = -pos * L / max(q.speed[i] * dt, 1e-12)    # control steps until the mouth
+            mass = self.estimate(q, i, state) if self.auto else None
             if pos < 1.0 and to_mouth <= self.settings["lead"] and (k0 < 0 or k - k0 >= self.settings["replan"]):
                 since = k - k0
                 tail = state[i, S_PLAN + since:] if 0 <= k0 and since < MAX_PLAN else None
-                plan, _ = self.best_plan(q, i, k, tail)
+                plan, _ = self.best_plan(q, i, k, tail, mass)
                 m = min(len(plan), MAX_PLAN)
                 state[i, S_PLAN:S_PLAN + m] = plan[:m]
                 state[i, S_PLAN + m:] = plan[m - 1]
@@ -333,5 +373,7 @@ class MPC(Controller):
             if k0 >= 0:
                 a[i] = state[i, S_PLAN + min(k - k0, MAX_PLAN - 1)]
             state[i, S_STEP] = k + 1
+            state[i, S_PREV_A] = np.float32(a[i])
+            state[i, S_PREV_OBS:S_PLAN] = q.raw[i]
         self.stats["control_steps"] += q.n
         return a, state

@@ -88,8 +88,9 @@ def test_mpc_model_row_is_the_environment_with_the_true_mass():
     entry = _fast_entry()
     env = TerminalEntryEnv(distribution=None)
     ck = carrier_key(env.core.base)
+    ik = ck[:-len("mass")] + "inertia"
     ctrl = MPC(f"mass={entry[ck]}").bind(env)
-    ctrl._over[ck[:-len("mass")] + "inertia"] = entry[ck[:-len("mass")] + "inertia"]
+    ctrl.overrides = lambda m: {ck: entry[ck], ik: entry[ik]}      # the entry's rounded inertia too
     obs, _ = env.reset(options=entry)
     a = np.float32(0.3)
     for k in range(60):
@@ -142,6 +143,22 @@ def test_mpc_deterministic_within_range_and_nominal_mass():
     assert ctrl.model_mass == pytest.approx(NOMINAL_LOAD * m0) != entry[carrier_key(env.core.base)]
     bp = rollout(make_agent("best-passive", env), [entry]).returns[0]
     assert runs[0].returns[0] >= bp - 0.01          # its candidates hold best-passive's constant
+
+
+def test_mpc_online_load_estimate_is_the_nearest_load():
+    """mass=auto: after the contact the estimate is the load of the grid nearest
+    the scenario's (short, fast entries; a cheap plan set)."""
+    env = TerminalEntryEnv(distribution=None)
+    fast = sorted(suite("train"), key=lambda e: -e["speed"])
+    ck = carrier_key(env.core.base)
+    for entry in (fast[1], fast[3]):
+        ctrl = make_agent("mpc:mass=auto,replan=10,levels=2,switches=10", env)
+        seen = []
+        estimate = ctrl.estimate
+        ctrl.estimate = lambda q, i, state: seen.append(estimate(q, i, state)) or seen[-1]
+        rollout(ctrl, [entry])
+        nearest = min(ctrl.mass_grid, key=lambda m: abs(m - entry[ck]))
+        assert seen[0] == ctrl.model_mass and seen[-1] == nearest != ctrl.model_mass
 
 
 # ---------------------------------------------------------------- oracle
