@@ -21,7 +21,7 @@ spec                        controller
                             ``scheduled-passive:PATH.json`` another)
 ``mpc``                     ``agents.mpc.MPC``: model-predictive control from
                             the full state, nominal carrier mass
-                            (``mpc:replan=2,mass=600,...``)
+                            (``mpc:replan=4,mass=600|auto,...``)
 ``sb3:PATH.zip``            ``agents.policy.load_sb3_agent(PATH, env)``
 ==========================  ==================================================
 

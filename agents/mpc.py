@@ -53,7 +53,8 @@ rollouts are serial and exact; the first best candidate wins ties.
 of the oracle's headroom on entries 0-5 against 77 % at ``replan=2``, at
 half the cost (``benchmarks/strong_baselines.py`` measures it).
 
-Spec: ``mpc`` or ``mpc:replan=4,lead=10,levels=4,switches=2/5/10/15/20/30/45,mass=600,horizon=0``.
+Spec: ``mpc`` or ``mpc:replan=4,lead=10,levels=4,switches=2/5/10/15/20/30/45,mass=600,horizon=0``
+(``mass=auto``: the online load estimate; ``mass`` left out: the nominal load).
 Cost counters (``stats``): model steps, replans, their wall time, control
 steps; ``benchmarks/strong_baselines.py`` reports them per control step
 and the real-time factor.
