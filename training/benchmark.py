@@ -612,7 +612,9 @@ def write_outputs(out: Path, ctrls, table, meta, entries, histories) -> None:
     by_group = G.breakdown(ctrls, ref)
     if by_group:
         figs["groups.png"] = figure_bytes(G.figure(by_group, GROUP_COLORS))
-        atomic_write_text(out / "groups.md", G.markdown(by_group, ref.label))
+        sweep = {c.label for c in ctrls if c.group == "passive" and str(c.spec).startswith("passive:")}
+        atomic_write_text(out / "groups.md", G.markdown([r for r in by_group if r["controller"] not in sweep],
+                                                        ref.label))      # the sweep: in groups.csv
         atomic_write_text(out / "groups.csv", E.csv_text(by_group, G.FIELDS))
         md += "\nBy scenario group (speed thirds x carrier-mass halves x amplitude halves): `groups.md`.\n"
     for c in ctrls:
