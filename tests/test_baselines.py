@@ -219,3 +219,24 @@ def test_group_breakdown():
         if r["entries"] > 1:
             assert r["diff"] == pytest.approx(0.0 if r["controller"] == "best-passive" else 0.1)
     assert "| x |" in G.markdown(out, "best-passive")
+
+
+# ---------------------------------------------------------------- the figures' script
+def test_strong_baselines_script_small(tmp_path):
+    import sys
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    try:
+        import strong_baselines as SB
+    finally:
+        sys.path.pop(0)
+    share, lo, hi = SB.headroom_ci(np.array([1.0, 2.0, 0.5]), np.zeros(3), np.array([2.0, 2.0, 1.0]))
+    assert share == pytest.approx(3.5 / 5.0) and lo <= share <= hi <= 1.0
+    out = tmp_path / "sb"
+    assert SB.main(["--suite", "validation", "--episodes", "2", "--mpc", "mpc:replan=10,levels=2,switches=10",
+                    "--wrong-mass", "", "--no-oracle", "--cost-entries", "1", "--out", str(out)]) == 0
+    rep = json.loads((out / "strong_baselines.json").read_text())
+    assert set(rep["controllers"]) == {"best-passive", "scheduled-passive", "mpc"}
+    assert rep["controllers"]["best-passive"]["diff_best_passive"][0] == 0.0
+    c = rep["mpc_cost"]
+    assert c["control_steps"] > 0 and c["real_time_factor"] > 0 and c["model_steps_per_control_step"] > 1
+    assert (out / "episodes" / "mpc.csv").is_file() and "| mpc |" in (out / "strong_baselines.md").read_text()
