@@ -79,6 +79,8 @@ __all__ = ["MPC", "parse_mpc", "NOMINAL_LOAD", "MAX_PLAN"]
 NOMINAL_LOAD = 1.5             # model carrier mass / the set's carrier mass (default distribution: 1 to 2)
 LOAD_GRID = (1.0, 1.25, 1.5, 1.75, 2.0)   # mass=auto: the loads it tells apart (same factor)
 PREDICTED = ("phi_1", "phi_2", "phi_3", "dphi_1", "dphi_2", "dphi_3", "phi_T", "dphi_T")
+_PRED = np.array([C.FULL_NAMES.index(c) for c in PREDICTED])
+_FORCE = C.FULL_NAMES.index("contact_force")
 MAX_PLAN = 1024                # control steps a plan holds (episodes: 80 to 300)
 DEFAULTS = {"replan": 4, "lead": 10, "levels": 4, "switches": (2, 5, 10, 15, 20, 30, 45),
             "mass": None, "horizon": 0}
@@ -333,13 +335,13 @@ class MPC(Controller):
         (from the last observation and action) and return the best load so far."""
         err = state[i, S_ERR:S_ERR + len(LOAD_GRID)]
         k = int(state[i, S_STEP])
-        if k > 0 and (q.contact_force[i] > 0.0 or state[i, S_PREV_OBS + C.FULL_NAMES.index("contact_force")] > 0.0):
+        if k > 0 and (q.contact_force[i] > 0.0 or state[i, S_PREV_OBS + _FORCE] > 0.0):
             prev = self.view(state[i, S_PREV_OBS:S_PLAN])
-            obs = q.raw[i, [C.FULL_NAMES.index(c) for c in PREDICTED]]
+            obs = q.raw[i, _PRED]
             for j, m in enumerate(self.mass_grid):
                 row, _ = self.model_row(prev, 0, k - 1, m)
                 C.row_step(row, float(state[i, S_PREV_A]))
-                pred = row[C.O_OBS:C.O_OBS + len(C.FULL_NAMES)][[C.FULL_NAMES.index(c) for c in PREDICTED]]
+                pred = row[C.O_OBS + _PRED]
                 err[j] += float(np.sum((pred - obs) ** 2))
             self.stats["model_steps"] += len(self.mass_grid)
         if not np.any(err > 0.0):
