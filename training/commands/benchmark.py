@@ -2,7 +2,8 @@
 
 Controllers: passive at a sweep of coefficients (the damper's min and max
 included), best-passive (the reference), asymmetric-passive, the classical
-semi-active laws (every named spec of agents.known_agents()), the oracle and
+semi-active laws, scheduled-passive and mpc (every named spec of
+agents.known_agents()), the oracle and
 every trained model found as MODELS/**/model.zip (as sb3:PATH). Each runs on
 the suite's first N entries with the evaluator (training/evaluate.py: fixed
 blocks over K worker processes, numbers independent of K).
@@ -12,8 +13,10 @@ paired difference to best-passive with its CI, mean and p95 peak contact
 force, energy taken out, residual swing, share of the best-passive-to-oracle
 headroom captured), benchmark.csv, benchmark.json, episodes/*.csv and the
 plots return_ci.png, peak_vs_energy.png, breakdown.png (by line speed and
-carrier mass), passive_sweep.png and time_histories.png. A controller that
-fails to load or to run is listed with its reason.
+carrier mass), passive_sweep.png and time_histories.png, and by scenario
+group (speed thirds x carrier-mass halves x amplitude halves: groups.md,
+groups.csv, groups.png). A controller that fails to load or to run is listed
+with its reason.
 
 --quick: 8 episodes, 3 passive points and a cheap oracle (small budget,
 constant warm starts, no cache): the CI version.
