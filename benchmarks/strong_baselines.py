@@ -126,10 +126,13 @@ def main(argv=None) -> int:
         old = Path(args.old_oracle)
         if old.is_file():
             with open(old, newline="") as f:
-                prev = {int(x["suite_index"]): float(x["return"]) for x in csv.DictReader(f)}
-            idx = [e["suite_index"] for e in rows["oracle"]]
-            if all(i in prev for i in idx):
-                p = np.array([prev[i] for i in idx])
+                prev = {int(x["suite_index"]): x for x in csv.DictReader(f)}
+            same = all(e["suite_index"] in prev and all(prev[e["suite_index"]].get(k) is not None and
+                                                        float(prev[e["suite_index"]][k]) == float(v)
+                                                        for k, v in entry.items() if k != "params")
+                       for e, entry in zip(rows["oracle"], entries))     # the same scenarios
+            if same:
+                p = np.array([float(prev[e["suite_index"]]["return"]) for e in rows["oracle"]])
                 report["oracle_vs_old"] = {"file": str(old), "old_mean": float(p.mean()), "new_mean": float(o.mean()),
                                            "moved": list(paired_difference_ci(o, p)),
                                            "note": "the old file's physics may differ (integrator)"}
