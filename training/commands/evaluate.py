@@ -2,7 +2,8 @@
 
 AGENT is a controller spec of agents.make_agent: passive:5000 (a fixed
 coefficient in N s/m), best-passive, asymmetric-passive, balance, force-limit,
-skyhook, oracle, sb3:PATH.zip (a trained Stable-Baselines3 model). The suite's
+skyhook, scheduled-passive, mpc (mpc:replan=4,...), oracle, sb3:PATH.zip (a
+trained Stable-Baselines3 model). The suite's
 first N entries (all by default) run as reset(seed=SEED + i, options=entry_i)
 with nothing drawn, in fixed blocks of 16 entries spread over K worker
 processes: the numbers do not depend on K.
@@ -33,14 +34,15 @@ HELP = "evaluate a controller on a scenario suite: per-episode CSV and summary J
 
 def default_workers(agent: str | None = None) -> int:
     """The CPUs up to 4 for the expensive controllers (oracle: a per-scenario
-    optimization; sb3: a policy network) and for the benchmark; 1 for the
+    optimization; mpc: rollouts of its plans at every replan; sb3: a policy
+    network) and for the benchmark; 1 for the
     cheap laws, whose 100 episodes take about 1 s (a worker costs a few seconds
     to start: it imports and loads the compiled kernels)."""
     cpus = max(1, min(os.cpu_count() or 1, 4))
     if agent is None:
         return cpus
     name = agent.strip().lower()
-    return cpus if (name.startswith("oracle") or name.startswith("sb3:")) else 1
+    return cpus if name.startswith(("oracle", "sb3:", "mpc")) else 1
 
 
 def positive_int(option):

@@ -1,0 +1,382 @@
+"""Model-predictive control of the trumpet damper (``mpc``).
+
+A causal controller: at a replanning step it copies the *observed* state
+into a row of its own plant model (the environment's row, stepped with the
+environment's own compiled ``row_step``: the physics is not copied here),
+rolls every candidate plan out from that snapshot to the episode's end, and
+applies the first commands of the best one; between replans it plays the
+rest of that plan.
+
+What the model knows (and what it does not)
+-------------------------------------------
+The model scenario is the environment's base parameter set (the
+installation's design values) with
+
+* the line speed read from the observation (``speed``);
+* the carrier mass **not** taken from the scenario: ``mass=KG`` (default
+  :data:`NOMINAL_LOAD` times the set's carrier mass, 1.5: the middle of the
+  default distribution's load range, 600 kg on ``reference``; its inertia
+  scaled with it, as the distribution scales it), or ``mass=auto``: an
+  online estimate, the mass of :data:`LOAD_GRID` (times the set's carrier
+  mass: the empty to the fully loaded carrier) whose model has predicted the
+  observed vehicle and trumpet state one control step ahead best so far,
+  summed over the steps with contact (the nominal mass until then);
+* at each replan, the state of the ``full`` observation: the vehicle's
+  angles and rates (every body: an ideal state estimator's output, the
+  premise of the ``full`` mode), the trumpet's angle and rate, the actuator
+  state (``damper``) and the running peak contact force; the time from the
+  controller's own count of control steps. The swing amplitude and phase,
+  the true carrier mass and inertia are never read.
+
+So the model is wrong exactly where a terminal's would be: the load. The
+hanger type must be the base set's (refused otherwise).
+
+Candidate plans (one compiled call per replan, shared prefixes stepped once)
+----------------------------------------------------------------------------
+``levels`` constant commands log-spaced over the damper range, the tuned
+``best-passive`` coefficient, bang-bang plans between ``d_min`` and
+``d_max`` with one switch after ``s`` steps and with two switches (after
+``s1`` and ``s2``), ``s`` from ``switches``, both directions; and the rest
+of the plan in force (so a replan never picks a plan its model rates worse
+than the current one). The horizon is the episode's end (``horizon=0``): the
+plan must see the rail impact, about 1 s ahead.
+
+When it replans
+---------------
+Every ``replan`` control steps from ``lead`` steps before the sheave reaches
+the trumpet's mouth until it passes the hinge (position s = 1; after that
+the trumpet no longer touches it and the command has no effect on the
+return). Before that the command is ``best-passive``'s coefficient (the
+trumpet is at rest: only the actuator lag carries over). Deterministic: the
+rollouts are serial and exact; the first best candidate wins ties.
+``replan=4`` was chosen on validation entries 0-13 (old integrator): 78 %
+of the oracle's headroom on entries 0-5 against 77 % at ``replan=2``, at
+half the cost (``benchmarks/strong_baselines.py`` measures it).
+
+Spec: ``mpc`` or ``mpc:replan=4,lead=10,levels=4,switches=2/5/10/15/20/30/45,mass=600,horizon=0``
+(``mass=auto``: the online load estimate; ``mass`` left out: the nominal load).
+Cost counters (``stats``): model steps, replans, their wall time, control
+steps; ``benchmarks/strong_baselines.py`` reports them per control step
+and the real-time factor.
+"""
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+from numba import njit
+
+from terminal_entry.envs import core as C
+from terminal_entry.envs.physics import layout as Lo
+from terminal_entry.envs.scenarios import carrier_key, value_at
+
+from .base import Controller, damper_actions, find_core
+from .passive import positive
+
+__all__ = ["MPC", "parse_mpc", "NOMINAL_LOAD", "MAX_PLAN"]
+
+NOMINAL_LOAD = 1.5             # model carrier mass / the set's carrier mass (default distribution: 1 to 2)
+LOAD_GRID = (1.0, 1.25, 1.5, 1.75, 2.0)   # mass=auto: the loads it tells apart (same factor)
+PREDICTED = ("phi_1", "phi_2", "phi_3", "dphi_1", "dphi_2", "dphi_3", "phi_T", "dphi_T")
+_PRED = np.array([C.FULL_NAMES.index(c) for c in PREDICTED])
+_FORCE = C.FULL_NAMES.index("contact_force")
+MAX_PLAN = 1024                # control steps a plan holds (episodes: 80 to 300)
+DEFAULTS = {"replan": 4, "lead": 10, "levels": 4, "switches": (2, 5, 10, 15, 20, 30, 45),
+            "mass": None, "horizon": 0}
+# state columns: step count, last position, step the plan started at, the
+# load estimate's squared prediction errors, the last action and observation, the plan
+S_STEP, S_POS, S_PLAN0, S_ERR = 0, 1, 2, 3
+S_PREV_A = S_ERR + len(LOAD_GRID)
+S_PREV_OBS = S_PREV_A + 1
+S_PLAN = S_PREV_OBS + len(C.FULL_NAMES)
+
+
+@njit(cache=True)
+def _row_return(row):
+    aux = row[C.O_AUX:C.O_Y]
+    ctl = row[C.O_CTL:C.O_STATS]
+    return (aux[C.A_WE] * (ctl[C.K_E0] - ctl[C.K_E]) / aux[C.A_EREF]
+            - aux[C.A_WP] * row[C.O_STATS + Lo.R_PEAK] / aux[C.A_FREF])
+
+
+@njit(cache=True)
+def _plan_returns(row0, A, PARENT, SLOT, START, SOFF, SNAP_STEP, SNAPS, RET):
+    """Roll every plan A[b] out to termination (or A's length). A plan that
+    differs from an earlier one (PARENT[b]) only from step START[b] on starts
+    from that plan's row before step START[b] (snapshot SNAPS[SLOT[b]], taken
+    while the parent ran: SNAP_STEP[SOFF[p]:SOFF[p + 1]] are the steps plan p
+    keeps), so shared prefixes are stepped once; the rows are exact
+    snapshots, so the returns equal separate rollouts. RET[b]: the return's
+    value (-inf if the rollout blew up or reached a lip). Returns model steps."""
+    steps = 0
+    H = A.shape[1]
+    done = np.zeros(SNAPS.shape[0], dtype=np.bool_)
+    for b in range(A.shape[0]):
+        if PARENT[b] >= 0 and done[SLOT[b]]:
+            RET[b] = RET[PARENT[b]]          # the parent ended before this plan departs from it
+            continue
+        row = row0.copy() if PARENT[b] < 0 else SNAPS[SLOT[b]].copy()
+        j = SOFF[b]
+        code = C.CODE_RUNNING
+        for k in range(START[b], H):
+            while j < SOFF[b + 1] and SNAP_STEP[j] == k:
+                SNAPS[j, :] = row
+                j += 1
+            code = C.row_step(row, A[b, k])
+            steps += 1
+            if code != C.CODE_RUNNING:
+                break
+        while j < SOFF[b + 1]:
+            done[j] = True
+            j += 1
+        if code == C.CODE_NONFINITE or code == C.CODE_MOUTH:
+            RET[b] = -np.inf
+        else:
+            RET[b] = _row_return(row)
+    return steps
+
+
+def parse_mpc(arg: str | None) -> dict:
+    """Settings from ``"replan=2,switches=2/5/10,mass=600"`` (ValueError naming the key)."""
+    st = dict(DEFAULTS)
+    for part in (p.strip() for p in (arg or "").split(",") if p.strip()):
+        k, sep, v = (x.strip() for x in part.partition("="))
+        if not sep or k not in DEFAULTS:
+            raise ValueError(f"agent 'mpc': expected key=value settings (keys: {', '.join(DEFAULTS)}), got {part!r}")
+        try:
+            if k == "switches":
+                vals = tuple(int(x) for x in v.split("/"))
+                if not vals or min(vals) < 1 or list(vals) != sorted(set(vals)):
+                    raise ValueError
+                st[k] = vals
+            elif k == "mass":
+                st[k] = "auto" if v == "auto" else positive("agent 'mpc': mass", float(v),
+                                                            "expected a carrier mass > 0 kg or auto")
+            else:
+                n = int(v)
+                if n < {"replan": 1, "lead": 0, "levels": 2, "horizon": 0}[k]:
+                    raise ValueError
+                st[k] = n
+        except ValueError as e:
+            if str(e).startswith("agent"):
+                raise
+            raise ValueError(f"agent 'mpc': {k}={v!r} is not valid (replan >= 1, lead >= 0, levels >= 2, "
+                             "horizon >= 0 steps, switches increasing integers >= 1 joined by '/', "
+                             "mass > 0 kg or auto)") from None
+    return st
+
+
+class MPC(Controller):
+    """Plan-selection model-predictive control (module doc)."""
+
+    name = "mpc"
+    requires = "full"
+    state_size = S_PLAN + MAX_PLAN
+
+    def __init__(self, settings: str | dict | None = None, d_passive: float | None = None):
+        super().__init__()
+        self.settings = parse_mpc(settings) if not isinstance(settings, dict) else {**DEFAULTS, **settings}
+        self.d_passive = d_passive
+        self.core = None
+        self._templates: dict = {}
+        self.stats = {"model_steps": 0, "replans": 0, "plan_seconds": 0.0, "control_steps": 0}
+
+    # -- binding: the model's parameter set ------------------------------
+    def bind(self, env):
+        super().bind(env)
+        core = find_core(env) if not isinstance(env, C.EnvCore) else env
+        self.core = core if core is not None else C.EnvCore(distribution=None)
+        if self.core.mode != "full":
+            raise ValueError("mpc: needs observation='full'")
+        base = self.core.base
+        self._ck = carrier_key(base)
+        self._m0 = float(value_at(base.data, self._ck))
+        ik = self._ck[:-len("mass")] + "inertia"
+        try:
+            self._inertia = (ik, float(value_at(base.data, ik)))
+        except Exception:
+            self._inertia = None
+        m = self.settings["mass"]
+        self.auto = m == "auto"
+        self.model_mass = NOMINAL_LOAD * self._m0 if (m is None or self.auto) else m
+        self.mass_grid = tuple(f * self._m0 for f in LOAD_GRID)
+        self.nbodies = base.nbodies
+        if self.d_passive is None:
+            self.d_passive = self.plant.d_nominal
+        self._templates = {}
+        return self
+
+    def params(self):
+        s = self.settings
+        return {"replan": s["replan"], "lead": s["lead"], "levels": s["levels"],
+                "switches": "/".join(str(x) for x in s["switches"]),
+                "model_mass": "auto" if self.auto else self.model_mass,
+                "horizon": s["horizon"]}
+
+    def overrides(self, mass: float) -> dict:
+        """The model scenario's carrier keys at ``mass`` (inertia scaled with it)."""
+        over = {self._ck: float(mass)}
+        if self._inertia is not None:
+            over[self._inertia[0]] = self._inertia[1] * mass / self._m0
+        return over
+
+    def _template(self, speed: float, mass: float):
+        """The model row at reset for line speed ``speed`` and carrier ``mass``
+        (cached), and its episode's steps."""
+        key = (float(speed), float(mass))
+        t = self._templates.get(key)
+        if t is None:
+            s = self.core.scenario({}, {**self.overrides(mass), "speed": key[0]})
+            p, y0, aux = self.core.entry(s)
+            row = np.zeros(C.ROW_SIZE)
+            v = C.row_views(row)
+            v["p"][:], v["y"][:], v["aux"][:] = p, y0, aux
+            C.row_reset(row)
+            n = int(math.ceil(float(p[Lo.P_TEND]) / self.core.control_dt - 1e-9))
+            t = (row, n)
+            if len(self._templates) > 256:
+                self._templates.clear()
+            self._templates[key] = t
+        return t
+
+    def model_row(self, q, i: int, step: int, mass: float | None = None):
+        """The model's row (carrier ``mass``, default the model's) with the
+        observed state of row ``i`` at control step ``step``."""
+        row0, n = self._template(q.speed[i], self.model_mass if mass is None else mass)
+        row = row0.copy()
+        y = row[C.O_Y:C.O_CTL]
+        y[:] = 0.0
+        for j in range(self.nbodies):
+            y[Lo.S_PHI + j] = getattr(q, f"phi_{j + 1}")[i]
+            y[Lo.S_DPHI + j] = getattr(q, f"dphi_{j + 1}")[i]
+        y[Lo.S_PHIT] = q.phi_T[i]
+        y[Lo.S_DPHIT] = q.dphi_T[i]
+        ctl = row[C.O_CTL:C.O_STATS]
+        ctl[C.K_T] = step * self.core.control_dt
+        ctl[C.K_STEP] = step
+        ctl[C.K_D] = ctl[C.K_CMD] = q.damper[i]
+        ctl[C.K_PEAK] = q.peak_contact_force[i]
+        ctl[C.K_E] = ctl[C.K_E0] = 0.0        # a common offset: plans compare by energy at their end
+        row[C.O_STATS:C.O_WORK] = 0.0
+        row[C.O_STATS + Lo.R_PEAK] = q.peak_contact_force[i]
+        return row, n
+
+    # -- candidates --------------------------------------------------------
+    def candidates(self, H: int, tail: np.ndarray | None):
+        """Candidate plans (B, H) in action units (module doc) and their prefix
+        tree for :func:`_plan_returns`: (A, PARENT, SLOT, START, SOFF, SNAP_STEP)."""
+        s = self.settings
+        plans, parent, start, keep = [], [], [], []       # keep[b]: steps plan b snapshots
+
+        def add(p, par=-1, k0=0):
+            plans.append(p)
+            parent.append(par)
+            start.append(k0)
+            keep.append([])
+            return len(plans) - 1
+
+        sw = [x for x in s["switches"] if x < H]
+        levels = np.linspace(-1.0, 1.0, s["levels"])
+        trunk = {float(a): add(np.full(H, a)) for a in levels}
+        add(np.full(H, float(damper_actions(self.d_passive, self.plant.d_min, self.plant.d_max))))
+        for a, b in ((-1.0, 1.0), (1.0, -1.0)):
+            t = trunk[a]
+            for s1 in sw:
+                p = np.full(H, b)
+                p[:s1] = a
+                keep[t].append(s1)
+                one = add(p, t, s1)
+                for s2 in sw:
+                    if s2 > s1:
+                        p2 = p.copy()
+                        p2[s2:] = a
+                        keep[one].append(s2)
+                        add(p2, one, s2)
+        if tail is not None and len(tail):
+            p = np.empty(H)
+            m = min(H, len(tail))
+            p[:m] = tail[:m]
+            p[m:] = tail[m - 1]
+            add(p)
+        soff = np.zeros(len(plans) + 1, dtype=np.int64)
+        soff[1:] = np.cumsum([len(k) for k in keep])
+        slot = np.array([soff[par] + keep[par].index(k0) if par >= 0 else -1
+                         for par, k0 in zip(parent, start)], dtype=np.int64)
+        A = np.clip(np.stack(plans).astype(np.float32).astype(np.float64), -1.0, 1.0)
+        return (A, np.array(parent, dtype=np.int64), slot, np.array(start, dtype=np.int64), soff,
+                np.array([k for ks in keep for k in ks], dtype=np.int64))
+
+    def best_plan(self, q, i: int, step: int, tail, mass: float | None = None):
+        """The best candidate plan for row ``i`` at ``step`` and its model return."""
+        row, n = self.model_row(q, i, step, mass)
+        H = max(1, n - step)
+        if self.settings["horizon"]:
+            H = min(H, self.settings["horizon"])
+        A, parent, slot, start, soff, snap_step = self.candidates(H, tail)
+        R = np.empty(A.shape[0])
+        snaps = np.empty((max(1, len(snap_step)), C.ROW_SIZE))
+        t0 = time.perf_counter()
+        self.stats["model_steps"] += int(_plan_returns(row, A, parent, slot, start, soff, snap_step, snaps, R))
+        self.stats["plan_seconds"] += time.perf_counter() - t0
+        self.stats["replans"] += 1
+        b = int(np.argmax(R))
+        return A[b], float(R[b])
+
+    # -- acting --------------------------------------------------------------
+    def initial_state(self, n: int):
+        st = np.zeros((n, self.state_size))
+        st[:, S_POS] = -np.inf
+        st[:, S_PLAN0] = -1.0                      # no plan yet
+        return st
+
+    def estimate(self, q, i: int, state) -> float:
+        """mass=auto: add row ``i``'s one-step prediction errors of each load
+        (from the last observation and action) and return the best load so far."""
+        err = state[i, S_ERR:S_ERR + len(LOAD_GRID)]
+        k = int(state[i, S_STEP])
+        if k > 0 and (q.contact_force[i] > 0.0 or state[i, S_PREV_OBS + _FORCE] > 0.0):
+            prev = self.view(state[i, S_PREV_OBS:S_PLAN])
+            obs = q.raw[i, _PRED]
+            for j, m in enumerate(self.mass_grid):
+                row, _ = self.model_row(prev, 0, k - 1, m)
+                C.row_step(row, float(state[i, S_PREV_A]))
+                pred = row[C.O_OBS + _PRED]
+                err[j] += float(np.sum((pred - obs) ** 2))
+            self.stats["model_steps"] += len(self.mass_grid)
+        if not np.any(err > 0.0):
+            return self.model_mass
+        return self.mass_grid[int(np.argmin(err))]
+
+    def predict_actions(self, q, state):
+        pl = self.plant
+        if int(q.nbodies[0]) != self.nbodies:
+            raise ValueError(f"mpc: the observed hanger has {int(q.nbodies[0])} bodies, the model's parameter "
+                             f"set {self.nbodies}")
+        a = np.full(q.n, float(damper_actions(self.d_passive, pl.d_min, pl.d_max)))
+        dt = self.core.control_dt
+        L = pl.trumpet_length
+        for i in range(q.n):
+            pos = q.position[i]
+            if pos < state[i, S_POS] - 1e-9:        # the sheave went back: a new episode (autoreset)
+                state[i] = self.initial_state(1)[0]
+            state[i, S_POS] = pos
+            k = int(state[i, S_STEP])
+            k0 = int(state[i, S_PLAN0])
+            to_mouth = -pos * L / max(q.speed[i] * dt, 1e-12)    # control steps until the mouth
+            mass = self.estimate(q, i, state) if self.auto else None
+            if pos < 1.0 and to_mouth <= self.settings["lead"] and (k0 < 0 or k - k0 >= self.settings["replan"]):
+                since = k - k0
+                tail = state[i, S_PLAN + since:] if 0 <= k0 and since < MAX_PLAN else None
+                plan, _ = self.best_plan(q, i, k, tail, mass)
+                m = min(len(plan), MAX_PLAN)
+                state[i, S_PLAN:S_PLAN + m] = plan[:m]
+                state[i, S_PLAN + m:] = plan[m - 1]
+                state[i, S_PLAN0] = k0 = k
+            if k0 >= 0:
+                a[i] = state[i, S_PLAN + min(k - k0, MAX_PLAN - 1)]
+            state[i, S_STEP] = k + 1
+            state[i, S_PREV_A] = np.float32(a[i])
+            state[i, S_PREV_OBS:S_PLAN] = q.raw[i]
+        self.stats["control_steps"] += q.n
+        return a, state
