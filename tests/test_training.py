@@ -46,8 +46,8 @@ def ppo_run(tmp_path_factory):
 
 
 def test_cli_run_folder(ppo_run):
-    for f in ("config.yml", "args.json", "model.zip", "vecnormalize.pkl", "best/model.zip",
-              "best/vecnormalize.pkl", "evaluations.csv", "evaluations.npz", "monitor.csv", "status.json",
+    for f in ("config.yml", "args.json", "model.zip", "vecnormalize.json", "best/model.zip",
+              "best/vecnormalize.json", "evaluations.csv", "evaluations.npz", "monitor.csv", "status.json",
               "checkpoints/latest"):
         assert (ppo_run / f).is_file(), f
     assert list((ppo_run / "tb").rglob("events.out.tfevents*"))
@@ -71,15 +71,16 @@ def test_save_load_identical_actions(ppo_run):
     obs = env.reset()
     for _ in range(30):
         obs, *_ = env.step(np.random.default_rng(0).uniform(-1, 1, (4, 1)))
-    vn = pickle.loads((ppo_run / "vecnormalize.pkl").read_bytes())
-    model = PPO.load(ppo_run / "model.zip", device="cpu")
-    a_ref, _ = model.predict(vn.normalize_obs(obs), deterministic=True)
+    from terminal_entry.agents.model_files import read_statistics
+    vn = read_statistics(ppo_run / "vecnormalize.json")
+    model = PPO.load(ppo_run / "model.zip", device="cpu")    # SB3's own loader (our file): the reference
+    a_ref, _ = model.predict(vn.normalize(obs), deterministic=True)
     agent = make_agent(f"sb3:{ppo_run / 'model.zip'}", env)
     a, _ = agent.predict(obs, deterministic=True)
     np.testing.assert_array_equal(np.clip(a_ref, -1, 1), a)
     # a second save / load round trip of the model changes nothing
     model.save(ppo_run / "copy" / "model.zip")
-    shutil.copy(ppo_run / "vecnormalize.pkl", ppo_run / "copy" / "vecnormalize.pkl")
+    shutil.copy(ppo_run / "vecnormalize.json", ppo_run / "copy" / "vecnormalize.json")
     a2, _ = make_agent(f"sb3:{ppo_run / 'copy' / 'model.zip'}", env).predict(obs)
     np.testing.assert_array_equal(a, a2)
 
@@ -143,7 +144,8 @@ def test_resume_after_sigkill(tmp_path):
     # every file intact: loads, no temporary left behind
     from stable_baselines3 import PPO
     assert PPO.load(out / "model.zip", device="cpu").num_timesteps == status["num_timesteps"]
-    pickle.loads((out / "vecnormalize.pkl").read_bytes())
+    from terminal_entry.agents.model_files import read_statistics
+    read_statistics(out / "vecnormalize.json")
     for ck in T.list_checkpoints(out):
         pickle.loads((ck / "state.pkl").read_bytes())
         PPO.load(ck / "model.zip", device="cpu")
@@ -162,6 +164,13 @@ def test_rl_zoo3_entry_point(tmp_path):
     run = tmp_path / "sac" / "TerminalEntry-v0_1"
     assert (run / "TerminalEntry-v0.zip").is_file()
     assert (run / "TerminalEntry-v0" / "vecnormalize.pkl").is_file()
+    # evaluate finds Zoo's statistics (parsed, not unpickled) and says which it used
+    r = subprocess.run([EXE, "evaluate", f"sb3:{run / 'TerminalEntry-v0.zip'}", "--suite", "validation",
+                        "--episodes", "2", "--no-reference", "--workers", "1", "--out", str(tmp_path / "ev")],
+                       env=_env(), capture_output=True, text=True, timeout=180)
+    assert r.returncode == 0, r.stderr
+    summary = json.loads((tmp_path / "ev" / "summary.json").read_text())
+    assert summary["statistics"] == str(run / "TerminalEntry-v0" / "vecnormalize.pkl")
 
 
 def test_two_tuning_workers_share_a_study(tmp_path):

@@ -49,6 +49,7 @@ import multiprocessing
 import os
 import pickle
 import re
+import sys
 import time
 import zipfile
 from concurrent.futures import ProcessPoolExecutor
@@ -652,7 +653,8 @@ def evaluate(spec, suite: str = "test", episodes: int | None = None, workers: in
     env_kwargs = dict(env_kwargs or {})
     entries = suite_entries(suite, episodes, env_kwargs)
     env = make_env(env_kwargs)
-    load_agent(spec, env)                       # bad input: refused before anything runs
+    ctrl = load_agent(spec, env)                # bad input: refused before anything runs
+    statistics = _statistics_of(spec, ctrl)
     if compare and spec != reference:
         try:
             load_agent(reference, env)
@@ -677,6 +679,8 @@ def evaluate(spec, suite: str = "test", episodes: int | None = None, workers: in
     summary = {"agent": agent_label(spec), "suite": suite, "seed": int(seed), "workers": ev.workers,
                "env_kwargs": json.loads(json.dumps(env_kwargs, default=str)),
                "wall_time_s": wall, **summarize(rows, ref, reference)}
+    if statistics is not False:
+        summary["statistics"] = statistics
     if compare:
         summary["reference_from_cache"] = cached
     if out is not None:
@@ -684,6 +688,21 @@ def evaluate(spec, suite: str = "test", episodes: int | None = None, workers: in
         atomic_write_text(out / "episodes.csv", episodes_csv(rows))
         atomic_write_text(out / "summary.json", _json_text(summary))
     return {"rows": rows, "reference_rows": ref, "summary": summary, "out": out}
+
+
+def _statistics_of(spec, ctrl):
+    """An sb3 model's normalization statistics file (None: none found, said
+    on stderr: the policy then sees raw observations); False: not a model."""
+    if not (isinstance(spec, str) and spec.strip().lower().startswith("sb3:")):
+        return False
+    from terminal_entry.agents.policy import normalization_candidates
+    path = ctrl.params().get("statistics")
+    if path is None:
+        model = Path(spec.strip()[4:])
+        print(f"warning: {spec.strip()}: no normalization statistics (looked for "
+              f"{', '.join(p.name if p.parent == model.parent else str(p) for p in normalization_candidates(model))}); "
+              "the policy sees raw observations", file=sys.stderr)
+    return path
 
 
 def summary_text(summary: Mapping) -> str:

@@ -11,9 +11,9 @@ file                        what
 ``args.json``               the arguments of the run (algorithm, seed, total
                             timesteps, evaluation and checkpoint settings)
 ``model.zip``               the final model (SB3 format)
-``vecnormalize.pkl``        its normalization statistics (SB3 ``VecNormalize``)
+``vecnormalize.json``       its normalization statistics (``VecNormalize``'s, as JSON)
 ``best/model.zip``          the best model on the validation suite, with its
-``best/vecnormalize.pkl``   statistics (``sb3:RUN/best/model.zip`` loads it)
+``best/vecnormalize.json``  statistics (``sb3:RUN/best/model.zip`` loads it)
 ``evaluations.csv/.npz``    the evaluations (timesteps, per-episode returns)
 ``monitor.csv``             training episodes (SB3 monitor format)
 ``checkpoints/ckpt_N/``     checkpoints (the last ``keep`` ones), see below
@@ -25,7 +25,7 @@ Resume. A checkpoint is taken at the start of a rollout (after the previous
 update, before the next transition), the one point where the whole state of
 the learner is on hand: ``model.zip`` (weights, optimizers, ``num_timesteps``,
 the last observation, the episode-info buffer, action noise), the replay
-buffer (off-policy), ``vecnormalize.pkl`` plus the running return of
+buffer (off-policy), ``vecnormalize.json`` plus the running return of
 ``VecNormalize``, the native vector environment itself (pickled: every row's
 state mid-episode and its scenario generator), the monitor's per-row
 accumulators and the byte length of ``monitor.csv`` at that moment, the
@@ -84,7 +84,9 @@ def _model_bytes(model) -> bytes:
 
 
 def _vecnormalize_bytes(vecnorm) -> bytes:
-    return pickle.dumps(vecnorm)
+    """``vecnormalize.json``: the statistics as data (loading them runs nothing)."""
+    from terminal_entry.agents.model_files import Statistics
+    return Statistics.of(vecnorm).to_json().encode()
 
 
 def _fsync_dir(path) -> None:
@@ -440,12 +442,12 @@ def write_evaluations(run_dir: Path, evaluations) -> None:
 
 
 def save_model_files(folder: Path, model, vecnorm) -> None:
-    """``folder/model.zip`` and ``folder/vecnormalize.pkl``, each atomically
+    """``folder/model.zip`` and ``folder/vecnormalize.json``, each atomically
     (the statistics first, so a model never sits beside older statistics...
     except between the two renames)."""
     folder = Path(folder)
     if vecnorm is not None:
-        atomic_write_bytes(folder / "vecnormalize.pkl", _vecnormalize_bytes(vecnorm))
+        atomic_write_bytes(folder / "vecnormalize.json", _vecnormalize_bytes(vecnorm))
     atomic_write_bytes(folder / "model.zip", _model_bytes(model))
 
 
@@ -498,7 +500,7 @@ def save_checkpoint(run_dir: Path, model, env, callback_state: Mapping, keep: in
         }
         _write_fsync(tmp / "model.zip", _model_bytes(model))
         if vecnorm is not None:
-            _write_fsync(tmp / "vecnormalize.pkl", _vecnormalize_bytes(vecnorm))
+            _write_fsync(tmp / "vecnormalize.json", _vecnormalize_bytes(vecnorm))
         if getattr(model, "replay_buffer", None) is not None:
             _write_fsync(tmp / "replay_buffer.pkl", pickle.dumps(model.replay_buffer, protocol=pickle.HIGHEST_PROTOCOL))
         _write_fsync(tmp / "state.pkl", pickle.dumps(state, protocol=pickle.HIGHEST_PROTOCOL))
@@ -742,7 +744,7 @@ def export_model(run_dir, dest, checkpoint: str = "final") -> Path:
     if not (src / "model.zip").is_file():
         raise ScenarioError("run", f"{str(run_dir)!r} has no {checkpoint} model")
     dest.mkdir(parents=True, exist_ok=True)
-    for name in ("model.zip", "vecnormalize.pkl"):
+    for name in ("model.zip", "vecnormalize.json"):
         if (src / name).is_file():
             atomic_write_bytes(dest / name, (src / name).read_bytes())
     for name in ("config.yml", "evaluations.csv"):

@@ -3,7 +3,7 @@
 Hyperparameters come from an RL Baselines3 Zoo file keyed by the environment id
 (default configs/ALGO.yml); --timesteps and --n-envs override its n_timesteps
 and n_envs. The run goes to runs/ALGO/TerminalEntry-v0_SEED/ (or --out DIR):
-config.yml (resolved), args.json, model.zip + vecnormalize.pkl, best/ (best
+config.yml (resolved), args.json, model.zip + vecnormalize.json, best/ (best
 on the validation suite), evaluations.csv/.npz, monitor.csv, checkpoints/,
 tb/ (TensorBoard), status.json. Evaluations run deterministically on the
 validation suite's entries (reset options; never the test suite).
