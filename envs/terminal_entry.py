@@ -12,12 +12,23 @@ from .physics import layout as Lo
 from .physics.run import SimulationError, state_text
 
 
+def real_actions(action, name: str = "action") -> np.ndarray:
+    """``action`` as an array of real numbers; a complex, string or object
+    action raises ``ValueError`` naming ``name`` (NumPy would drop the
+    imaginary part with a warning, or fail without saying what)."""
+    arr = action if type(action) is np.ndarray else np.asarray(action)
+    if arr.dtype.kind not in "iuf":
+        raise ValueError(f"{name}: expected real numbers, got {arr.dtype} values "
+                         f"{np.array2string(arr.reshape(-1)[:4], threshold=4)[:80]}")
+    return arr
+
+
 def action_value(action) -> float:
     """The action as a float; NaN / infinite / wrongly shaped -> ValueError."""
-    if type(action) is np.ndarray and action.shape == (1,):
+    if type(action) is np.ndarray and action.shape == (1,) and action.dtype.kind == "f":
         a = float(action[0])
     else:
-        arr = np.asarray(action, dtype=np.float64)
+        arr = np.asarray(real_actions(action), dtype=np.float64)
         if arr.size != 1:
             raise ValueError(f"action: expected one value (shape (1,)), got shape {arr.shape}")
         a = float(arr.reshape(-1)[0])

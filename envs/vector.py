@@ -24,6 +24,7 @@ Autoreset follows Gymnasium 1.x (``gymnasium.vector.AutoresetMode``):
 """
 from __future__ import annotations
 
+import copy
 from typing import Any
 
 import numpy as np
@@ -33,6 +34,8 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from . import core as C
+from .physics.params import ScenarioError
+from .terminal_entry import real_actions
 from .physics.run import SimulationError, state_text
 
 PARALLEL_MIN_ROWS = 64   # narrower batches step on one thread (thread start-up costs more)
@@ -129,18 +132,30 @@ class TerminalEntryVectorEnv(VectorEnv):
         return self._rngs[row]
 
     # ------------------------------------------------------------ rows
-    def _reset_rows(self, rows, options=None, per_row=None):
+    def _plan_rows(self, rows, options=None, per_row=None, rngs=None):
+        """Each row's generator (a copy: nothing is advanced yet), scenario
+        and initial state; raises before any row is touched."""
         core = self.core
+        rngs = self._rngs if rngs is None else rngs
+        plan = []
         for r in rows:
-            if self._rngs[r] is None:
-                self._rngs[r], _ = seeding.np_random()
-            drawn = core.draw(self._rngs[r])
+            rng = copy.deepcopy(rngs[r]) if rngs[r] is not None else seeding.np_random()[0]
+            drawn = core.draw(rng)
             opts = options
             if per_row is not None and per_row[r]:
                 opts = {**(options or {}), **per_row[r]}
-            s = core.scenario(drawn, opts)
+            try:
+                s = core.scenario(drawn, opts)
+                plan.append((r, rng, s, core.entry(s)))
+            except ScenarioError as e:
+                raise ScenarioError(e.key, f"{e.reason} (row {r}; no row was reset)") from None
+        return plan
+
+    def _reset_rows(self, rows, options=None, per_row=None, rngs=None):
+        core = self.core
+        for r, rng, s, (p, y0, aux) in self._plan_rows(rows, options, per_row, rngs):
+            self._rngs[r] = rng
             self.scenarios[r] = s
-            p, y0, aux = core.entry(s)
             self._P[r] = p
             self._Y[r] = y0
             self._AUX[r] = aux
@@ -180,11 +195,12 @@ class TerminalEntryVectorEnv(VectorEnv):
             seeds = list(seed)
             if len(seeds) != n:
                 raise ValueError(f"seed: a list of seeds must have num_envs = {n} entries, got {len(seeds)}")
+        rngs = list(self._rngs)     # committed only if every row's options are valid
         for r in range(n):
-            if mask[r] and (seeds[r] is not None or self._rngs[r] is None):
-                self._rngs[r], _ = seeding.np_random(seeds[r])
+            if mask[r] and (seeds[r] is not None or rngs[r] is None):
+                rngs[r], _ = seeding.np_random(seeds[r])
         rows = np.flatnonzero(mask)
-        self._reset_rows(rows, options, per_row)
+        self._reset_rows(rows, options, per_row, rngs)
         self._started = True
         self._autoreset[mask] = False
         if self.render_mode is not None:
@@ -199,7 +215,7 @@ class TerminalEntryVectorEnv(VectorEnv):
         if not self._started:
             raise RuntimeError("call reset() before step()")
         n = self.num_envs
-        a = np.asarray(actions, dtype=np.float64)
+        a = np.asarray(real_actions(actions, "actions"), dtype=np.float64)
         if a.shape == (n,):
             a = a.reshape(n, 1)
         if a.shape != (n, 1):

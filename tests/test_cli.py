@@ -154,7 +154,7 @@ def test_console_script_bad_input(tmp_path):
                        capture_output=True, text=True, timeout=120)
     assert p.returncode == 2
     assert p.stderr.strip().splitlines() == [
-        "terminal-entry simulate: error: vehicle.bodies.1.masses.0.mass: must be > 0, got -1"]
+        "terminal-entry simulate: error: vehicle.bodies.1.masses.0.mass: must be in [1, 20000] kg, got -1"]
     assert p.stdout == "" and not out.exists()
 
 

@@ -156,10 +156,10 @@ def test_mouth_check_either_side(v1):
 
 
 def test_step_too_coarse_for_a_stiff_joint_is_refused(v1):
-    """A step far too large for a very stiff hanger joint is refused before
-    anything runs, naming numerics.dt."""
+    """A step far too large for a very stiffly damped hanger joint (the top of
+    its admissible range) is refused before anything runs, naming numerics.dt."""
     with pytest.raises(ScenarioError, match="numerics.dt") as e:
-        v1.replace({"vehicle.joints.0.stiffness": 1e10, "numerics.dt": 1e-3})
+        v1.replace({"vehicle.joints.0.damping": 1e7, "numerics.dt": 1e-3})
     assert "hanger chain" in str(e.value)
 
 

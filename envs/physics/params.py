@@ -10,12 +10,15 @@ enters, and every error names the offending dotted key.
 from __future__ import annotations
 
 import copy
-import re
 import math
+import numbers
+import re
+import reprlib
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Mapping
 
+import numpy as np
 import yaml
 
 from .layout import MAX_STATIONS
@@ -25,6 +28,13 @@ PARAMETER_SETS = ("reference", "chair", "gondola", "gondola_double")
 HANGERS = {"rigid": 1, "articulated": 2, "double_articulated": 3}
 PROFILE_SHAPES = ("polyline", "spline")
 CONTACT_MODELS = ("compliant", "rigid")
+MAX_LIST = 64                 # values of one list key (stations are bounded tighter by layout)
+MAX_OUTPUT_ROWS = 1_000_000   # rows of one run's output (t_end / output.dt)
+# input files: a scenario is ~1 kB and a few levels deep; these only stop abuse
+MAX_FILE_BYTES = 1 << 20
+MAX_DEPTH = 32                # nesting of mappings / lists
+MAX_ALIASES = 100             # YAML aliases (*name) in one document
+MAX_NODES = 100_000           # values in one input, aliases counted as often as they are used
 
 # Solver settings (the `numerics` mapping; MODEL.md leaves them to the project).
 NUMERICS_DEFAULTS = {
@@ -37,7 +47,25 @@ NUMERICS_DEFAULTS = {
 
 class _Loader(yaml.SafeLoader):
     """SafeLoader reading floats as YAML 1.2 does (``2e6`` and ``2.0e6`` are
-    numbers, not the strings PyYAML's YAML 1.1 rules make of them)."""
+    numbers, not the strings PyYAML's YAML 1.1 rules make of them), with at
+    most MAX_ALIASES aliases and MAX_DEPTH levels (the composer recurses; an
+    alias bomb expands only when walked, so it is stopped at its aliases)."""
+
+    def compose_node(self, parent, index):
+        event = self.peek_event()
+        if isinstance(event, yaml.AliasEvent):
+            self._aliases = getattr(self, "_aliases", 0) + 1
+            if self._aliases > MAX_ALIASES:
+                raise yaml.composer.ComposerError(None, None, f"more than {MAX_ALIASES} aliases",
+                                                  event.start_mark)
+        self._depth = getattr(self, "_depth", 0) + 1
+        try:
+            if self._depth > MAX_DEPTH:
+                raise yaml.composer.ComposerError(None, None, f"nested deeper than {MAX_DEPTH} levels",
+                                                  event.start_mark)
+            return super().compose_node(parent, index)
+        finally:
+            self._depth -= 1
 
 
 _Loader.yaml_implicit_resolvers = {k: list(v) for k, v in yaml.SafeLoader.yaml_implicit_resolvers.items()}
@@ -55,6 +83,9 @@ def _mapping_no_duplicates(loader, node, deep=False):
     seen = set()
     for key_node, _ in node.value:
         key = loader.construct_object(key_node, deep=deep)
+        if not isinstance(key, (str, int, float, bool, type(None))):
+            raise yaml.constructor.ConstructorError(
+                None, None, f"a key must be a plain scalar, got a {type(key).__name__}", key_node.start_mark)
         if key in seen:
             raise yaml.constructor.ConstructorError(
                 None, None, f"duplicate key {key!r}", key_node.start_mark)
@@ -83,12 +114,38 @@ class ScenarioError(ValueError):
 # entries of that schema.
 
 def _num(key, v):
-    if isinstance(v, bool) or not isinstance(v, (int, float)):
-        raise ScenarioError(key, f"expected a number, got {v!r}")
-    v = float(v)
+    # numbers.Real takes NumPy scalars (np.float32, np.int64) as the Python ones
+    if isinstance(v, (bool, np.bool_)) or not isinstance(v, numbers.Real):
+        raise ScenarioError(key, f"expected a number, got {_short(v)}")
+    try:
+        v = float(v)
+    except OverflowError:
+        raise ScenarioError(key, f"{_short(v)} is too large for a number") from None
     if not math.isfinite(v):
         raise ScenarioError(key, f"must be finite, got {v!r}")
     return v
+
+
+_REPR = reprlib.Repr()
+_REPR.maxlevel, _REPR.maxlist, _REPR.maxtuple, _REPR.maxdict = 2, 6, 6, 4
+_REPR.maxstring, _REPR.maxother, _REPR.maxlong = 60, 60, 40
+
+
+def _short(v) -> str:
+    """A bounded repr for messages (never walks a whole aliased structure)."""
+    return _REPR.repr(v)
+
+
+def _between(lo: float, hi: float, unit: str = "", low_open: bool = False):
+    """A number in [lo, hi] (``low_open``: (lo, hi]); the admissible ranges
+    of docs/model.md, "Admissible ranges"."""
+    def check(key, v):
+        v = _num(key, v)
+        if not (lo < v if low_open else lo <= v) or not v <= hi:
+            u = f" {unit}" if unit else ""
+            raise ScenarioError(key, f"must be in {'(' if low_open else '['}{lo:g}, {hi:g}]{u}, got {v:g}")
+        return v
+    return check
 
 
 def _positive(key, v):
@@ -115,53 +172,65 @@ def _unit(key, v):
 def _choice(options):
     def check(key, v):
         if v not in options:
-            raise ScenarioError(key, f"unknown value {v!r}; expected one of {', '.join(options)}")
+            raise ScenarioError(key, f"unknown value {_short(v)}; expected one of {', '.join(options)}")
         return v
     return check
 
 
 def _numlist(item):
     def check(key, v):
+        if isinstance(v, np.ndarray) and v.ndim == 1:
+            v = list(v)
         if not isinstance(v, (list, tuple)) or len(v) == 0:
-            raise ScenarioError(key, f"expected a non-empty list of numbers, got {v!r}")
+            raise ScenarioError(key, f"expected a non-empty list of numbers, got {_short(v)}")
+        if len(v) > MAX_LIST:
+            raise ScenarioError(key, f"at most {MAX_LIST} values, got {len(v)}")
         return [item(f"{key}.{i}", x) for i, x in enumerate(v)]
     check.is_list = True  # a dotted key may index it (_schema_at)
     return check
 
 
-MASS = {"mass": _positive, "distance": _nonneg, "inertia": _nonneg}
-SPRING_DAMPER = {"stiffness": _nonneg, "damping": _nonneg}
+# Admissible ranges (docs/model.md, "Admissible ranges", gives the reason of each).
+LENGTH = _between(0.05, 20.0, "m")               # hanger bodies, levers
+MOMENT_STIFFNESS = _between(0.0, 1e7, "N m/rad")
+MOMENT_DAMPING = _between(0.0, 1e7, "N m s/rad")
+DAMPER = _between(0.0, 1e7, "N s/m")
+MASS = {"mass": _between(1.0, 20000.0, "kg"), "distance": _between(0.0, 20.0, "m"),
+        "inertia": _between(0.0, 1e5, "kg m^2")}
+SPRING_DAMPER = {"stiffness": MOMENT_STIFFNESS, "damping": MOMENT_DAMPING}
 SCHEMA = {
     "vehicle": {
         "hanger": _choice(tuple(HANGERS)),
-        "bodies": [{"length": _positive, "masses": [MASS]}],
+        "bodies": [{"length": LENGTH, "masses": [MASS]}],
         "joints": [SPRING_DAMPER],
         "rope_torsion": SPRING_DAMPER,
-        "sheave": {"distance": _num, "radius": _nonneg},
+        "sheave": {"distance": _between(-5.0, 5.0, "m"), "radius": _between(0.0, 0.5, "m")},
     },
     "trumpet": {
-        "inertia": _positive,
-        "spring": {"stiffness": _nonneg, "lever": _positive},
-        "damper": {"coefficient": _nonneg, "lever": _positive, "min": _nonneg, "max": _positive},
+        "inertia": _between(1.0, 1e5, "kg m^2"),
+        "spring": {"stiffness": _between(0.0, 1e7, "N/m"), "lever": LENGTH},
+        "damper": {"coefficient": DAMPER, "lever": LENGTH, "min": DAMPER,
+                   "max": _between(0.0, 1e7, "N s/m", low_open=True)},
         "profile": {
             "shape": _choice(PROFILE_SHAPES),
-            "stations": _numlist(_nonneg),
-            "half_width": _numlist(_num),
-            "half_width_left": _numlist(_num),
-            "half_width_right": _numlist(_num),
+            "stations": _numlist(_between(0.0, 20.0, "m")),
+            "half_width": _numlist(_between(-2.0, 2.0, "m")),
+            "half_width_left": _numlist(_between(-2.0, 2.0, "m")),
+            "half_width_right": _numlist(_between(-2.0, 2.0, "m")),
         },
-        "rail_length": _positive,
+        "rail_length": _between(0.01, 50.0, "m"),
     },
     "contact": {
         "model": _choice(CONTACT_MODELS),
-        "stiffness": _positive,
-        "damping": _nonneg,
+        "stiffness": _between(1e3, 1e10, "N/m"),
+        "damping": _between(0.0, 1e8, "N s/m"),
         "restitution": _unit,
     },
-    "speed": _positive,
-    "approach": _nonneg,
-    "swing": {"amplitude": _num, "phase": _num, "angles": _numlist(_num), "rates": _numlist(_num)},
-    "output": {"dt": _positive},
+    "speed": _between(0.1, 12.0, "m/s"),
+    "approach": _between(0.0, 50.0, "m"),
+    "swing": {"amplitude": _num, "phase": _between(-4 * math.pi, 4 * math.pi, "rad"),
+              "angles": _numlist(_num), "rates": _numlist(_between(-10.0, 10.0, "rad/s"))},
+    "output": {"dt": _between(1e-5, 1.0, "s")},
     "numerics": {"dt": _positive, "rtol": _positive, "atol": _positive, "plastic_speed": _nonneg},
 }
 # Keys of one group exclude the keys of the other: setting one drops the other.
@@ -176,14 +245,16 @@ def _check(schema, value, key):
         return schema(key, value)
     if isinstance(schema, list):
         if not isinstance(value, (list, tuple)):
-            raise ScenarioError(key, f"expected a list, got {value!r}")
+            raise ScenarioError(key, f"expected a list, got {_short(value)}")
+        if len(value) > MAX_LIST:
+            raise ScenarioError(key, f"at most {MAX_LIST} entries, got {len(value)}")
         return [_check(schema[0], v, f"{key}.{i}") for i, v in enumerate(value)]
     if not isinstance(value, Mapping):
-        raise ScenarioError(key, f"expected a mapping, got {value!r}")
+        raise ScenarioError(key, f"expected a mapping, got {_short(value)}")
     out = {}
     for k, v in value.items():
         sub = f"{key}.{k}" if key else str(k)
-        if k not in schema:
+        if not isinstance(k, str) or k not in schema:
             raise ScenarioError(sub, f"unknown key (known: {', '.join(schema)})")
         out[k] = _check(schema[k], v, sub)
     return out
@@ -236,10 +307,43 @@ def _validate(s):
     c = s["contact"]
     _require(c, ("model", "stiffness", "damping", "restitution"), "contact")
     _require(s["output"], ("dt",), "output")
+    _validate_run_size(s)
     num = {**NUMERICS_DEFAULTS, **s.get("numerics", {})}
     s["numerics"] = num
     _validate_step(s)
     _validate_swing(s)
+
+
+def _validate_run_size(s):
+    """Bound the output before anything runs: t_end is bounded by the ranges
+    of speed, approach, profile and rail; the rows by output.dt."""
+    t_end = (s["trumpet"]["rail_length"] + s["trumpet"]["profile"]["stations"][-1] + s["approach"]) / s["speed"]
+    dt = s["output"]["dt"]
+    rows = t_end / dt
+    if rows > MAX_OUTPUT_ROWS:
+        raise ScenarioError("output.dt", f"{dt:g} s over the {t_end:.4g} s run gives {rows:.3g} output rows "
+                            f"(limit {MAX_OUTPUT_ROWS:g}); raise output.dt to at least {t_end / MAX_OUTPUT_ROWS:.3g} s "
+                            "(or shorten the run: speed, approach, trumpet.rail_length)")
+
+
+def check_nesting(value, key: str = "") -> None:
+    """Refuse an input nested deeper than MAX_DEPTH or holding more than
+    MAX_NODES values (walked without recursion, shared parts counted each time)."""
+    stack, nodes = [(value, 1)], 0
+    while stack:
+        v, depth = stack.pop()
+        nodes += 1
+        if nodes > MAX_NODES:
+            raise ScenarioError(key, f"more than {MAX_NODES} values")
+        if isinstance(v, Mapping):
+            children = list(v.values())
+        elif isinstance(v, (list, tuple)):
+            children = v
+        else:
+            continue
+        if depth >= MAX_DEPTH and children:
+            raise ScenarioError(key, f"nested deeper than {MAX_DEPTH} levels")
+        stack.extend((c, depth + 1) for c in children)
 
 
 def _validate_profile(p, radius):
@@ -453,7 +557,7 @@ def set_dotted(data: dict, key: str, value: Any) -> None:
             node = node[i]
         else:
             if not isinstance(node, dict):
-                raise ScenarioError(key, f"{where} is {node!r}, not a mapping")
+                raise ScenarioError(key, f"{where} is {_short(node)}, not a mapping")
             if p not in node:
                 nxt = parts[depth + 1]
                 if nxt.lstrip("-").isdigit():  # no list there, so no index to set
@@ -462,7 +566,7 @@ def set_dotted(data: dict, key: str, value: Any) -> None:
             node = node[p]
     last = parts[-1]
     if not isinstance(node, (dict, list)):
-        raise ScenarioError(key, f"{'.'.join(parts[:-1])} is {node!r}, not a mapping or list")
+        raise ScenarioError(key, f"{'.'.join(parts[:-1])} is {_short(node)}, not a mapping or list")
     if isinstance(node, list):
         i = int(last)
         if not 0 <= i < len(node):
@@ -485,9 +589,11 @@ def set_dotted(data: dict, key: str, value: Any) -> None:
 def parse_value(text: str) -> Any:
     """A ``--set`` value: YAML scalars and flow lists (``6``, ``spline``, ``[0, 1.5]``)."""
     try:
-        return yaml_load(text)
+        value = yaml_load(text)
     except yaml.YAMLError as e:
-        raise ScenarioError("", f"cannot parse value {text!r}: {e}") from None
+        raise ScenarioError("", f"cannot parse value {_short(text)}: {getattr(e, 'problem', None) or e}") from None
+    check_nesting(value)
+    return value
 
 
 # --------------------------------------------------------------------------
@@ -502,6 +608,7 @@ class Scenario:
     def replace(self, overrides: Mapping[str, Any] | None = None) -> "Scenario":
         """A new scenario with dotted-key overrides applied and re-validated."""
         data = copy.deepcopy(self.data)
+        check_nesting(overrides or {})
         for k, v in (overrides or {}).items():
             set_dotted(data, k, v)
         return _finish(data)
@@ -537,21 +644,37 @@ def _finish(data: dict) -> Scenario:
 
 
 def read_yaml(path) -> dict:
+    """A scenario file: at most MAX_FILE_BYTES of UTF-8 YAML, one mapping,
+    within the loader's alias and depth limits; every failure one line."""
     path = Path(path)
+    if path.exists() and not path.is_file():   # a FIFO would block the open, /dev/zero never end
+        raise ScenarioError("", f"scenario file {str(path)!r} is not a regular file")
     try:
-        text = path.read_text()
+        with open(path, "rb") as f:
+            raw = f.read(MAX_FILE_BYTES + 1)
     except OSError as e:
         raise ScenarioError("", f"cannot read scenario file {str(path)!r}: {e.strerror}") from None
+    if len(raw) > MAX_FILE_BYTES:
+        raise ScenarioError("", f"{path.name}: larger than {MAX_FILE_BYTES} bytes (a scenario is a few kB)")
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as e:
+        raise ScenarioError("", f"{path.name}: not UTF-8 text (byte {e.start})") from None
     try:
         data = yaml_load(text)
     except yaml.YAMLError as e:
         mark = getattr(e, "problem_mark", None)
         where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
-        raise ScenarioError("", f"{path.name}: malformed YAML{where}: {getattr(e, 'problem', e)}") from None
+        problem = getattr(e, "problem", None) or str(e)
+        raise ScenarioError("", f"{path.name}: malformed YAML{where}: {problem}") from None
     if data is None:
         data = {}
     if not isinstance(data, Mapping):
         raise ScenarioError("", f"{path.name}: a scenario must be a YAML mapping, got {type(data).__name__}")
+    try:
+        check_nesting(data)
+    except ScenarioError as e:
+        raise ScenarioError("", f"{path.name}: {e.reason}") from None
     return data
 
 
@@ -575,6 +698,7 @@ def load_scenario(source=None, overrides: Mapping[str, Any] | None = None) -> Sc
     if source is None or source == "reference":
         user = {}
     elif isinstance(source, Mapping):
+        check_nesting(source)
         user = copy.deepcopy(dict(source))
     elif isinstance(source, str) and source in PARAMETER_SETS:
         user = parameter_set(source)
@@ -591,6 +715,7 @@ def load_scenario(source=None, overrides: Mapping[str, Any] | None = None) -> Sc
         raise ScenarioError("swing", "give either amplitude/phase or angles/rates, not both")
     merged = _merge(base, user)
     _drop_excluded(merged, user)
+    check_nesting(overrides or {})
     for k, v in (overrides or {}).items():
         set_dotted(merged, k, v)
     return _finish(merged)
