@@ -649,7 +649,6 @@ def evaluate(spec, suite: str = "test", episodes: int | None = None, workers: in
     ``spec`` is it) for the paired difference, cached in ``out/reference``;
     ``reference``: another spec to compare with (e.g. ``best-passive:3000``).
     """
-    from terminal_entry.envs.physics.run import atomic_write_text
     env_kwargs = dict(env_kwargs or {})
     entries = suite_entries(suite, episodes, env_kwargs)
     env = make_env(env_kwargs)
@@ -684,9 +683,10 @@ def evaluate(spec, suite: str = "test", episodes: int | None = None, workers: in
     if compare:
         summary["reference_from_cache"] = cached
     if out is not None:
+        from terminal_entry.envs.physics.run import atomic_write_many
         out = Path(out)
-        atomic_write_text(out / "episodes.csv", episodes_csv(rows))
-        atomic_write_text(out / "summary.json", _json_text(summary))
+        atomic_write_many({out / "episodes.csv": episodes_csv(rows).encode(),     # both or neither
+                           out / "summary.json": _json_text(summary).encode()})
     return {"rows": rows, "reference_rows": ref, "summary": summary, "out": out}
 
 

@@ -7,8 +7,10 @@ are the MODEL.md CSV columns, followed by per-side extras.
 """
 from __future__ import annotations
 
+import errno
 import math
 import os
+import stat
 import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -47,8 +49,11 @@ class RunResult:
     def __len__(self):
         return len(self.columns["t"])
 
+    def csv_bytes(self) -> bytes:
+        return csv_bytes(self.columns, COLUMNS + EXTRA_COLUMNS, self.scenario.nbodies)
+
     def to_csv(self, path) -> None:
-        write_csv(path, self.columns, COLUMNS + EXTRA_COLUMNS, self.scenario.nbodies)
+        atomic_write_bytes(path, self.csv_bytes())
 
 
 def _fmt(v):
@@ -59,37 +64,70 @@ _UMASK = os.umask(0o022)
 os.umask(_UMASK)
 
 
+def check_regular_target(path) -> None:
+    """An output must be a regular file or a new path: the rename would
+    replace a symlink, FIFO or device node by a regular file (as root,
+    ``/dev/full`` itself), and a directory cannot be replaced."""
+    try:
+        st = os.lstat(path)
+    except FileNotFoundError:
+        return
+    if not stat.S_ISREG(st.st_mode):
+        kind = ("a symbolic link" if stat.S_ISLNK(st.st_mode) else "a directory" if stat.S_ISDIR(st.st_mode)
+                else "a FIFO" if stat.S_ISFIFO(st.st_mode) else "a device or special file")
+        raise OSError(errno.EEXIST, f"{kind}, not a regular file; name a regular file or a new path", str(path))
+
+
+def atomic_write_many(files) -> None:
+    """Write several files all or none: each to a temporary file in its
+    folder, fsynced; only when every one is written whole are they renamed
+    into place (a kill or a full disk before that leaves every old file).
+    ``files``: a mapping path -> bytes."""
+    items = [(Path(p), data) for p, data in dict(files).items()]
+    for path, _ in items:
+        check_regular_target(path)
+    tmps = []
+    try:
+        for path, data in items:
+            path.parent.mkdir(parents=True, exist_ok=True)
+            fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+            tmps.append(tmp)
+            with os.fdopen(fd, "wb") as f:
+                f.write(data)
+                f.flush()
+                os.fsync(f.fileno())
+            os.chmod(tmp, 0o666 & ~_UMASK)  # mkstemp makes 0600; give the usual mode
+        for (path, _), tmp in zip(items, tmps):
+            os.replace(tmp, path)
+    except BaseException:
+        for tmp in tmps:
+            if os.path.exists(tmp):
+                os.unlink(tmp)
+        raise
+
+
 def atomic_write_bytes(path, data: bytes) -> None:
     """Write a file whole or not at all: temporary file in the same folder,
     fsync, rename (a kill at any moment leaves the old file or the new one)."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(data)
-            f.flush()
-            os.fsync(f.fileno())
-        os.chmod(tmp, 0o666 & ~_UMASK)  # mkstemp makes 0600; give the usual mode
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+    atomic_write_many({path: data})
 
 
 def atomic_write_text(path, text: str) -> None:
     atomic_write_bytes(path, text.encode())
 
 
-def write_csv(path, columns: dict, names, nbodies: int) -> None:
+def csv_bytes(columns: dict, names, nbodies: int) -> bytes:
     empty = {f"{v}_{i}" for i in range(nbodies + 1, 4) for v in ("phi", "dphi")}
     names = [n for n in names if n in columns]
     lines = [",".join(names)]
     data = [columns[n] for n in names]
     for r in range(len(columns["t"])):
         lines.append(",".join("" if n in empty else _fmt(col[r]) for n, col in zip(names, data)))
-    atomic_write_text(path, "\n".join(lines) + "\n")
+    return ("\n".join(lines) + "\n").encode()
+
+
+def write_csv(path, columns: dict, names, nbodies: int) -> None:
+    atomic_write_bytes(path, csv_bytes(columns, names, nbodies))
 
 
 def output_times(s: Scenario) -> np.ndarray:

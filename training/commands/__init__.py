@@ -75,9 +75,14 @@ def check_output_dir(path, option: str) -> Path:
 
 
 def check_output_file(path, option: str) -> Path:
+    """A regular file or a new path in a writable folder (a symlink, FIFO,
+    device or directory is refused: the atomic rename would replace it)."""
+    from terminal_entry.envs.physics.run import check_regular_target
     path = Path(path)
-    if path.is_dir():
-        raise ScenarioError(option, f"{str(path)!r} is a directory, expected a file name")
+    try:
+        check_regular_target(path)
+    except OSError as e:
+        raise ScenarioError(option, f"{str(path)!r} is {e.strerror}") from None
     check_output_dir(path.absolute().parent, option)
     return path
 

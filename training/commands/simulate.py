@@ -45,7 +45,9 @@ def run(args) -> int:
     from terminal_entry.envs.physics.params import load_scenario
     from terminal_entry.envs.physics.run import simulate
 
-    from ..plots import atomic_write_bytes, entry_figure, figure_bytes, plot_format
+    from terminal_entry.envs.physics.run import atomic_write_many
+
+    from ..plots import entry_figure, figure_bytes, plot_format
 
     # everything that can be refused is refused before the run
     out = check_output_file(args.out, "--out")
@@ -56,16 +58,13 @@ def run(args) -> int:
     check_contact_available(scenario)
 
     result = simulate(scenario)
-    # render first: a chart that fails leaves no CSV behind either
-    chart = None
+    files = {out: result.csv_bytes()}
     if plot is not None:
         name = Path(args.scenario).stem if args.scenario else "reference"
         title = ", ".join(args.sets) or "terminal entry"
         title = title if len(title) <= 90 else title[:87] + "..."
-        chart = figure_bytes(entry_figure(result, name, title), plot_format(plot))
-    result.to_csv(out)
-    if chart is not None:
-        atomic_write_bytes(plot, chart)
+        files[plot] = figure_bytes(entry_figure(result, name, title), plot_format(plot))
+    atomic_write_many(files)      # the CSV and the chart together, or neither
 
     s = result.summary
     print(f"wrote {out} ({len(result)} rows, {s.get('n_contacts', 0)} trumpet contact(s), "
