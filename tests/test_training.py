@@ -154,6 +154,72 @@ def test_resume_after_sigkill(tmp_path):
     assert lines[0].startswith("#") and lines[1] == "r,l,t" and all(len(x.split(",")) == 3 for x in lines[2:])
 
 
+def _policy_weights(run):
+    import torch
+    from stable_baselines3.common.save_util import load_from_zip_file
+    return {k: v for k, v in load_from_zip_file(run / "model.zip")[1]["policy"].items() if torch.is_tensor(v)}
+
+
+@pytest.mark.parametrize("moment", ["before the first checkpoint", "at the first checkpoint",
+                                    "between checkpoints"])
+def test_kill_at_any_moment_resumes_to_identical_weights(tmp_path, moment):
+    """SIGKILL before the first checkpoint (the run restarts cleanly), as the
+    first one lands, and between two: --resume reaches the requested total
+    with the uninterrupted run's weights; status.json tracked the progress."""
+    import torch
+    assert EXE, "the terminal-entry console script is not installed (pip install -e .)"
+    args = ["--algo", "ppo", "--timesteps", "4096", "--n-envs", "4", "--seed", "3", "--eval-freq", "0",
+            "--checkpoint-freq", "2048", "--no-progress-bar"]
+    ref, out = tmp_path / "ref", tmp_path / "killed"
+    r = subprocess.run([EXE, "train", *args, "--out", str(ref)], env=_env(), capture_output=True, text=True,
+                       timeout=180)
+    assert r.returncode == 0, r.stderr
+    p = subprocess.Popen([EXE, "train", *args, "--out", str(out)], env=_env(), stdout=subprocess.DEVNULL,
+                         stderr=subprocess.PIPE)
+    ready = {"before the first checkpoint": lambda: (out / "status.json").is_file(),
+             "at the first checkpoint": lambda: (out / "checkpoints" / "latest").is_file(),
+             "between checkpoints": lambda: (out / "checkpoints" / "latest").is_file()}[moment]
+    t0 = time.time()
+    try:
+        while not ready():
+            assert p.poll() is None, p.stderr.read().decode()
+            assert time.time() - t0 < 120, f"never reached {moment}"
+            time.sleep(0.01)
+        if moment == "between checkpoints":
+            time.sleep(0.5)
+        ckpt_at_kill = T.latest_checkpoint(out)
+    finally:
+        p.send_signal(signal.SIGKILL)
+        p.wait()
+    if p.returncode != -signal.SIGKILL:
+        pytest.skip(f"the run finished before the kill ({moment}): a machine this fast cannot test it")
+    if moment == "before the first checkpoint":
+        assert ckpt_at_kill is None
+        assert json.loads((out / "status.json").read_text())["num_timesteps"] == 0
+    r = subprocess.run([EXE, "train", "--resume", str(out), "--no-progress-bar"], env=_env(),
+                       capture_output=True, text=True, timeout=180)
+    assert r.returncode == 0, r.stderr
+    status = json.loads((out / "status.json").read_text())
+    assert status["finished"] and status["num_timesteps"] == json.loads((ref / "status.json").read_text())["num_timesteps"]
+    a, b = _policy_weights(ref), _policy_weights(out)
+    assert a.keys() == b.keys() and all(torch.equal(a[k], b[k]) for k in a)
+    assert not _no_temp_files(out)
+
+
+def test_status_tracks_progress_while_running(tmp_path, monkeypatch):
+    """status.json is rewritten during learning (every few seconds and at each
+    checkpoint), not only at the start and the end."""
+    seen = []
+    real = T._status
+    monkeypatch.setattr(T, "_status", lambda run_dir, **kw: (seen.append(kw["num_timesteps"]), real(run_dir, **kw)))
+    cfg = T.resolve_config("ppo", T.load_config("ppo"), 4, 2048)
+    cfg["n_steps"] = 128
+    T.prepare_run("ppo", cfg, tmp_path / "r", 0, eval_freq=0, eval_episodes=None, checkpoint_freq=512)
+    T.train_run(tmp_path / "r", progress_bar=False, tensorboard=False)
+    assert seen[0] == 0 and seen[-1] == 2048
+    assert any(0 < n < 2048 for n in seen), seen
+
+
 def test_rl_zoo3_entry_point(tmp_path):
     pytest.importorskip("rl_zoo3")
     r = subprocess.run([sys.executable, "-m", "rl_zoo3.train", "--algo", "sac", "--env", "TerminalEntry-v0",

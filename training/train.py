@@ -376,8 +376,10 @@ class RunCallback(_callbacks_base()):
 
     def __init__(self, run_dir: Path, eval_freq: int, eval_episodes: int | None, checkpoint_freq: int,
                  keep: int = 2, env_kwargs: Mapping | None = None, state: Mapping | None = None,
-                 on_eval=None, verbose: int = 0):
+                 on_eval=None, status: Mapping | None = None, verbose: int = 0):
         super().__init__(verbose)
+        self.status = dict(status) if status is not None else None   # status.json while running
+        self._status_at = time.monotonic()
         self.run_dir = Path(run_dir)
         self.eval_freq, self.eval_episodes = int(eval_freq), eval_episodes
         self.checkpoint_freq, self.keep = int(checkpoint_freq), int(keep)
@@ -394,8 +396,19 @@ class RunCallback(_callbacks_base()):
         return {"next_eval": self.next_eval, "next_checkpoint": self.next_checkpoint,
                 "evaluations": copy.deepcopy(self.evaluations), "best": self.best}
 
+    STATUS_EVERY_S = 5.0
+
+    def write_status(self) -> None:
+        if self.status is not None:
+            self._status_at = time.monotonic()
+            last = latest_checkpoint(self.run_dir)
+            _status(self.run_dir, **self.status, num_timesteps=int(self.num_timesteps),
+                    last_checkpoint=last.name if last is not None else None)
+
     # -- evaluation
     def _on_step(self) -> bool:
+        if time.monotonic() - self._status_at > self.STATUS_EVERY_S:
+            self.write_status()
         if self.eval_freq > 0 and self.num_timesteps >= self.next_eval:
             while self.next_eval <= self.num_timesteps:
                 self.next_eval += self.eval_freq
@@ -426,6 +439,7 @@ class RunCallback(_callbacks_base()):
             while self.next_checkpoint <= self.num_timesteps:
                 self.next_checkpoint += self.checkpoint_freq
             save_checkpoint(self.run_dir, self.model, self.training_env, self.state(), self.keep)
+            self.write_status()
 
 
 def write_evaluations(run_dir: Path, evaluations) -> None:
@@ -673,6 +687,11 @@ def train_run(run_dir, resume: bool = False, total_timesteps: int | None = None,
     state = None
     if ckpt is not None:
         state = pickle.loads((ckpt / "state.pkl").read_bytes())
+    elif resume:  # killed before its first checkpoint: start again, cleanly (before the monitor opens its file)
+        for p in ("monitor.csv", "evaluations.csv", "evaluations.npz", "model.zip", "vecnormalize.json"):
+            (run_dir / p).unlink(missing_ok=True)
+        shutil.rmtree(run_dir / "tb", ignore_errors=True)
+        shutil.rmtree(run_dir / "best", ignore_errors=True)
     baseline = args.get("reward_baseline")
     env = make_training_env(cfg, int(args["seed"]), run_dir / "monitor.csv", env_kwargs, resume=state,
                             reward_baseline=baseline["action"] if baseline else None)
@@ -685,17 +704,14 @@ def train_run(run_dir, resume: bool = False, total_timesteps: int | None = None,
         _sb3_vecenv_of(env)._seeds = pickle.loads(state["sb3_vecenv"])._seeds
         _set_rng_state(model, state["rng"])
     else:
-        if resume:  # killed before its first checkpoint: start again, cleanly
-            for p in ("monitor.csv", "evaluations.csv", "evaluations.npz"):
-                (run_dir / p).unlink(missing_ok=True)
-            shutil.rmtree(run_dir / "tb", ignore_errors=True)
-            shutil.rmtree(run_dir / "best", ignore_errors=True)
         model = cls(cfg.get("policy", "MlpPolicy"), env, seed=int(args["seed"]), device="cpu",
                     tensorboard_log=tb, verbose=verbose, **algorithm_kwargs(algo, cfg))
         if args.get("init_action"):
             set_initial_action(model, args["init_action"]["action"])
     cb = RunCallback(run_dir, args["eval_freq"], args.get("eval_episodes"), args["checkpoint_freq"],
-                     env_kwargs=env_kwargs, state=state["callback"] if state else None, on_eval=on_eval)
+                     env_kwargs=env_kwargs, state=state["callback"] if state else None, on_eval=on_eval,
+                     status={"algo": algo, "total_timesteps": total, "finished": False,
+                             "resumed_from": ckpt.name if ckpt is not None else None})
     if state is not None and cb.evaluations:      # drop evaluations made after the checkpoint
         write_evaluations(run_dir, cb.evaluations)
     done = int(model.num_timesteps)
