@@ -142,7 +142,7 @@ def test_two_workers_share_one_study_and_the_report_is_complete(tmp_path):
                        capture_output=True, text=True, timeout=600)
     assert r.returncode == 0, r.stderr[-2000:]
     trials = _rows(out / "trials.csv")
-    assert len(trials) >= 16
+    assert len(trials) == 16                                  # exactly the requested trials
     workers = {t["worker"] for t in trials}
     assert len(workers) == 2, workers                         # both processes contributed
     # one front over the union of both workers' trials
@@ -169,6 +169,23 @@ def test_two_workers_share_one_study_and_the_report_is_complete(tmp_path):
     assert len(_rows(out / "sensitivity.csv")) == 4
     rigid = _rows(out / "rigid_check.csv")
     assert rigid and all(float(x["peak_rigid"]) > 0 for x in rigid if x["rigid_status"] == "ok")
+
+
+def test_two_searches_on_one_storage_end_with_exactly_the_trials_and_distinct_parameters(tmp_path):
+    """Two separate design commands, same seed, one new storage: together
+    exactly --trials trials, and no parameter set tried twice (each worker
+    seeds its sampler with its own slot)."""
+    out = tmp_path / "two"
+    cmd = _design_cmd(out, 8, "--map-points", "0", "--rigid-episodes", "0", "--compare", "none", "--seed", "0")
+    procs = [subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True) for _ in range(2)]
+    for p in procs:
+        _, err = p.communicate(timeout=600)
+        assert p.returncode == 0, err[-2000:]
+    study = _study(out)
+    assert len(study.trials) == 8, [t.state for t in study.trials]
+    params = [tuple(sorted(t.params.items())) for t in study.trials]
+    assert len(set(params)) == len(params)
+    assert study.user_attrs["worker_slots"] == 2
 
 
 def test_a_killed_search_resumes_from_its_storage(tmp_path):

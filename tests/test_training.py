@@ -253,7 +253,8 @@ def test_two_tuning_workers_share_a_study(tmp_path):
     study = optuna.load_study(study_name="t", storage=storage)
     finished = [t for t in study.trials if t.state in (optuna.trial.TrialState.COMPLETE,
                                                        optuna.trial.TrialState.PRUNED)]
-    assert len(finished) >= 8
+    assert len(finished) == len(study.trials) == 8      # exactly the requested trials, none over
+    assert study.user_attrs["worker_slots"] == 2        # two sampler seeds, seed + 0 and seed + 1
     workers = {t.user_attrs["worker"] for t in study.trials}
     assert len(workers) == 2, workers          # both processes ran trials of the one study
 

@@ -44,8 +44,6 @@ different ones.
 from __future__ import annotations
 
 import math
-import os
-import socket
 from dataclasses import dataclass, field
 from typing import Mapping, Sequence
 
@@ -281,39 +279,10 @@ def make_storage(url: str):
     return tune_storage(url)
 
 
-def _worker_id() -> str:
-    return f"{socket.gethostname()}:{os.getpid()}"
-
-
-def _alive(pid: int) -> bool:
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:
-        return True
-    return True
-
-
-def fail_stale_trials(study) -> int:
-    """Mark as failed the running trials of this machine whose process is gone
-    (a killed search); returns how many. Trials of other machines are left to
-    the storage's heartbeat (database URLs)."""
-    from optuna.trial import TrialState
-    host = socket.gethostname()
-    n = 0
-    for t in study.get_trials(deepcopy=False, states=(TrialState.RUNNING,)):
-        w = str(t.user_attrs.get("worker", ""))
-        h, _, pid = w.rpartition(":")
-        if h == host and pid.isdigit() and not _alive(int(pid)):
-            study._storage.set_trial_state_values(t._trial_id, TrialState.FAIL)
-            n += 1
-    return n
-
-
 def open_study(storage: str, name: str, settings: dict, objectives, seed: int = 0, population: int = 20,
                worker: int = 0):
-    """Create or load the study; refuses one started with other settings."""
+    """Create or load the study (its sampler seeded ``seed + worker``);
+    refuses one started with other settings."""
     import optuna
     optuna.logging.set_verbosity(optuna.logging.WARNING)
     st = make_storage(storage)
@@ -360,20 +329,22 @@ def run_worker(job: Mapping) -> None:
     """One search process: trials until the study holds ``job['trials']``
     finished ones. ``job`` is picklable (spawned workers)."""
     import optuna
-    from optuna.study import MaxTrialsCallback
-    from optuna.trial import TrialState
     from tqdm import tqdm
+
+    from .tune import claim_slot, run_trials
     space = DesignSpace(Scenario(job["base"]), tuple(Variable(**v) for v in job["variables"]))
     objectives = tuple(job["objectives"])
     study = open_study(job["storage"], job["study_name"], job["settings"], objectives, job["seed"],
-                       job["population"], job["worker"])
+                       job["population"])
+    slot = claim_slot(study, job["storage"])    # distinct seeds, also across separate commands
+    study = open_study(job["storage"], job["study_name"], job["settings"], objectives, job["seed"],
+                       job["population"], slot)
     entries = job["entries"]
     controller = job["controller"]
     from .evaluate import Evaluator
     ev = Evaluator(1, progress=False)
 
     def objective(trial):
-        trial.set_user_attr("worker", _worker_id())
         values = {v.key: v.suggest(trial) for v in space.variables}
         try:
             res = evaluate_design(space, values, entries, controller, ev)
@@ -392,15 +363,12 @@ def run_worker(job: Mapping) -> None:
     bar = tqdm(total=total, initial=min(finished_count(study), total), desc="design", unit="trial",
                disable=not job.get("progress", False), leave=False)
 
-    def tick(study_, trial_):
+    def tick(study_):
         bar.n = min(finished_count(study_), total)
         bar.refresh()
 
     try:
-        if finished_count(study) < total:
-            study.optimize(objective, callbacks=[MaxTrialsCallback(total, states=(TrialState.COMPLETE,
-                                                                                  TrialState.PRUNED)), tick],
-                           gc_after_trial=False)
+        run_trials(study, objective, total, job["storage"], after_trial=tick)
     finally:
         bar.close()
 
@@ -420,6 +388,7 @@ def run_search(job: Mapping, workers: int = 1):
     failed first."""
     study = open_study(job["storage"], job["study_name"], job["settings"], job["objectives"], job["seed"],
                        job["population"])
+    from .tune import fail_stale_trials
     fail_stale_trials(study)
     if workers == 1:
         run_worker(job)

@@ -17,10 +17,22 @@ A trial samples hyperparameters on top of ``configs/ALGO.yml``, trains for
 ``validation`` suite every ``eval_freq`` timesteps (reported to the pruner:
 median pruning after the first trials) and returns the last validation mean
 return. Each trial's run folder is ``runs/tune/STUDY/trial_N``.
+
+Exact counts (:func:`run_trials`): a worker asks for a trial only while the
+study holds fewer than ``trials`` trials that are finished or running, the
+count and the ask under one lock file beside a local storage
+(``STORAGE.trials.lock``), so K workers end with exactly ``trials``. Each
+worker claims a slot number under the same lock and seeds its sampler with
+``seed + slot``: two searches started on one storage with the same seed do
+not repeat each other's parameters. Database URLs have no shared lock: there
+the count is best effort (a worker may add one trial per worker over).
 """
 from __future__ import annotations
 
+import contextlib
+import gc
 import os
+import socket
 from pathlib import Path
 from typing import Mapping
 
@@ -60,6 +72,97 @@ def run_workers(target, jobs, what: str = "worker") -> None:
         p.join()
     if any(p.exitcode != 0 for p in procs):
         raise RuntimeError(f"a {what} failed (exit codes {[p.exitcode for p in procs]})")
+
+
+def _lock_path(url: str) -> Path | None:
+    for prefix in ("sqlite:///", "journal:"):
+        if url.startswith(prefix):
+            path = Path(url[len(prefix):])
+            return path.with_name(path.name + ".trials.lock")
+    return None
+
+
+@contextlib.contextmanager
+def storage_lock(url: str):
+    """An exclusive lock of the workers of a local storage (no-op for database URLs)."""
+    path = _lock_path(url)
+    if path is None:
+        yield
+        return
+    import fcntl
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with open(path, "a") as f:
+        fcntl.flock(f, fcntl.LOCK_EX)
+        try:
+            yield
+        finally:
+            fcntl.flock(f, fcntl.LOCK_UN)
+
+
+def claim_slot(study, url: str) -> int:
+    """This worker's number among all that ever worked on ``study`` (0, 1, ...)."""
+    with storage_lock(url):
+        k = int(study.user_attrs.get("worker_slots", 0))
+        study.set_user_attr("worker_slots", k + 1)
+    return k
+
+
+def worker_id() -> str:
+    return f"{socket.gethostname()}:{os.getpid()}"
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
+def fail_stale_trials(study) -> int:
+    """Mark as failed the running trials of this machine whose process is gone
+    (a killed search); returns how many. Trials of other machines are left to
+    the storage's heartbeat (database URLs)."""
+    from optuna.trial import TrialState
+    host = socket.gethostname()
+    n = 0
+    for t in study.get_trials(deepcopy=False, states=(TrialState.RUNNING,)):
+        h, _, pid = str(t.user_attrs.get("worker", "")).rpartition(":")
+        if h == host and pid.isdigit() and not _alive(int(pid)):
+            study._storage.set_trial_state_values(t._trial_id, TrialState.FAIL)
+            n += 1
+    return n
+
+
+def run_trials(study, objective, total: int, url: str, after_trial=None, collect: bool = False) -> None:
+    """Ask, run and tell trials until ``study`` holds ``total`` trials that are
+    finished (complete or pruned) or running: the count and the ask are one
+    step under :func:`storage_lock`, so workers never overshoot. A trial whose
+    objective raises is told failed (it does not count) and the error goes on."""
+    import optuna
+    from optuna.trial import TrialState
+    claimed = (TrialState.COMPLETE, TrialState.PRUNED, TrialState.RUNNING, TrialState.WAITING)
+    while True:
+        with storage_lock(url):
+            if len(study.get_trials(deepcopy=False, states=claimed)) >= total:
+                return
+            trial = study.ask()
+            trial.set_user_attr("worker", worker_id())
+        try:
+            value = objective(trial)
+        except optuna.TrialPruned:
+            study.tell(trial, state=TrialState.PRUNED)
+        except BaseException:
+            study.tell(trial, state=TrialState.FAIL)
+            raise
+        else:
+            study.tell(trial, value)
+        if after_trial is not None:
+            after_trial(study)
+        if collect:
+            gc.collect()
 
 
 def make_storage(url: str):
@@ -109,8 +212,6 @@ def objective_for(algo: str, base: Mapping, timesteps: int, eval_freq: int, eval
     import optuna
 
     def objective(trial):
-        import socket
-        trial.set_user_attr("worker", f"{socket.gethostname()}:{os.getpid()}")
         cfg = T.resolve_config(algo, {**base, **sample(trial, algo)}, n_envs, timesteps)
         run_dir = root / f"trial_{trial.number}"
         T.prepare_run(algo, cfg, run_dir, seed=trial.number, eval_freq=eval_freq, eval_episodes=eval_episodes,
@@ -140,19 +241,17 @@ def tune(algo: str, trials: int, storage: str = DEFAULT_STORAGE, study_name: str
          init_action: str | None = None):
     """Run trials in this process until the study has ``trials`` finished ones."""
     import optuna
-    from optuna.study import MaxTrialsCallback
-    from optuna.trial import TrialState
     base = T.load_config(algo, config)
     T.resolve_config(algo, base, n_envs, timesteps)
     name = study_name or f"{algo}-{T.ENV_ID}"
     st = make_storage(storage)
-    sampler = optuna.samplers.TPESampler(seed=seed + os.getpid() % 10_000, n_startup_trials=5)
     pruner = optuna.pruners.MedianPruner(n_startup_trials=5, n_warmup_steps=1)
     study = optuna.create_study(study_name=name, storage=st, load_if_exists=True, direction="maximize",
-                                sampler=sampler, pruner=pruner)
-    finished = (TrialState.COMPLETE, TrialState.PRUNED)
-    if len(study.get_trials(deepcopy=False, states=finished)) < trials:
-        study.optimize(objective_for(algo, base, timesteps, eval_freq, eval_episodes,
-                                     Path(root) / name, n_envs, progress, T.damper_action(init_action)),
-                       callbacks=[MaxTrialsCallback(trials, states=finished)], gc_after_trial=True)
+                                pruner=pruner)
+    fail_stale_trials(study)
+    slot = claim_slot(study, storage)     # distinct sampler seeds across workers, reproducible per slot
+    study = optuna.load_study(study_name=name, storage=st, pruner=pruner,
+                              sampler=optuna.samplers.TPESampler(seed=seed + slot, n_startup_trials=5))
+    run_trials(study, objective_for(algo, base, timesteps, eval_freq, eval_episodes, Path(root) / name, n_envs,
+                                    progress, T.damper_action(init_action)), trials, storage, collect=True)
     return study

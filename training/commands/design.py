@@ -55,7 +55,7 @@ def add_arguments(p) -> None:
                         "best-passive, skyhook, balance, force-limit (default passive)")
     p.add_argument("--trials", default="100", metavar="N", help="finished trials the study should hold (default 100)")
     p.add_argument("--population", default="20", metavar="P", help="NSGA-II population size (default 20)")
-    p.add_argument("--seed", default="0", metavar="S", help="sampler seed (worker k uses S + k; default 0)")
+    p.add_argument("--seed", default="0", metavar="S", help="sampler seed (the k-th worker ever started on the study uses S + k; default 0)")
     p.add_argument("--workers", default="1", metavar="K", help="search processes on this machine (default 1)")
     p.add_argument("--storage", metavar="URL", help="sqlite:///PATH, journal:PATH or a database URL "
                                                     "(default sqlite:///OUT/study.db)")
