@@ -9,6 +9,7 @@ import gymnasium as gym
 
 from . import core as C
 from .physics import layout as Lo
+from .physics.params import short_repr
 from .physics.run import SimulationError, state_text
 
 
@@ -18,8 +19,7 @@ def real_actions(action, name: str = "action") -> np.ndarray:
     imaginary part with a warning, or fail without saying what)."""
     arr = action if type(action) is np.ndarray else np.asarray(action)
     if arr.dtype.kind not in "iuf":
-        raise ValueError(f"{name}: expected real numbers, got {arr.dtype} values "
-                         f"{np.array2string(arr.reshape(-1)[:4], threshold=4)[:80]}")
+        raise ValueError(f"{name}: expected real numbers, got {arr.dtype} values {short_repr(action)}")
     return arr
 
 

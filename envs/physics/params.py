@@ -105,8 +105,9 @@ class ScenarioError(ValueError):
 
     def __init__(self, key: str, reason: str):
         self.key = key
-        self.reason = reason
-        super().__init__(f"{key}: {reason}" if key else reason)
+        self.reason = " ".join(str(reason).split())     # one line, whatever the reason quotes
+        shown = key if str(key).isprintable() and len(str(key)) <= 120 else short_repr(str(key))
+        super().__init__(f"{shown}: {self.reason}" if key else self.reason)
 
 
 # --------------------------------------------------------------------------
@@ -116,22 +117,22 @@ class ScenarioError(ValueError):
 def _num(key, v):
     # numbers.Real takes NumPy scalars (np.float32, np.int64) as the Python ones
     if isinstance(v, (bool, np.bool_)) or not isinstance(v, numbers.Real):
-        raise ScenarioError(key, f"expected a number, got {_short(v)}")
+        raise ScenarioError(key, f"expected a number, got {short_repr(v)}")
     try:
         v = float(v)
     except OverflowError:
-        raise ScenarioError(key, f"{_short(v)} is too large for a number") from None
+        raise ScenarioError(key, f"{short_repr(v)} is too large for a number") from None
     if not math.isfinite(v):
         raise ScenarioError(key, f"must be finite, got {v!r}")
     return v
 
 
 _REPR = reprlib.Repr()
-_REPR.maxlevel, _REPR.maxlist, _REPR.maxtuple, _REPR.maxdict = 2, 6, 6, 4
-_REPR.maxstring, _REPR.maxother, _REPR.maxlong = 60, 60, 40
+_REPR.maxlevel, _REPR.maxlist, _REPR.maxtuple, _REPR.maxdict = 2, 4, 4, 3
+_REPR.maxstring, _REPR.maxother, _REPR.maxlong = 40, 40, 40
 
 
-def _short(v) -> str:
+def short_repr(v) -> str:
     """A bounded repr for messages (never walks a whole aliased structure)."""
     return _REPR.repr(v)
 
@@ -172,7 +173,7 @@ def _unit(key, v):
 def _choice(options):
     def check(key, v):
         if v not in options:
-            raise ScenarioError(key, f"unknown value {_short(v)}; expected one of {', '.join(options)}")
+            raise ScenarioError(key, f"unknown value {short_repr(v)}; expected one of {', '.join(options)}")
         return v
     return check
 
@@ -182,7 +183,7 @@ def _numlist(item):
         if isinstance(v, np.ndarray) and v.ndim == 1:
             v = list(v)
         if not isinstance(v, (list, tuple)) or len(v) == 0:
-            raise ScenarioError(key, f"expected a non-empty list of numbers, got {_short(v)}")
+            raise ScenarioError(key, f"expected a non-empty list of numbers, got {short_repr(v)}")
         if len(v) > MAX_LIST:
             raise ScenarioError(key, f"at most {MAX_LIST} values, got {len(v)}")
         return [item(f"{key}.{i}", x) for i, x in enumerate(v)]
@@ -245,12 +246,12 @@ def _check(schema, value, key):
         return schema(key, value)
     if isinstance(schema, list):
         if not isinstance(value, (list, tuple)):
-            raise ScenarioError(key, f"expected a list, got {_short(value)}")
+            raise ScenarioError(key, f"expected a list, got {short_repr(value)}")
         if len(value) > MAX_LIST:
             raise ScenarioError(key, f"at most {MAX_LIST} entries, got {len(value)}")
         return [_check(schema[0], v, f"{key}.{i}") for i, v in enumerate(value)]
     if not isinstance(value, Mapping):
-        raise ScenarioError(key, f"expected a mapping, got {_short(value)}")
+        raise ScenarioError(key, f"expected a mapping, got {short_repr(value)}")
     out = {}
     for k, v in value.items():
         sub = f"{key}.{k}" if key else str(k)
@@ -557,7 +558,7 @@ def set_dotted(data: dict, key: str, value: Any) -> None:
             node = node[i]
         else:
             if not isinstance(node, dict):
-                raise ScenarioError(key, f"{where} is {_short(node)}, not a mapping")
+                raise ScenarioError(key, f"{where} is {short_repr(node)}, not a mapping")
             if p not in node:
                 nxt = parts[depth + 1]
                 if nxt.lstrip("-").isdigit():  # no list there, so no index to set
@@ -566,7 +567,7 @@ def set_dotted(data: dict, key: str, value: Any) -> None:
             node = node[p]
     last = parts[-1]
     if not isinstance(node, (dict, list)):
-        raise ScenarioError(key, f"{'.'.join(parts[:-1])} is {_short(node)}, not a mapping or list")
+        raise ScenarioError(key, f"{'.'.join(parts[:-1])} is {short_repr(node)}, not a mapping or list")
     if isinstance(node, list):
         i = int(last)
         if not 0 <= i < len(node):
@@ -591,7 +592,7 @@ def parse_value(text: str) -> Any:
     try:
         value = yaml_load(text)
     except yaml.YAMLError as e:
-        raise ScenarioError("", f"cannot parse value {_short(text)}: {getattr(e, 'problem', None) or e}") from None
+        raise ScenarioError("", f"cannot parse value {short_repr(text)}: {getattr(e, 'problem', None) or e}") from None
     check_nesting(value)
     return value
 
