@@ -29,21 +29,36 @@ class _Payload:
         return (open, (self.marker, "w"))
 
 
-def _crafted_zip(src: Path, dest: Path, marker: Path) -> Path:
-    """``src`` with every pickled entry of its ``data`` replaced by the payload
-    (the readable fields beside them kept, as a forger would)."""
+def _rewrite_zip(src: Path, dest: Path, edit) -> Path:
+    """A copy of the archive ``src`` whose members (name -> bytes) ``edit`` changed in place."""
     with zipfile.ZipFile(src) as z:
         members = {n: z.read(n) for n in z.namelist()}
-    data = json.loads(members["data"])
-    blob = base64.b64encode(pickle.dumps(_Payload(marker))).decode()
-    for v in data.values():
-        if isinstance(v, dict) and ":serialized:" in v:
-            v[":serialized:"] = blob
-    members["data"] = json.dumps(data).encode()
+    edit(members)
     with zipfile.ZipFile(dest, "w") as z:
         for n, b in members.items():
             z.writestr(n, b)
     return dest
+
+
+def _edit_data(edit):
+    """A member edit of the archive's JSON ``data``."""
+    def apply(members):
+        data = json.loads(members["data"])
+        edit(data)
+        members["data"] = json.dumps(data).encode()
+    return apply
+
+
+def _crafted_zip(src: Path, dest: Path, marker: Path) -> Path:
+    """``src`` with every pickled entry of its ``data`` replaced by the payload
+    (the readable fields beside them kept, as a forger would)."""
+    blob = base64.b64encode(pickle.dumps(_Payload(marker))).decode()
+
+    def poison(data):
+        for v in data.values():
+            if isinstance(v, dict) and ":serialized:" in v:
+                v[":serialized:"] = blob
+    return _rewrite_zip(src, dest, _edit_data(poison))
 
 
 def _crafted_statistics(dest: Path, marker: Path) -> Path:
@@ -103,16 +118,10 @@ def test_crafted_weights_are_refused(tmp_path):
     """policy.pth goes through torch.load(weights_only=True): a pickled object in it is refused."""
     import torch
     marker = tmp_path / "ran"
-    src = ROOT / "models/ppo/TerminalEntry-v0_0/model.zip"
-    with zipfile.ZipFile(src) as z:
-        members = {n: z.read(n) for n in z.namelist()}
     bad = tmp_path / "w.pth"
     torch.save({"x": _Payload(marker)}, bad)
-    members["policy.pth"] = bad.read_bytes()
-    out = tmp_path / "model.zip"
-    with zipfile.ZipFile(out, "w") as z:
-        for n, b in members.items():
-            z.writestr(n, b)
+    out = _rewrite_zip(ROOT / "models/ppo/TerminalEntry-v0_0/model.zip", tmp_path / "model.zip",
+                       lambda members: members.__setitem__("policy.pth", bad.read_bytes()))
     with pytest.raises(ValueError, match="cannot rebuild its policy"):
         read_policy(out)
     assert not marker.exists()
@@ -124,17 +133,8 @@ def test_pickled_policy_kwargs_and_unknown_classes_are_refused(tmp_path):
                                                                     ":serialized:": "AAAA"}), "policy_kwargs"),
                         (lambda d: d["policy_class"].__setitem__("__module__", "evil"), "policy class"),
                         (lambda d: d["observation_space"].__setitem__("_shape", [10 ** 9]), "shape")]:
-        with zipfile.ZipFile(src) as z:
-            members = {n: z.read(n) for n in z.namelist()}
-        data = json.loads(members["data"])
-        edit(data)
-        members["data"] = json.dumps(data).encode()
-        out = tmp_path / "m.zip"
-        with zipfile.ZipFile(out, "w") as z:
-            for n, b in members.items():
-                z.writestr(n, b)
         with pytest.raises(ValueError, match=match):
-            read_policy(out)
+            read_policy(_rewrite_zip(src, tmp_path / "m.zip", _edit_data(edit)))
 
 
 def test_vecnormalize_pickle_parsed_equals_the_real_one(tmp_path):

@@ -2,7 +2,10 @@
 
 AGENT is a controller spec of agents.make_agent: passive:5000 (a fixed
 coefficient in N s/m), best-passive, asymmetric-passive, balance, force-limit,
-skyhook, oracle, sb3:PATH.zip (a trained Stable-Baselines3 model). The suite's
+skyhook, oracle, sb3:PATH.zip (a trained Stable-Baselines3 model, read
+without running code from it; its statistics are found beside it, RL-Zoo's
+RUN/TerminalEntry-v0/vecnormalize.pkl included, and named in summary.json;
+a model without them is warned about on stderr; docs/security.md). The suite's
 first N entries (all by default) run as reset(seed=SEED + i, options=entry_i)
 with nothing drawn, in fixed blocks of 16 entries spread over K worker
 processes: the numbers do not depend on K.
