@@ -594,13 +594,11 @@ def figures(ctrls, meta, histories) -> dict:
 # files
 
 def write_outputs(out: Path, ctrls, table, meta, entries, histories) -> None:
-    from terminal_entry.envs.physics.run import atomic_write_text
-    from .plots import atomic_write_bytes
+    """Every file of the benchmark, committed together (all renamed only once all are written)."""
+    from terminal_entry.envs.physics.run import atomic_write_many
     figs = figures(ctrls, meta, histories)          # rendered first: a failing plot writes nothing
     md = table_markdown(table, meta, ctrls)
-    for c in ctrls:
-        if c.rows:
-            atomic_write_text(out / "episodes" / f"{E.slug(c.label)}.csv", E.episodes_csv(c.rows))
+    files = {out / "episodes" / f"{E.slug(c.label)}.csv": E.episodes_csv(c.rows).encode() for c in ctrls if c.rows}
     js = {**meta, "controllers": [{"label": c.label, "spec": c.spec if isinstance(c.spec, str) else repr(c.spec),
                                    "group": c.group, "params": c.params, "env_kwargs": c.env_kwargs,
                                    "error": c.error, "note": c.note, "wall_s": c.wall_s,
@@ -608,8 +606,8 @@ def write_outputs(out: Path, ctrls, table, meta, entries, histories) -> None:
           "time_histories": {"index": histories.get("index"), "entry": histories.get("entry"),
                              "runs": [{k: v for k, v in r.items() if k != "history"}
                                       for r in histories.get("runs", [])]} if histories else None}
-    atomic_write_text(out / "benchmark.csv", table_csv(table))
-    atomic_write_text(out / "benchmark.json", E._json_text(js))
-    for name, data in figs.items():
-        atomic_write_bytes(out / name, data)
-    atomic_write_text(out / "benchmark.md", md)
+    files[out / "benchmark.csv"] = table_csv(table).encode()
+    files[out / "benchmark.json"] = E._json_text(js).encode()
+    files.update({out / name: data for name, data in figs.items()})
+    files[out / "benchmark.md"] = md.encode()
+    atomic_write_many(files)
