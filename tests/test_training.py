@@ -220,6 +220,44 @@ def test_status_tracks_progress_while_running(tmp_path, monkeypatch):
     assert any(0 < n < 2048 for n in seen), seen
 
 
+class _Payload:
+    def __init__(self, marker):
+        self.marker = str(marker)
+
+    def __reduce__(self):
+        return (open, (self.marker, "w"))
+
+
+@pytest.mark.parametrize("part", ["state.pkl", "model.zip"])
+def test_a_crafted_checkpoint_runs_nothing_on_resume(tmp_path, ppo_run, capsys, part):
+    """--resume reads checkpoints through checkpoint_io's restricted unpickler:
+    a payload in state.pkl or in the archive's pickled entries is refused
+    (one line, exit 2) and never runs (no marker file)."""
+    import base64
+    import zipfile
+    run = tmp_path / "run"
+    shutil.copytree(ppo_run, run)
+    ck = T.latest_checkpoint(run)
+    marker = tmp_path / "ran"
+    blob = pickle.dumps(_Payload(marker))
+    if part == "state.pkl":
+        (ck / "state.pkl").write_bytes(blob)
+    else:
+        with zipfile.ZipFile(ck / "model.zip") as z:
+            members = {n: z.read(n) for n in z.namelist()}
+        data = json.loads(members["data"])
+        data["_last_obs"][":serialized:"] = base64.b64encode(blob).decode()
+        members["data"] = json.dumps(data).encode()
+        with zipfile.ZipFile(ck / "model.zip", "w") as z:
+            for n, b in members.items():
+                z.writestr(n, b)
+    err = _one_line_exit2(["train", "--resume", str(run), "--timesteps", "2000", "--no-progress-bar"], capsys)
+    assert "--resume" in err and "not part of a checkpoint" in err, err
+    assert not marker.exists()
+    pickle.loads(blob)                 # the control: plain unpickling does run it
+    assert marker.exists()
+
+
 def test_rl_zoo3_entry_point(tmp_path):
     pytest.importorskip("rl_zoo3")
     r = subprocess.run([sys.executable, "-m", "rl_zoo3.train", "--algo", "sac", "--env", "TerminalEntry-v0",

@@ -39,6 +39,9 @@ checkpoint, never a partial one. ``--resume`` loads the latest, truncates
 requested total: on CPU the continuation is bit-for-bit the uninterrupted run
 (``tests/test_training.py`` checks the weights).
 
+``--resume`` reads a checkpoint only through ``training.checkpoint_io``
+(a restricted unpickler: a crafted checkpoint is refused, never run).
+
 Every file written by the project goes through a temporary file and a rename;
 TensorBoard's event files (third-party, streamed) may lose their last lines.
 """
@@ -62,6 +65,8 @@ import yaml
 
 from terminal_entry.envs.physics.params import ScenarioError
 from terminal_entry.envs.physics.run import atomic_write_bytes, atomic_write_text
+
+from . import checkpoint_io
 
 ENV_ID = "TerminalEntry-v0"
 ALGOS = ("ppo", "sac", "td3", "a2c")
@@ -288,7 +293,7 @@ def make_training_env(cfg: Mapping, seed: int, monitor_path: Path, env_kwargs: M
     from stable_baselines3.common.vec_env import VecNormalize
     from terminal_entry.envs.vector import SB3VecEnv
     if resume is not None:
-        base = pickle.loads(resume["sb3_vecenv"])
+        base = checkpoint_io.loads(resume["sb3_vecenv"])
     else:
         base = SB3VecEnv(int(cfg["n_envs"]), **dict(env_kwargs or {}))
         base.seed(seed)
@@ -299,7 +304,7 @@ def make_training_env(cfg: Mapping, seed: int, monitor_path: Path, env_kwargs: M
     nk = normalize_kwargs(cfg.get("normalize"))
     if nk is not None:
         if resume is not None and resume.get("vecnormalize") is not None:
-            vn = pickle.loads(resume["vecnormalize"])
+            vn = checkpoint_io.loads(resume["vecnormalize"])
             vn.set_venv(env)
             vn.returns = np.array(resume["vecnormalize_returns"])
             env = vn
@@ -470,7 +475,8 @@ def save_model_files(folder: Path, model, vecnorm) -> None:
 
 def _rng_state(model) -> dict:
     import torch as th
-    return {"python": random.getstate(), "numpy": np.random.get_state(), "torch": th.get_rng_state(),
+    return {"python": random.getstate(), "numpy": np.random.get_state(),
+            "torch": th.get_rng_state().numpy(),       # an array, not a tensor: checkpoint_io reads no torch pickles
             "action_space": model.action_space.np_random.bit_generator.state,
             "observation_space": model.observation_space.np_random.bit_generator.state}
 
@@ -479,7 +485,7 @@ def _set_rng_state(model, st: Mapping) -> None:
     import torch as th
     random.setstate(st["python"])
     np.random.set_state(st["numpy"])
-    th.set_rng_state(st["torch"])
+    th.set_rng_state(th.from_numpy(np.asarray(st["torch"], dtype=np.uint8).copy()))
     model.action_space.np_random.bit_generator.state = st["action_space"]
     model.observation_space.np_random.bit_generator.state = st["observation_space"]
 
@@ -686,7 +692,7 @@ def train_run(run_dir, resume: bool = False, total_timesteps: int | None = None,
     ckpt = latest_checkpoint(run_dir) if resume else None
     state = None
     if ckpt is not None:
-        state = pickle.loads((ckpt / "state.pkl").read_bytes())
+        state = checkpoint_io.read_checkpoint(ckpt)    # every part read safely, or exit 2
     elif resume:  # killed before its first checkpoint: start again, cleanly (before the monitor opens its file)
         for p in ("monitor.csv", "evaluations.csv", "evaluations.npz", "model.zip", "vecnormalize.json"):
             (run_dir / p).unlink(missing_ok=True)
@@ -697,11 +703,12 @@ def train_run(run_dir, resume: bool = False, total_timesteps: int | None = None,
                             reward_baseline=baseline["action"] if baseline else None)
     tb = str(run_dir / "tb") if tensorboard else None
     if state is not None:
-        model = cls.load(ckpt / "model.zip", env=env, device="cpu", force_reset=False, tensorboard_log=tb)
+        model = checkpoint_io.load_model(cls, ckpt / "model.zip", algorithm_kwargs(algo, cfg), env=env,
+                                         device="cpu", force_reset=False, tensorboard_log=tb)
         if (ckpt / "replay_buffer.pkl").is_file():
-            model.load_replay_buffer(ckpt / "replay_buffer.pkl")
+            checkpoint_io.load_replay_buffer(model, ckpt / "replay_buffer.pkl")
         # load() reseeds (``_setup_model``) and may have re-armed the env's seeds: restore
-        _sb3_vecenv_of(env)._seeds = pickle.loads(state["sb3_vecenv"])._seeds
+        _sb3_vecenv_of(env)._seeds = checkpoint_io.loads(state["sb3_vecenv"])._seeds
         _set_rng_state(model, state["rng"])
     else:
         model = cls(cfg.get("policy", "MlpPolicy"), env, seed=int(args["seed"]), device="cpu",
