@@ -193,7 +193,7 @@ def _numlist(item):
 
 # Admissible ranges (docs/model.md, "Admissible ranges", gives the reason of each).
 LENGTH = _between(0.05, 20.0, "m")               # hanger bodies, levers
-MOMENT_STIFFNESS = _between(0.0, 1e7, "N m/rad")
+MOMENT_STIFFNESS = _between(0.0, 1e9, "N m/rad")   # 1e8-1e9: a joint modelled as rigid
 MOMENT_DAMPING = _between(0.0, 1e7, "N m s/rad")
 DAMPER = _between(0.0, 1e7, "N s/m")
 MASS = {"mass": _between(1.0, 20000.0, "kg"), "distance": _between(0.0, 20.0, "m"),
