@@ -6,7 +6,8 @@ callback state), ``replay_buffer.pkl`` and SB3's ``model.zip``, whose
 ``data`` holds cloudpickled entries. ``--resume`` reads them with
 :class:`CheckpointUnpickler`, which resolves only the globals a checkpoint
 of this project is made of (:data:`ALLOWED`: NumPy arrays and generators,
-the environment's and SB3's data classes); any other global (``os.system``,
+SB3's data classes; and any class of ``terminal_entry.envs``, whose
+instances are the environment's state); any other global (``os.system``,
 ``builtins.eval``, ``torch.load`` behind ``torch.storage._load_from_bytes``,
 a cloudpickled function) is refused. The archive's schedules, the one kind
 of entry that is code (a ``lin_X`` learning rate is a function), are rebuilt
@@ -51,10 +52,17 @@ ALLOWED = {
 SCHEDULES = ("learning_rate", "lr_schedule", "clip_range", "clip_range_vf")
 
 
+PROJECT_DATA = "terminal_entry.envs."   # the environment's classes (not functions): its state is data
+
+
 class CheckpointUnpickler(pickle.Unpickler):
     def find_class(self, module, name):
         if (module, name) in ALLOWED:
             return super().find_class(module, name)
+        if module.startswith(PROJECT_DATA) and "." not in name:
+            found = super().find_class(module, name)
+            if isinstance(found, type) and not issubclass(found, BaseException):
+                return found
         raise pickle.UnpicklingError(f"{module}.{name} is not part of a checkpoint of this project")
 
 
