@@ -24,6 +24,7 @@ Autoreset follows Gymnasium 1.x (``gymnasium.vector.AutoresetMode``):
 """
 from __future__ import annotations
 
+import copy
 import os
 from typing import Any, Mapping, Sequence
 
@@ -35,6 +36,8 @@ from gymnasium.vector.utils import batch_space
 
 from . import core as C
 from .physics import layout as Lo
+from .physics.params import ScenarioError
+from .terminal_entry import real_actions
 from .physics.run import SimulationError, state_text
 from .scenarios import ScenarioDistribution
 from .terminal_entry import TerminalEntryEnv
@@ -135,16 +138,36 @@ class TerminalEntryVectorEnv(VectorEnv):
         return self._rngs[row]
 
     # ------------------------------------------------------------ rows
-    def _reset_rows(self, rows, options=None, per_row=None):
+    def _plan_rows(self, rows, options=None, per_row=None, rngs=None):
+        """Each row's generator, draw, scenario and initial state; raises
+        before any row is touched. Options can be refused, so with options
+        the rows draw on copies of their generators (a refused reset leaves
+        every generator as it was); a plain draw cannot fail."""
         core = self.core
+        rngs = self._rngs if rngs is None else rngs
+        copies = bool(options) or (per_row is not None and any(per_row))
+        plan = []
         for r in rows:
-            if self._rngs[r] is None:
-                self._rngs[r], _ = seeding.np_random()
-            drawn = core.draw(self._rngs[r])
+            rng = rngs[r]
+            if rng is None:
+                rng = seeding.np_random()[0]
+            elif copies:
+                rng = copy.deepcopy(rng)
+            drawn = core.draw(rng)
             opts = options
             if per_row is not None and per_row[r]:
                 opts = {**(options or {}), **per_row[r]}
-            p, y0, aux, s = core.prepare(drawn, opts)
+            try:
+                p, y0, aux, s = core.prepare(drawn, opts)
+            except ScenarioError as e:
+                raise ScenarioError(e.key, f"{e.reason} (row {r}; no row was reset)") from None
+            plan.append((r, rng, drawn, opts, s, (p, y0, aux)))
+        return plan
+
+    def _reset_rows(self, rows, options=None, per_row=None, rngs=None):
+        core = self.core
+        for r, rng, drawn, opts, s, (p, y0, aux) in self._plan_rows(rows, options, per_row, rngs):
+            self._rngs[r] = rng
             self.scenarios.set(r, s, drawn, opts)
             self._P[r] = p
             self._Y[r] = y0
@@ -186,11 +209,12 @@ class TerminalEntryVectorEnv(VectorEnv):
             seeds = list(seed)
             if len(seeds) != n:
                 raise ValueError(f"seed: a list of seeds must have num_envs = {n} entries, got {len(seeds)}")
+        rngs = list(self._rngs)     # committed only if every row's options are valid
         for r in range(n):
-            if mask[r] and (seeds[r] is not None or self._rngs[r] is None):
-                self._rngs[r], _ = seeding.np_random(seeds[r])
+            if mask[r] and (seeds[r] is not None or rngs[r] is None):
+                rngs[r], _ = seeding.np_random(seeds[r])
         rows = np.flatnonzero(mask)
-        self._reset_rows(rows, options, per_row)
+        self._reset_rows(rows, options, per_row, rngs)
         self._started = True
         self._autoreset[mask] = False
         if self.render_mode is not None:
@@ -205,7 +229,7 @@ class TerminalEntryVectorEnv(VectorEnv):
         if not self._started:
             raise RuntimeError("call reset() before step()")
         n = self.num_envs
-        a = np.asarray(actions, dtype=np.float64)
+        a = np.asarray(real_actions(actions, "actions"), dtype=np.float64)
         if a.shape == (n,):
             a = a.reshape(n, 1)
         if a.shape != (n, 1):

@@ -164,10 +164,12 @@ def test_steps_follow_a_stiff_joint(v1):
 
 
 def test_model_too_stiff_to_run_is_refused(v1):
-    """A joint so stiff that the entry would take more than MAX_STEPS steps is
+    """A joint at the top of its admissible range, with a damper as stiff as
+    its range allows and a light carrier, would take more than MAX_STEPS steps:
     refused before anything runs, saying what limits the step."""
     with pytest.raises(ScenarioError, match="numerics") as e:
-        v1.replace({"vehicle.joints.0.stiffness": 1e17})
+        v1.replace({"vehicle.joints.0.stiffness": 1e9, "vehicle.joints.0.damping": 1e7,
+                    "vehicle.bodies.1.masses.0.mass": 1.0, "vehicle.bodies.1.masses.0.inertia": 0.0})
     assert "hanger chain" in str(e.value)
 
 

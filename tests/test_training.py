@@ -46,8 +46,8 @@ def ppo_run(tmp_path_factory):
 
 
 def test_cli_run_folder(ppo_run):
-    for f in ("config.yml", "args.json", "model.zip", "vecnormalize.pkl", "best/model.zip",
-              "best/vecnormalize.pkl", "evaluations.csv", "evaluations.npz", "monitor.csv", "status.json",
+    for f in ("config.yml", "args.json", "model.zip", "vecnormalize.json", "best/model.zip",
+              "best/vecnormalize.json", "evaluations.csv", "evaluations.npz", "monitor.csv", "status.json",
               "checkpoints/latest"):
         assert (ppo_run / f).is_file(), f
     assert list((ppo_run / "tb").rglob("events.out.tfevents*"))
@@ -71,15 +71,16 @@ def test_save_load_identical_actions(ppo_run):
     obs = env.reset()
     for _ in range(30):
         obs, *_ = env.step(np.random.default_rng(0).uniform(-1, 1, (4, 1)))
-    vn = pickle.loads((ppo_run / "vecnormalize.pkl").read_bytes())
-    model = PPO.load(ppo_run / "model.zip", device="cpu")
-    a_ref, _ = model.predict(vn.normalize_obs(obs), deterministic=True)
+    from terminal_entry.agents.model_files import read_statistics
+    vn = read_statistics(ppo_run / "vecnormalize.json")
+    model = PPO.load(ppo_run / "model.zip", device="cpu")    # SB3's own loader (our file): the reference
+    a_ref, _ = model.predict(vn.normalize(obs), deterministic=True)
     agent = make_agent(f"sb3:{ppo_run / 'model.zip'}", env)
     a, _ = agent.predict(obs, deterministic=True)
     np.testing.assert_array_equal(np.clip(a_ref, -1, 1), a)
     # a second save / load round trip of the model changes nothing
     model.save(ppo_run / "copy" / "model.zip")
-    shutil.copy(ppo_run / "vecnormalize.pkl", ppo_run / "copy" / "vecnormalize.pkl")
+    shutil.copy(ppo_run / "vecnormalize.json", ppo_run / "copy" / "vecnormalize.json")
     a2, _ = make_agent(f"sb3:{ppo_run / 'copy' / 'model.zip'}", env).predict(obs)
     np.testing.assert_array_equal(a, a2)
 
@@ -143,13 +144,118 @@ def test_resume_after_sigkill(tmp_path):
     # every file intact: loads, no temporary left behind
     from stable_baselines3 import PPO
     assert PPO.load(out / "model.zip", device="cpu").num_timesteps == status["num_timesteps"]
-    pickle.loads((out / "vecnormalize.pkl").read_bytes())
+    from terminal_entry.agents.model_files import read_statistics
+    read_statistics(out / "vecnormalize.json")
     for ck in T.list_checkpoints(out):
         pickle.loads((ck / "state.pkl").read_bytes())
         PPO.load(ck / "model.zip", device="cpu")
     assert not _no_temp_files(out)
     lines = (out / "monitor.csv").read_text().splitlines()
     assert lines[0].startswith("#") and lines[1] == "r,l,t" and all(len(x.split(",")) == 3 for x in lines[2:])
+
+
+def _policy_weights(run):
+    import torch
+    from stable_baselines3.common.save_util import load_from_zip_file
+    return {k: v for k, v in load_from_zip_file(run / "model.zip")[1]["policy"].items() if torch.is_tensor(v)}
+
+
+@pytest.mark.parametrize("moment", ["before the first checkpoint", "at the first checkpoint",
+                                    "between checkpoints"])
+def test_kill_at_any_moment_resumes_to_identical_weights(tmp_path, moment):
+    """SIGKILL before the first checkpoint (the run restarts cleanly), as the
+    first one lands, and between two: --resume reaches the requested total
+    with the uninterrupted run's weights; status.json tracked the progress."""
+    import torch
+    assert EXE, "the terminal-entry console script is not installed (pip install -e .)"
+    args = ["--algo", "ppo", "--timesteps", "4096", "--n-envs", "4", "--seed", "3", "--eval-freq", "0",
+            "--checkpoint-freq", "2048", "--no-progress-bar"]
+    ref, out = tmp_path / "ref", tmp_path / "killed"
+    r = subprocess.run([EXE, "train", *args, "--out", str(ref)], env=_env(), capture_output=True, text=True,
+                       timeout=180)
+    assert r.returncode == 0, r.stderr
+    p = subprocess.Popen([EXE, "train", *args, "--out", str(out)], env=_env(), stdout=subprocess.DEVNULL,
+                         stderr=subprocess.PIPE)
+    ready = {"before the first checkpoint": lambda: (out / "status.json").is_file(),
+             "at the first checkpoint": lambda: (out / "checkpoints" / "latest").is_file(),
+             "between checkpoints": lambda: (out / "checkpoints" / "latest").is_file()}[moment]
+    t0 = time.time()
+    try:
+        while not ready():
+            assert p.poll() is None, p.stderr.read().decode()
+            assert time.time() - t0 < 120, f"never reached {moment}"
+            time.sleep(0.01)
+        if moment == "between checkpoints":
+            time.sleep(0.5)
+        ckpt_at_kill = T.latest_checkpoint(out)
+    finally:
+        p.send_signal(signal.SIGKILL)
+        p.wait()
+    if p.returncode != -signal.SIGKILL:
+        pytest.skip(f"the run finished before the kill ({moment}): a machine this fast cannot test it")
+    if moment == "before the first checkpoint":
+        assert ckpt_at_kill is None
+        assert json.loads((out / "status.json").read_text())["num_timesteps"] == 0
+    r = subprocess.run([EXE, "train", "--resume", str(out), "--no-progress-bar"], env=_env(),
+                       capture_output=True, text=True, timeout=180)
+    assert r.returncode == 0, r.stderr
+    status = json.loads((out / "status.json").read_text())
+    assert status["finished"] and status["num_timesteps"] == json.loads((ref / "status.json").read_text())["num_timesteps"]
+    a, b = _policy_weights(ref), _policy_weights(out)
+    assert a.keys() == b.keys() and all(torch.equal(a[k], b[k]) for k in a)
+    assert not _no_temp_files(out)
+
+
+def test_status_tracks_progress_while_running(tmp_path, monkeypatch):
+    """status.json is rewritten during learning (every few seconds and at each
+    checkpoint), not only at the start and the end."""
+    seen = []
+    real = T._status
+    monkeypatch.setattr(T, "_status", lambda run_dir, **kw: (seen.append(kw["num_timesteps"]), real(run_dir, **kw)))
+    cfg = T.resolve_config("ppo", T.load_config("ppo"), 4, 2048)
+    cfg["n_steps"] = 128
+    T.prepare_run("ppo", cfg, tmp_path / "r", 0, eval_freq=0, eval_episodes=None, checkpoint_freq=512)
+    T.train_run(tmp_path / "r", progress_bar=False, tensorboard=False)
+    assert seen[0] == 0 and seen[-1] == 2048
+    assert any(0 < n < 2048 for n in seen), seen
+
+
+class _Payload:
+    def __init__(self, marker):
+        self.marker = str(marker)
+
+    def __reduce__(self):
+        return (open, (self.marker, "w"))
+
+
+@pytest.mark.parametrize("part", ["state.pkl", "model.zip"])
+def test_a_crafted_checkpoint_runs_nothing_on_resume(tmp_path, ppo_run, capsys, part):
+    """--resume reads checkpoints through checkpoint_io's restricted unpickler:
+    a payload in state.pkl or in the archive's pickled entries is refused
+    (one line, exit 2) and never runs (no marker file)."""
+    import base64
+    import zipfile
+    run = tmp_path / "run"
+    shutil.copytree(ppo_run, run)
+    ck = T.latest_checkpoint(run)
+    marker = tmp_path / "ran"
+    blob = pickle.dumps(_Payload(marker))
+    if part == "state.pkl":
+        (ck / "state.pkl").write_bytes(blob)
+    else:
+        with zipfile.ZipFile(ck / "model.zip") as z:
+            members = {n: z.read(n) for n in z.namelist()}
+        data = json.loads(members["data"])
+        data["_last_obs"][":serialized:"] = base64.b64encode(blob).decode()
+        members["data"] = json.dumps(data).encode()
+        with zipfile.ZipFile(ck / "model.zip", "w") as z:
+            for n, b in members.items():
+                z.writestr(n, b)
+    err = _one_line_exit2(["train", "--resume", str(run), "--timesteps", "2000", "--no-progress-bar"], capsys)
+    assert "--resume" in err and "not part of a checkpoint" in err, err
+    assert not marker.exists()
+    pickle.loads(blob)                 # the control: plain unpickling does run it
+    assert marker.exists()
 
 
 def test_rl_zoo3_entry_point(tmp_path):
@@ -162,6 +268,13 @@ def test_rl_zoo3_entry_point(tmp_path):
     run = tmp_path / "sac" / "TerminalEntry-v0_1"
     assert (run / "TerminalEntry-v0.zip").is_file()
     assert (run / "TerminalEntry-v0" / "vecnormalize.pkl").is_file()
+    # evaluate finds Zoo's statistics (parsed, not unpickled) and says which it used
+    r = subprocess.run([EXE, "evaluate", f"sb3:{run / 'TerminalEntry-v0.zip'}", "--suite", "validation",
+                        "--episodes", "2", "--no-reference", "--workers", "1", "--out", str(tmp_path / "ev")],
+                       env=_env(), capture_output=True, text=True, timeout=180)
+    assert r.returncode == 0, r.stderr
+    summary = json.loads((tmp_path / "ev" / "summary.json").read_text())
+    assert summary["statistics"] == str(run / "TerminalEntry-v0" / "vecnormalize.pkl")
 
 
 def test_two_tuning_workers_share_a_study(tmp_path):
@@ -178,7 +291,8 @@ def test_two_tuning_workers_share_a_study(tmp_path):
     study = optuna.load_study(study_name="t", storage=storage)
     finished = [t for t in study.trials if t.state in (optuna.trial.TrialState.COMPLETE,
                                                        optuna.trial.TrialState.PRUNED)]
-    assert len(finished) >= 8
+    assert len(finished) == len(study.trials) == 8      # exactly the requested trials, none over
+    assert study.user_attrs["worker_slots"] == 2        # two sampler seeds, seed + 0 and seed + 1
     workers = {t.user_attrs["worker"] for t in study.trials}
     assert len(workers) == 2, workers          # both processes ran trials of the one study
 

@@ -11,9 +11,9 @@ file                        what
 ``args.json``               the arguments of the run (algorithm, seed, total
                             timesteps, evaluation and checkpoint settings)
 ``model.zip``               the final model (SB3 format)
-``vecnormalize.pkl``        its normalization statistics (SB3 ``VecNormalize``)
+``vecnormalize.json``       its normalization statistics (``VecNormalize``'s, as JSON)
 ``best/model.zip``          the best model on the validation suite, with its
-``best/vecnormalize.pkl``   statistics (``sb3:RUN/best/model.zip`` loads it)
+``best/vecnormalize.json``  statistics (``sb3:RUN/best/model.zip`` loads it)
 ``evaluations.csv/.npz``    the evaluations (timesteps, per-episode returns)
 ``monitor.csv``             training episodes (SB3 monitor format)
 ``checkpoints/ckpt_N/``     checkpoints (the last ``keep`` ones), see below
@@ -25,7 +25,7 @@ Resume. A checkpoint is taken at the start of a rollout (after the previous
 update, before the next transition), the one point where the whole state of
 the learner is on hand: ``model.zip`` (weights, optimizers, ``num_timesteps``,
 the last observation, the episode-info buffer, action noise), the replay
-buffer (off-policy), ``vecnormalize.pkl`` plus the running return of
+buffer (off-policy), ``vecnormalize.json`` plus the running return of
 ``VecNormalize``, the native vector environment itself (pickled: every row's
 state mid-episode and its scenario generator), the monitor's per-row
 accumulators and the byte length of ``monitor.csv`` at that moment, the
@@ -38,6 +38,9 @@ checkpoint, never a partial one. ``--resume`` loads the latest, truncates
 ``monitor.csv`` back to its length at the checkpoint, and continues to the
 requested total: on CPU the continuation is bit-for-bit the uninterrupted run
 (``tests/test_training.py`` checks the weights).
+
+``--resume`` reads a checkpoint only through ``training.checkpoint_io``
+(a restricted unpickler: a crafted checkpoint is refused, never run).
 
 Every file written by the project goes through a temporary file and a rename;
 TensorBoard's event files (third-party, streamed) may lose their last lines.
@@ -63,6 +66,8 @@ import yaml
 from terminal_entry.envs.physics.params import ScenarioError
 from terminal_entry.envs.physics.run import atomic_write_bytes, atomic_write_text
 
+from . import checkpoint_io
+
 ENV_ID = "TerminalEntry-v0"
 ALGOS = ("ppo", "sac", "td3", "a2c")
 ROOT = Path(__file__).resolve().parents[1]
@@ -84,7 +89,9 @@ def _model_bytes(model) -> bytes:
 
 
 def _vecnormalize_bytes(vecnorm) -> bytes:
-    return pickle.dumps(vecnorm)
+    """``vecnormalize.json``: the statistics as data (loading them runs nothing)."""
+    from terminal_entry.agents.model_files import Statistics
+    return Statistics.of(vecnorm).to_json().encode()
 
 
 def _fsync_dir(path) -> None:
@@ -286,7 +293,7 @@ def make_training_env(cfg: Mapping, seed: int, monitor_path: Path, env_kwargs: M
     from stable_baselines3.common.vec_env import VecNormalize
     from terminal_entry.envs.vector import SB3VecEnv
     if resume is not None:
-        base = pickle.loads(resume["sb3_vecenv"])
+        base = checkpoint_io.loads(resume["sb3_vecenv"])
     else:
         base = SB3VecEnv(int(cfg["n_envs"]), **dict(env_kwargs or {}))
         base.seed(seed)
@@ -297,7 +304,7 @@ def make_training_env(cfg: Mapping, seed: int, monitor_path: Path, env_kwargs: M
     nk = normalize_kwargs(cfg.get("normalize"))
     if nk is not None:
         if resume is not None and resume.get("vecnormalize") is not None:
-            vn = pickle.loads(resume["vecnormalize"])
+            vn = checkpoint_io.loads(resume["vecnormalize"])
             vn.set_venv(env)
             vn.returns = np.array(resume["vecnormalize_returns"])
             env = vn
@@ -374,8 +381,10 @@ class RunCallback(_callbacks_base()):
 
     def __init__(self, run_dir: Path, eval_freq: int, eval_episodes: int | None, checkpoint_freq: int,
                  keep: int = 2, env_kwargs: Mapping | None = None, state: Mapping | None = None,
-                 on_eval=None, verbose: int = 0):
+                 on_eval=None, status: Mapping | None = None, verbose: int = 0):
         super().__init__(verbose)
+        self.status = dict(status) if status is not None else None   # status.json while running
+        self._status_at = time.monotonic()
         self.run_dir = Path(run_dir)
         self.eval_freq, self.eval_episodes = int(eval_freq), eval_episodes
         self.checkpoint_freq, self.keep = int(checkpoint_freq), int(keep)
@@ -392,8 +401,19 @@ class RunCallback(_callbacks_base()):
         return {"next_eval": self.next_eval, "next_checkpoint": self.next_checkpoint,
                 "evaluations": copy.deepcopy(self.evaluations), "best": self.best}
 
+    STATUS_EVERY_S = 5.0
+
+    def write_status(self) -> None:
+        if self.status is not None:
+            self._status_at = time.monotonic()
+            last = latest_checkpoint(self.run_dir)
+            _status(self.run_dir, **self.status, num_timesteps=int(self.num_timesteps),
+                    last_checkpoint=last.name if last is not None else None)
+
     # -- evaluation
     def _on_step(self) -> bool:
+        if time.monotonic() - self._status_at > self.STATUS_EVERY_S:
+            self.write_status()
         if self.eval_freq > 0 and self.num_timesteps >= self.next_eval:
             while self.next_eval <= self.num_timesteps:
                 self.next_eval += self.eval_freq
@@ -424,6 +444,7 @@ class RunCallback(_callbacks_base()):
             while self.next_checkpoint <= self.num_timesteps:
                 self.next_checkpoint += self.checkpoint_freq
             save_checkpoint(self.run_dir, self.model, self.training_env, self.state(), self.keep)
+            self.write_status()
 
 
 def write_evaluations(run_dir: Path, evaluations) -> None:
@@ -440,12 +461,12 @@ def write_evaluations(run_dir: Path, evaluations) -> None:
 
 
 def save_model_files(folder: Path, model, vecnorm) -> None:
-    """``folder/model.zip`` and ``folder/vecnormalize.pkl``, each atomically
+    """``folder/model.zip`` and ``folder/vecnormalize.json``, each atomically
     (the statistics first, so a model never sits beside older statistics...
     except between the two renames)."""
     folder = Path(folder)
     if vecnorm is not None:
-        atomic_write_bytes(folder / "vecnormalize.pkl", _vecnormalize_bytes(vecnorm))
+        atomic_write_bytes(folder / "vecnormalize.json", _vecnormalize_bytes(vecnorm))
     atomic_write_bytes(folder / "model.zip", _model_bytes(model))
 
 
@@ -454,7 +475,8 @@ def save_model_files(folder: Path, model, vecnorm) -> None:
 
 def _rng_state(model) -> dict:
     import torch as th
-    return {"python": random.getstate(), "numpy": np.random.get_state(), "torch": th.get_rng_state(),
+    return {"python": random.getstate(), "numpy": np.random.get_state(),
+            "torch": th.get_rng_state().numpy(),       # an array, not a tensor: checkpoint_io reads no torch pickles
             "action_space": model.action_space.np_random.bit_generator.state,
             "observation_space": model.observation_space.np_random.bit_generator.state}
 
@@ -463,7 +485,7 @@ def _set_rng_state(model, st: Mapping) -> None:
     import torch as th
     random.setstate(st["python"])
     np.random.set_state(st["numpy"])
-    th.set_rng_state(st["torch"])
+    th.set_rng_state(th.from_numpy(np.asarray(st["torch"], dtype=np.uint8).copy()))
     model.action_space.np_random.bit_generator.state = st["action_space"]
     model.observation_space.np_random.bit_generator.state = st["observation_space"]
 
@@ -498,7 +520,7 @@ def save_checkpoint(run_dir: Path, model, env, callback_state: Mapping, keep: in
         }
         _write_fsync(tmp / "model.zip", _model_bytes(model))
         if vecnorm is not None:
-            _write_fsync(tmp / "vecnormalize.pkl", _vecnormalize_bytes(vecnorm))
+            _write_fsync(tmp / "vecnormalize.json", _vecnormalize_bytes(vecnorm))
         if getattr(model, "replay_buffer", None) is not None:
             _write_fsync(tmp / "replay_buffer.pkl", pickle.dumps(model.replay_buffer, protocol=pickle.HIGHEST_PROTOCOL))
         _write_fsync(tmp / "state.pkl", pickle.dumps(state, protocol=pickle.HIGHEST_PROTOCOL))
@@ -670,30 +692,33 @@ def train_run(run_dir, resume: bool = False, total_timesteps: int | None = None,
     ckpt = latest_checkpoint(run_dir) if resume else None
     state = None
     if ckpt is not None:
-        state = pickle.loads((ckpt / "state.pkl").read_bytes())
+        state = checkpoint_io.read_checkpoint(ckpt)    # every part read safely, or exit 2
+    elif resume:  # killed before its first checkpoint: start again, cleanly (before the monitor opens its file)
+        for p in ("monitor.csv", "evaluations.csv", "evaluations.npz", "model.zip", "vecnormalize.json"):
+            (run_dir / p).unlink(missing_ok=True)
+        shutil.rmtree(run_dir / "tb", ignore_errors=True)
+        shutil.rmtree(run_dir / "best", ignore_errors=True)
     baseline = args.get("reward_baseline")
     env = make_training_env(cfg, int(args["seed"]), run_dir / "monitor.csv", env_kwargs, resume=state,
                             reward_baseline=baseline["action"] if baseline else None)
     tb = str(run_dir / "tb") if tensorboard else None
     if state is not None:
-        model = cls.load(ckpt / "model.zip", env=env, device="cpu", force_reset=False, tensorboard_log=tb)
+        model = checkpoint_io.load_model(cls, ckpt / "model.zip", algorithm_kwargs(algo, cfg), env=env,
+                                         device="cpu", force_reset=False, tensorboard_log=tb)
         if (ckpt / "replay_buffer.pkl").is_file():
-            model.load_replay_buffer(ckpt / "replay_buffer.pkl")
+            checkpoint_io.load_replay_buffer(model, ckpt / "replay_buffer.pkl")
         # load() reseeds (``_setup_model``) and may have re-armed the env's seeds: restore
-        _sb3_vecenv_of(env)._seeds = pickle.loads(state["sb3_vecenv"])._seeds
+        _sb3_vecenv_of(env)._seeds = checkpoint_io.loads(state["sb3_vecenv"])._seeds
         _set_rng_state(model, state["rng"])
     else:
-        if resume:  # killed before its first checkpoint: start again, cleanly
-            for p in ("monitor.csv", "evaluations.csv", "evaluations.npz"):
-                (run_dir / p).unlink(missing_ok=True)
-            shutil.rmtree(run_dir / "tb", ignore_errors=True)
-            shutil.rmtree(run_dir / "best", ignore_errors=True)
         model = cls(cfg.get("policy", "MlpPolicy"), env, seed=int(args["seed"]), device="cpu",
                     tensorboard_log=tb, verbose=verbose, **algorithm_kwargs(algo, cfg))
         if args.get("init_action"):
             set_initial_action(model, args["init_action"]["action"])
     cb = RunCallback(run_dir, args["eval_freq"], args.get("eval_episodes"), args["checkpoint_freq"],
-                     env_kwargs=env_kwargs, state=state["callback"] if state else None, on_eval=on_eval)
+                     env_kwargs=env_kwargs, state=state["callback"] if state else None, on_eval=on_eval,
+                     status={"algo": algo, "total_timesteps": total, "finished": False,
+                             "resumed_from": ckpt.name if ckpt is not None else None})
     if state is not None and cb.evaluations:      # drop evaluations made after the checkpoint
         write_evaluations(run_dir, cb.evaluations)
     done = int(model.num_timesteps)
@@ -742,7 +767,7 @@ def export_model(run_dir, dest, checkpoint: str = "final") -> Path:
     if not (src / "model.zip").is_file():
         raise ScenarioError("run", f"{str(run_dir)!r} has no {checkpoint} model")
     dest.mkdir(parents=True, exist_ok=True)
-    for name in ("model.zip", "vecnormalize.pkl"):
+    for name in ("model.zip", "vecnormalize.json"):
         if (src / name).is_file():
             atomic_write_bytes(dest / name, (src / name).read_bytes())
     for name in ("config.yml", "evaluations.csv"):
