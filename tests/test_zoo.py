@@ -9,10 +9,12 @@ import sys
 from pathlib import Path
 
 import pytest
+import numpy as np
 import yaml
 
 from conftest import cli  # noqa: E402  (shared test helpers)
 
+from terminal_entry.agents.model_files import read_statistics
 from terminal_entry.agents import MODELS_DIR
 from terminal_entry.training.train import ENV_ID, model_runs, read_run
 
@@ -44,7 +46,10 @@ def test_export_zoo_layout_of_every_shipped_model(tmp_path, capsys):
         run = tmp_path / args["algo"] / f"{ENV_ID}_{n}"
         assert line == f"{src} -> {run}"
         assert (run / f"{ENV_ID}.zip").read_bytes() == (src / "model.zip").read_bytes()
-        assert (run / ENV_ID / "vecnormalize.pkl").read_bytes() == (src / "vecnormalize.pkl").read_bytes()
+        # Zoo's pickle carries exactly the model's statistics (read back safely)
+        ours, zoo = read_statistics(src / "vecnormalize.json"), read_statistics(run / ENV_ID / "vecnormalize.pkl")
+        assert np.array_equal(ours.mean, zoo.mean) and np.array_equal(ours.var, zoo.var)
+        assert (ours.clip_obs, ours.epsilon, ours.norm_obs) == (zoo.clip_obs, zoo.epsilon, zoo.norm_obs)
         # read back as Zoo does
         saved = yaml.load((run / ENV_ID / "config.yml").read_text(), Loader=yaml.UnsafeLoader)
         assert saved == cfg

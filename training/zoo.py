@@ -20,6 +20,7 @@ from pathlib import Path
 import runpy
 import sys
 
+import numpy as np
 import yaml
 
 from terminal_entry.envs.physics.params import ScenarioError
@@ -54,13 +55,37 @@ def export_zoo(model_dir, dest) -> Path:
                 "n_timesteps": args["total_timesteps"], "exported_from": str(model_dir),
                 "terminal_entry_args": dict(args)}
     atomic_write_text(stats / "args.yml", yaml.safe_dump(zoo_args, sort_keys=False))
-    norm = model_dir / "vecnormalize.pkl"
+    norm = model_dir / "vecnormalize.json"
     if cfg.get("normalize"):
         if not norm.is_file():
             raise ScenarioError("MODEL", f"{str(model_dir)!r} was trained with normalize but has no "
-                                         "vecnormalize.pkl")
-        atomic_write_bytes(stats / "vecnormalize.pkl", norm.read_bytes())
+                                         "vecnormalize.json")
+        atomic_write_bytes(stats / "vecnormalize.pkl", zoo_statistics(norm, args.get("env_kwargs") or {}))
     return run
+
+
+def zoo_statistics(path, env_kwargs: dict) -> bytes:
+    """The project's vecnormalize.json as the pickled ``VecNormalize`` that
+    Zoo's scripts load (they know no other format)."""
+    import pickle
+    from stable_baselines3.common.env_util import make_vec_env
+    from stable_baselines3.common.vec_env import VecNormalize
+    from terminal_entry.agents.model_files import read_statistics
+    st = read_statistics(path)
+    x = st.extra
+    venv = make_vec_env(ENV_ID, n_envs=1, env_kwargs=env_kwargs)
+    vn = VecNormalize(venv, norm_obs=st.norm_obs, norm_reward=bool(x.get("norm_reward", False)),
+                      clip_obs=st.clip_obs, clip_reward=float(x.get("clip_reward", 10.0)),
+                      gamma=float(x.get("gamma", 0.99)), epsilon=st.epsilon)
+    vn.obs_rms.mean, vn.obs_rms.var = st.mean.copy(), st.var.copy()
+    vn.obs_rms.count = float(x.get("obs_count", vn.obs_rms.count))
+    r = x.get("ret_rms") or {}
+    vn.ret_rms.mean = np.float64(r.get("mean", 0.0))
+    vn.ret_rms.var = np.float64(r.get("var", 1.0))
+    vn.ret_rms.count = float(r.get("count", vn.ret_rms.count))
+    blob = pickle.dumps(vn)        # VecNormalize.__getstate__ leaves the environments out
+    venv.close()
+    return blob
 
 
 def main(argv=None) -> int:
