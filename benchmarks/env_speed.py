@@ -156,18 +156,22 @@ def main(argv=None):
     print(f"vector   TerminalEntry x{n:<9d}{r_tv[0]:12.1f}/s  {r_tv[1]:12.1f}/s   "
           f"({r_tv[0] * n:.0f} env steps/s)")
     print(ratio_text((r_tv[0] / r_cp[0], r_tv[1] / r_cp[1]), ratios, 0.03))
-    # where the time goes: the physics alone (one compiled call, all rows, no Python)
+    # where the time goes: the physics alone (one compiled call, the active
+    # rows, no Python; rows that end are not reset, so count active rows)
     from terminal_entry.envs import core as C
     tv.reset(seed=0)
     act = np.ones(n, dtype=np.bool_)
-    k = 0
-    t0 = time.perf_counter()
-    while time.perf_counter() - t0 < args.seconds:
-        C.batch_step(tv._ROWS, tv._ACT, act & (tv._CODE == 0), tv._CODE)
-        k += 1
-    dt = time.perf_counter() - t0
-    print(f"         (the compiled step kernel alone: {k / dt:10.1f} steps/s x {n}; "
-          f"{dt / k / n * 1e6 * numba.get_num_threads():.1f} us per entry-step per core)")
+    entry_steps, dt = 0, 0.0
+    while dt < args.seconds:
+        if not (tv._CODE == 0).any():
+            tv.reset()
+        active = act & (tv._CODE == 0)
+        t0 = time.perf_counter()
+        C.batch_step(tv._ROWS, tv._ACT, active, tv._CODE)
+        dt += time.perf_counter() - t0
+        entry_steps += int(active.sum())
+    print(f"         (the compiled step kernel alone: {entry_steps / dt:10.0f} entry-steps/s; "
+          f"{dt / entry_steps * 1e6 * numba.get_num_threads():.1f} us per entry-step per core)")
 
     # ---- SB3: native adapter vs SubprocVecEnv / DummyVecEnv
     if args.sb3:
