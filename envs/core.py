@@ -23,8 +23,8 @@ from gymnasium import spaces
 from numba import njit, prange
 
 from .physics import layout as Lo
-from .physics.chain import (carrier_free_constants, initial_swing, linear_modes, pack_chain,
-                            vehicle_energy, with_carrier)
+from .physics.chain import (carrier_free_constants, initial_swing, linear_modes, modal_swing,
+                            pack_chain, vehicle_energy, with_carrier)
 from .physics.contact import compliant_sample
 from .physics.pack import initial_state, pack
 from .physics.params import HANGERS, Scenario, ScenarioError, load_scenario
@@ -513,7 +513,7 @@ class EnvCore:
         keys = {"speed", "swing.amplitude", "swing.phase", f["carrier"], f["inertia"]}
         if not drawn.keys() <= keys:
             return None
-        p, _, aux = self.entry(self.base)
+        p, y0, aux = self.entry(self.base)
         d = self.base.data
         m = drawn.get(f["carrier"], None)
         J = drawn.get(f["inertia"], None)
@@ -538,17 +538,15 @@ class EnvCore:
         if "angles" in sw and not ({"swing.amplitude", "swing.phase"} & drawn.keys()):
             if chain is not None:
                 return None       # explicit angles on a changed vehicle: the general path
-            y0 = self.entry(self.base)[1]
         else:
-            A = float(drawn.get("swing.amplitude", sw.get("amplitude", 0.0)))
-            ph = float(drawn.get("swing.phase", sw.get("phase", 0.0)))
-            phi = A * math.cos(ph) * u
+            phi, dphi = modal_swing(omega, u, float(drawn.get("swing.amplitude", sw.get("amplitude", 0.0))),
+                                    float(drawn.get("swing.phase", sw.get("phase", 0.0))))
             if np.any(np.abs(phi) >= math.pi / 2):
                 return None       # the general path names the key at fault
             y0 = np.zeros(Lo.S_SIZE)
             nb = len(u)
             y0[Lo.S_PHI:Lo.S_PHI + nb] = phi
-            y0[Lo.S_DPHI:Lo.S_DPHI + nb] = -A * omega * math.sin(ph) * u
+            y0[Lo.S_DPHI:Lo.S_DPHI + nb] = dphi
         return p, y0, aux
 
     def _base_mode(self):
@@ -575,8 +573,8 @@ class EnvCore:
         block = {k: q[k] for k in range(Lo.P_NB, Lo.P_ROPE_C + 1)}
         block[Lo.P_H_FREE], block[Lo.P_H_RAIL], block[Lo.P_H_CONTACT] = step_limits(data, const)
         omega, U = linear_modes(veh, const)
-        y = np.zeros(Lo.S_SIZE)
-        y[Lo.S_PHI:Lo.S_PHI + len(omega)] = DESIGN_SWING * math.cos(0.0) * U[:, 0]
+        y = np.zeros(Lo.S_SIZE)       # as reference_energy: the design swing at phase 0
+        y[Lo.S_PHI:Lo.S_PHI + len(omega)] = modal_swing(float(omega[0]), U[:, 0], DESIGN_SWING, 0.0)[0]
         e_ref = float(vehicle_energy(q, y))
         return block, float(omega[0]), U[:, 0].copy(), e_ref
 

@@ -94,9 +94,12 @@ def initial_swing(vehicle: dict, swing: dict):
     if "angles" in swing:
         return np.array(swing["angles"], float), np.array(swing["rates"], float)
     omega, U = linear_modes(vehicle)
-    u = U[:, 0]
-    A, ph = swing["amplitude"], swing["phase"]
-    return A * math.cos(ph) * u, -A * omega[0] * math.sin(ph) * u
+    return modal_swing(float(omega[0]), U[:, 0], swing["amplitude"], swing["phase"])
+
+
+def modal_swing(omega1: float, u, amplitude: float, phase: float):
+    """phi(0), dphi(0) of a swing of the lowest mode (shape u, angular frequency omega1)."""
+    return amplitude * math.cos(phase) * u, -amplitude * omega1 * math.sin(phase) * u
 
 
 def locked_hanger(vehicle: dict) -> dict:

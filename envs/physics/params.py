@@ -320,10 +320,16 @@ def _validate(s):
     _validate_swing(s)
 
 
+def _run_duration(s) -> float:
+    """The entry's duration from validated data (what Scenario.t_end gives
+    once the Scenario exists), for the bounds checked before it does."""
+    return (s["trumpet"]["rail_length"] + s["trumpet"]["profile"]["stations"][-1] + s["approach"]) / s["speed"]
+
+
 def _validate_run_size(s):
     """Bound the output before anything runs: t_end is bounded by the ranges
     of speed, approach, profile and rail; the rows by output.dt."""
-    t_end = (s["trumpet"]["rail_length"] + s["trumpet"]["profile"]["stations"][-1] + s["approach"]) / s["speed"]
+    t_end = _run_duration(s)
     dt = s["output"]["dt"]
     rows = t_end / dt
     if rows > MAX_OUTPUT_ROWS:
@@ -422,7 +428,7 @@ def _validate_step(s):
     if s["contact"]["model"] != "compliant":
         return
     from .numerics import MAX_STEPS, step_bounds
-    t_end = (s["trumpet"]["rail_length"] + s["trumpet"]["profile"]["stations"][-1] + s["approach"]) / s["speed"]
+    t_end = _run_duration(s)
     why, (h, _) = min(step_bounds(s).items(), key=lambda kv: kv[1][0])
     h *= num["step_scale"]
     if t_end / h > MAX_STEPS:
