@@ -16,7 +16,8 @@ installation's design values) with
 * the carrier mass **not** taken from the scenario: ``mass=KG`` (default
   :data:`NOMINAL_LOAD` times the set's carrier mass, 1.5: the middle of the
   default distribution's load range, 600 kg on ``reference``; its inertia
-  scaled with it, as the distribution scales it), or ``mass=auto``: an
+  scaled with it, as the distribution scales it; ``load=F``: F times the
+  set's carrier mass, so a spec means the same load on any set), or ``mass=auto``: an
   online estimate, the mass of :data:`LOAD_GRID` (times the set's carrier
   mass: the empty to the fully loaded carrier) whose model has predicted the
   observed vehicle and trumpet state one control step ahead best so far,
@@ -41,6 +42,23 @@ of the plan in force (so a replan never picks a plan its model rates worse
 than the current one). The horizon is the episode's end (``horizon=0``): the
 plan must see the rail impact, about 1 s ahead.
 
+The load check (``check=K``, 0: off)
+------------------------------------
+The model's load is a guess, and a plan that is best for the guessed load
+can be much worse than the passive damper for the true one (a switch timed
+to the swing of a heavier carrier arrives late for a lighter one). So a
+plan is adopted only if, rolled out from the same snapshot under each load
+of :data:`CHECK_LOADS` (the empty and the full carrier), and under the
+model's own load, it returns at least what holding ``best-passive``'s
+coefficient does under that load *and* its peak contact force is no higher:
+the best of the model's ``K`` highest-rated candidates that passes, else
+``best-passive``'s constant. Passing every load of the range is what makes
+the plan no worse than the passive damper whatever the carrier carries
+(the return is close to monotone in the load between the ends); the peak
+condition keeps it from buying energy with load (a damper that raises the
+worst loads is no better). Cost: up to ``2 (K + 1)`` rollouts per replan
+beside the ~60 candidates'.
+
 When it replans
 ---------------
 Every ``replan`` control steps from ``lead`` steps before the sheave reaches
@@ -53,8 +71,9 @@ rollouts are serial and exact; the first best candidate wins ties.
 of the oracle's headroom on entries 0-5 against 77 % at ``replan=2``, at
 half the cost (``benchmarks/strong_baselines.py`` measures it).
 
-Spec: ``mpc`` or ``mpc:replan=4,lead=10,levels=4,switches=2/5/10/15/20/30/45,mass=600,horizon=0``
-(``mass=auto``: the online load estimate; ``mass`` left out: the nominal load).
+Spec: ``mpc`` or ``mpc:replan=4,lead=10,levels=4,switches=2/5/10/15/20/30/45,mass=600,horizon=0,check=3``
+(``mass=auto``: the online load estimate; ``load=1``: the set's empty carrier;
+``mass`` and ``load`` left out: the nominal load).
 Cost counters (``stats``): model steps, replans, their wall time, control
 steps; ``benchmarks/strong_baselines.py`` reports them per control step
 and the real-time factor.
@@ -82,8 +101,9 @@ PREDICTED = ("phi_1", "phi_2", "phi_3", "dphi_1", "dphi_2", "dphi_3", "phi_T", "
 _PRED = np.array([C.FULL_NAMES.index(c) for c in PREDICTED])
 _FORCE = C.FULL_NAMES.index("contact_force")
 MAX_PLAN = 1024                # control steps a plan holds (episodes: 80 to 300)
+CHECK_LOADS = (1.0, 2.0)       # the load check's model loads (same factor): the empty and the full carrier
 DEFAULTS = {"replan": 4, "lead": 10, "levels": 4, "switches": (2, 5, 10, 15, 20, 30, 45),
-            "mass": None, "horizon": 0}
+            "mass": None, "load": None, "horizon": 0, "check": 3}
 # state columns: step count, last position, step the plan started at, the
 # load estimate's squared prediction errors, the last action and observation, the plan
 S_STEP, S_POS, S_PLAN0, S_ERR = 0, 1, 2, 3
@@ -101,20 +121,22 @@ def _row_return(row):
 
 
 @njit(cache=True)
-def _plan_returns(row0, A, PARENT, SLOT, START, SOFF, SNAP_STEP, SNAPS, RET):
+def _plan_returns(row0, A, PARENT, SLOT, START, SOFF, SNAP_STEP, SNAPS, RET, PEAK):
     """Roll every plan A[b] out to termination (or A's length). A plan that
     differs from an earlier one (PARENT[b]) only from step START[b] on starts
     from that plan's row before step START[b] (snapshot SNAPS[SLOT[b]], taken
     while the parent ran: SNAP_STEP[SOFF[p]:SOFF[p + 1]] are the steps plan p
     keeps), so shared prefixes are stepped once; the rows are exact
     snapshots, so the returns equal separate rollouts. RET[b]: the return's
-    value (-inf if the rollout blew up or reached a lip). Returns model steps."""
+    value (-inf if the rollout blew up or reached a lip); PEAK[b]: the
+    episode's peak contact force [N]. Returns model steps."""
     steps = 0
     H = A.shape[1]
     done = np.zeros(SNAPS.shape[0], dtype=np.bool_)
     for b in range(A.shape[0]):
         if PARENT[b] >= 0 and done[SLOT[b]]:
             RET[b] = RET[PARENT[b]]          # the parent ended before this plan departs from it
+            PEAK[b] = PEAK[PARENT[b]]
             continue
         row = row0.copy() if PARENT[b] < 0 else SNAPS[SLOT[b]].copy()
         j = SOFF[b]
@@ -134,6 +156,7 @@ def _plan_returns(row0, A, PARENT, SLOT, START, SOFF, SNAP_STEP, SNAPS, RET):
             RET[b] = -np.inf
         else:
             RET[b] = _row_return(row)
+        PEAK[b] = row[C.O_STATS + Lo.R_PEAK]
     return steps
 
 
@@ -153,17 +176,21 @@ def parse_mpc(arg: str | None) -> dict:
             elif k == "mass":
                 st[k] = "auto" if v == "auto" else positive("agent 'mpc': mass", float(v),
                                                             "expected a carrier mass > 0 kg or auto")
+            elif k == "load":
+                st[k] = positive("agent 'mpc': load", float(v), "expected a factor > 0 of the set's carrier mass")
             else:
                 n = int(v)
-                if n < {"replan": 1, "lead": 0, "levels": 2, "horizon": 0}[k]:
+                if n < {"replan": 1, "lead": 0, "levels": 2, "horizon": 0, "check": 0}[k]:
                     raise ValueError
                 st[k] = n
         except ValueError as e:
             if str(e).startswith("agent"):
                 raise
             raise ValueError(f"agent 'mpc': {k}={v!r} is not valid (replan >= 1, lead >= 0, levels >= 2, "
-                             "horizon >= 0 steps, switches increasing integers >= 1 joined by '/', "
-                             "mass > 0 kg or auto)") from None
+                             "horizon >= 0 steps, check >= 0 candidates, switches increasing integers >= 1 "
+                             "joined by '/', mass > 0 kg or auto, load > 0)") from None
+    if st["mass"] is not None and st["load"] is not None:
+        raise ValueError("agent 'mpc': give mass or load, not both")
     return st
 
 
@@ -180,7 +207,8 @@ class MPC(Controller):
         self.d_passive = d_passive
         self.core = None
         self._templates: dict = {}
-        self.stats = {"model_steps": 0, "replans": 0, "plan_seconds": 0.0, "control_steps": 0}
+        self.stats = {"model_steps": 0, "replans": 0, "plan_seconds": 0.0, "control_steps": 0,
+                      "checks_failed": 0}
 
     # -- binding: the model's parameter set ------------------------------
     def bind(self, env):
@@ -199,8 +227,11 @@ class MPC(Controller):
             self._inertia = None
         m = self.settings["mass"]
         self.auto = m == "auto"
-        self.model_mass = NOMINAL_LOAD * self._m0 if (m is None or self.auto) else m
+        load = self.settings["load"]
+        self.model_mass = (m if m is not None and not self.auto else
+                           (load if load is not None else NOMINAL_LOAD) * self._m0)
         self.mass_grid = tuple(f * self._m0 for f in LOAD_GRID)
+        self.check_masses = tuple(f * self._m0 for f in CHECK_LOADS)
         self.nbodies = base.nbodies
         if self.d_passive is None:
             self.d_passive = self.plant.d_nominal
@@ -212,7 +243,7 @@ class MPC(Controller):
         return {"replan": s["replan"], "lead": s["lead"], "levels": s["levels"],
                 "switches": "/".join(str(x) for x in s["switches"]),
                 "model_mass": "auto" if self.auto else self.model_mass,
-                "horizon": s["horizon"]}
+                "horizon": s["horizon"], "check": s["check"]}
 
     def overrides(self, mass: float) -> dict:
         """The model scenario's carrier keys at ``mass`` (inertia scaled with it)."""
@@ -279,7 +310,7 @@ class MPC(Controller):
         sw = [x for x in s["switches"] if x < H]
         levels = np.linspace(-1.0, 1.0, s["levels"])
         trunk = {float(a): add(np.full(H, a)) for a in levels}
-        add(np.full(H, float(damper_actions(self.d_passive, self.plant.d_min, self.plant.d_max))))
+        self.passive_plan = add(np.full(H, float(damper_actions(self.d_passive, self.plant.d_min, self.plant.d_max))))
         for a, b in ((-1.0, 1.0), (1.0, -1.0)):
             t = trunk[a]
             for s1 in sw:
@@ -314,14 +345,42 @@ class MPC(Controller):
         if self.settings["horizon"]:
             H = min(H, self.settings["horizon"])
         A, parent, slot, start, soff, snap_step = self.candidates(H, tail)
-        R = np.empty(A.shape[0])
+        R, PK = np.empty(A.shape[0]), np.empty(A.shape[0])
         snaps = np.empty((max(1, len(snap_step)), C.ROW_SIZE))
         t0 = time.perf_counter()
-        self.stats["model_steps"] += int(_plan_returns(row, A, parent, slot, start, soff, snap_step, snaps, R))
-        self.stats["plan_seconds"] += time.perf_counter() - t0
+        self.stats["model_steps"] += int(_plan_returns(row, A, parent, slot, start, soff, snap_step, snaps, R, PK))
         self.stats["replans"] += 1
         b = int(np.argmax(R))
+        if self.settings["check"] and b != self.passive_plan:
+            b = self.checked(q, i, step, A, R, PK)
+        self.stats["plan_seconds"] += time.perf_counter() - t0
         return A[b], float(R[b])
+
+    def checked(self, q, i: int, step: int, A, R, PK) -> int:
+        """The best of the ``check`` highest-rated plans that returns at least
+        the passive plan's, with a peak contact force no higher, under the
+        model's load and every load of CHECK_LOADS; else the passive plan
+        (module doc: the load check)."""
+        jp = self.passive_plan
+        top = [int(b) for b in np.argsort(-R, kind="stable")[:self.settings["check"]]
+               if R[b] > R[jp] and PK[b] <= PK[jp]]
+        if not top:
+            return jp
+        sub = A[[jp] + top]
+        B = len(sub)
+        none = -np.ones(B, dtype=np.int64)
+        ok = np.ones(len(top), dtype=bool)
+        ret, peak = np.empty(B), np.empty(B)
+        for m in self.check_masses:
+            row, _ = self.model_row(q, i, step, m)
+            self.stats["model_steps"] += int(_plan_returns(row, sub, none, none, np.zeros(B, np.int64),
+                                                           np.zeros(B + 1, np.int64), np.zeros(0, np.int64),
+                                                           np.empty((1, C.ROW_SIZE)), ret, peak))
+            ok &= (ret[1:] >= ret[0]) & (peak[1:] <= peak[0])
+        if ok.any():
+            return top[int(np.argmax(ok))]
+        self.stats["checks_failed"] += 1
+        return jp
 
     # -- acting --------------------------------------------------------------
     def initial_state(self, n: int):

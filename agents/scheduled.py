@@ -22,12 +22,16 @@ The table: equal-width bins of each feature over the train suite's range
 (``speed_bins`` x ``amplitude_bins`` x ``phase_bins``); each cell holds the
 constant, out of :data:`CANDIDATES` log-spaced coefficients and the tuned
 ``best-passive`` one, with the highest total return over the cell's train
-entries; a cell with fewer than ``min_count`` train entries keeps
-best-passive. The bin counts are chosen on the ``validation`` suite.
+entries among those that do not raise the cell's worst load (the highest
+peak contact force over its train entries no higher than best-passive's:
+a damper that trades load for energy is no better); a cell with fewer than
+``min_count`` train entries keeps best-passive. The bin counts are chosen on
+the ``validation`` suite: the highest mean return among the tables whose
+95th-percentile peak contact force there is no higher than best-passive's.
 
 ``python -m terminal_entry.agents.scheduled`` fits it: it runs every candidate constant on
 every train and validation entry (``scheduled_passive_returns.csv``: the
-data the table is fitted from), chooses the bins on validation and writes
+data the table is fitted from, each constant's return and peak contact force), chooses the bins on validation and writes
 ``models/baselines/scheduled_passive.json`` (the table, readable) and
 ``scheduled_passive.md``. One coefficient per entry, not per section: before
 the first contact the command acts only through the actuator lag and after
@@ -157,16 +161,18 @@ def candidate_coefficients(plant, d_best: float) -> list[float]:
     return sorted(set(ds + [float(d_best)]))
 
 
-def constant_returns(entries, coefs, env_kwargs=None) -> np.ndarray:
-    """(n, len(coefs)) returns of each constant on each entry."""
+def constant_returns(entries, coefs, env_kwargs=None) -> tuple[np.ndarray, np.ndarray]:
+    """(returns, peak contact forces [N]), each (n, len(coefs)): each constant on each entry."""
     from .rollout import rollout
     cache: dict = {}
-    return np.stack([rollout(Passive(d), entries, env_kwargs=env_kwargs, chunk=32, venv_cache=cache).returns
-                     for d in coefs], axis=1)
+    runs = [rollout(Passive(d), entries, env_kwargs=env_kwargs, chunk=32, venv_cache=cache) for d in coefs]
+    return (np.stack([r.returns for r in runs], axis=1),
+            np.stack([[s["peak_contact_force"] for s in r.summaries] for r in runs], axis=1))
 
 
-def fit_table(features, returns, coefs, d_best, bins, ranges, min_count=MIN_COUNT) -> dict:
-    """The table (module doc) from train features (n, 3) and returns (n, len(coefs))."""
+def fit_table(features, returns, peaks, coefs, d_best, bins, ranges, min_count=MIN_COUNT) -> dict:
+    """The table (module doc) from train features (n, 3), returns and peak
+    contact forces (n, len(coefs))."""
     names = ("speed", "amplitude", "phase")
     edges = {k: np.linspace(ranges[k][0], ranges[k][1], bins[f"{k}_bins"] + 1).tolist() for k in names}
     j_best = coefs.index(d_best)
@@ -178,6 +184,8 @@ def fit_table(features, returns, coefs, d_best, bins, ranges, min_count=MIN_COUN
         if n < min_count:
             continue
         tot = returns[sel].sum(axis=0)
+        worst = peaks[sel].max(axis=0)
+        tot = np.where(worst <= worst[j_best], tot, -np.inf)     # never a higher worst load
         j = int(np.argmax(tot))
         if j == j_best:
             continue
@@ -187,51 +195,60 @@ def fit_table(features, returns, coefs, d_best, bins, ranges, min_count=MIN_COUN
                          "amplitude": "lowest-mode swing amplitude [rad] from phi_1, dphi_1 at the sensor",
                          "phase": "swing phase [rad] when the sheave reaches the mouth"},
             "edges": edges, "bins": dict(bins), "default": float(d_best), "min_count": min_count,
-            "cells": cells}
+            "rule": "per cell the best total train return among the constants whose highest train peak "
+                    "contact force is no higher than best-passive's", "cells": cells}
 
 
 def table_returns(table, features, returns, coefs) -> np.ndarray:
-    """Per-entry returns of the table on entries with stored constant returns."""
+    """Per-entry returns (or any per-constant column, e.g. peaks) of the table
+    on entries with stored constant data."""
     ctrl = ScheduledPassive(table)
     d = ctrl.coefficient(features[:, 0], features[:, 1], features[:, 2])
     return returns[np.arange(len(d)), [coefs.index(float(x)) for x in d]]
 
 
 def choose_bins(tr, va, coefs, d_best, ranges):
-    """The bin counts of BIN_GRID with the best mean validation return (ties: fewer cells)."""
+    """The bin counts of BIN_GRID with the best mean validation return among
+    the tables whose validation 95th-percentile peak contact force is no
+    higher than best-passive's (ties: fewer cells). Returns (bins, mean, p95)."""
+    p95_ref = float(np.percentile(va[2][:, coefs.index(d_best)], 95))
     best = None
     for b in itertools.product(*BIN_GRID.values()):
         bins = dict(zip(BIN_GRID, b))
-        t = fit_table(tr[0], tr[1], coefs, d_best, bins, ranges)
+        t = fit_table(tr[0], tr[1], tr[2], coefs, d_best, bins, ranges)
         m = float(table_returns(t, va[0], va[1], coefs).mean())
-        key = (m, -int(np.prod(b)))
+        p95 = float(np.percentile(table_returns(t, va[0], va[2], coefs), 95))
+        key = (p95 <= p95_ref, m, -int(np.prod(b)))
         if best is None or key > best[0]:
-            best = (key, bins, m)
-    return best[1], best[2]
+            best = (key, bins, m, p95)
+    return best[1], best[2], best[3]
 
 
 def returns_csv(rows) -> str:
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
-    w.writerow(["suite", "index", "speed", "amplitude", "phase"] + [f"d={c!r}" for c in rows["coefs"]])
-    for suite_name, (F, R) in rows["data"].items():
-        for i, (f, r) in enumerate(zip(F, R)):
-            w.writerow([suite_name, i] + [repr(float(x)) for x in f] + [repr(float(x)) for x in r])
+    w.writerow(["suite", "index", "speed", "amplitude", "phase"] + [f"d={c!r}" for c in rows["coefs"]]
+               + [f"peak_contact_force:d={c!r}" for c in rows["coefs"]])
+    for suite_name, (F, R, P) in rows["data"].items():
+        for i, (f, r, pk) in enumerate(zip(F, R, P)):
+            w.writerow([suite_name, i] + [repr(float(x)) for x in (*f, *r, *pk)])
     return buf.getvalue()
 
 
 def read_returns(path):
-    """({suite: (features, returns)}, coefs) from the stored CSV."""
+    """({suite: (features, returns, peaks)}, coefs) from the stored CSV."""
     with open(path, newline="") as f:
         rd = csv.reader(f)
         head = next(rd)
-        coefs = [float(h[2:]) for h in head[5:]]
+        k = sum(h.startswith("d=") for h in head)
+        coefs = [float(h[2:]) for h in head[5:5 + k]]
         data: dict = {}
         for r in rd:
-            data.setdefault(r[0], ([], []))
-            data[r[0]][0].append([float(x) for x in r[2:5]])
-            data[r[0]][1].append([float(x) for x in r[5:]])
-    return {k: (np.array(F), np.array(R)) for k, (F, R) in data.items()}, coefs
+            F, R, P = data.setdefault(r[0], ([], [], []))
+            F.append([float(x) for x in r[2:5]])
+            R.append([float(x) for x in r[5:5 + k]])
+            P.append([float(x) for x in r[5 + k:5 + 2 * k]])
+    return {s: tuple(np.array(x) for x in v) for s, v in data.items()}, coefs
 
 
 def refit(data, coefs, d_best) -> dict:
@@ -239,11 +256,13 @@ def refit(data, coefs, d_best) -> dict:
     F = data["train"][0]
     ranges = {k: (float(F[:, j].min()), float(F[:, j].max())) for j, k in enumerate(("speed", "amplitude"))}
     ranges["phase"] = (0.0, TWO_PI)
-    bins, val_mean = choose_bins(data["train"], data["validation"], coefs, d_best, ranges)
-    table = fit_table(data["train"][0], data["train"][1], coefs, d_best, bins, ranges)
+    bins, val_mean, val_p95 = choose_bins(data["train"], data["validation"], coefs, d_best, ranges)
+    table = fit_table(*data["train"], coefs, d_best, bins, ranges)
     j = coefs.index(d_best)
     table["selection"] = {"suite": "validation", "mean_return": val_mean,
                           "best_passive_mean_return": float(data["validation"][1][:, j].mean()),
+                          "peak_contact_force_p95": val_p95,
+                          "best_passive_peak_contact_force_p95": float(np.percentile(data["validation"][2][:, j], 95)),
                           "grid": {k: list(v) for k, v in BIN_GRID.items()}}
     table["candidates"] = coefs
     table["command"] = COMMAND
@@ -251,10 +270,14 @@ def refit(data, coefs, d_best) -> dict:
 
 
 def table_markdown(table) -> str:
-    e = table["edges"]
+    e, sel = table["edges"], table["selection"]
     lines = ["# scheduled-passive: damper coefficient per entry", "",
              f"Fitted by `{table['command']}` on the train suite (bins chosen on validation: "
-             f"{table['bins']}). Cells not listed use best-passive, {table['default']:.0f} N s/m.", "",
+             f"{table['bins']}). Cells not listed use best-passive, {table['default']:.0f} N s/m. "
+             f"Rule: {table['rule']}. Validation: mean return {sel['mean_return']:.4f} against best-passive's "
+             f"{sel['best_passive_mean_return']:.4f}; 95th-percentile peak contact force "
+             f"{sel['peak_contact_force_p95'] / 1e3:.1f} kN against {sel['best_passive_peak_contact_force_p95'] / 1e3:.1f} kN.",
+             "",
              "| speed [m/s] | amplitude [rad] | phase at mouth [rad] | coefficient [N s/m] | train entries | "
              "train gain |", "|---|---|---|---:|---:|---:|"]
     for c in table["cells"]:
@@ -287,14 +310,15 @@ def main(argv=None) -> int:
         for name in ("train", "validation"):
             entries = suite(name)
             print(f"{name}: {len(coefs)} constants x {len(entries)} entries", file=sys.stderr)
-            data[name] = (entry_features(entries), constant_returns(entries, coefs))
+            data[name] = (entry_features(entries), *constant_returns(entries, coefs))
         atomic_write_text(out / RETURNS_FILE, returns_csv({"coefs": coefs, "data": data}))
     table = refit(data, coefs, d_best)
     atomic_write_text(out / TABLE_PATH.name, json.dumps(table, indent=1) + "\n")
     atomic_write_text(out / "scheduled_passive.md", table_markdown(table))
     s = table["selection"]
     print(f"scheduled-passive: {len(table['cells'])} cells off best-passive, bins {table['bins']}; validation "
-          f"mean return {s['mean_return']:.4f} vs best-passive {s['best_passive_mean_return']:.4f}")
+          f"mean return {s['mean_return']:.4f} vs best-passive {s['best_passive_mean_return']:.4f}, p95 peak "
+          f"contact force {s['peak_contact_force_p95'] / 1e3:.1f} vs {s['best_passive_peak_contact_force_p95'] / 1e3:.1f} kN")
     return 0
 
 

@@ -1,7 +1,7 @@
 """The figures of issue 11 (strong baselines) on one suite.
 
 Runs best-passive, scheduled-passive, mpc (its model's carrier mass the
-nominal one, and, with ``--wrong-mass``, at the ends of the load range) and
+nominal one, and, with ``--wrong-load``, at the ends of the load range) and
 the oracle on the suite's first N entries with the evaluator (blocks over
 ``--workers`` processes; numbers independent of the count), then reports:
 
@@ -86,8 +86,9 @@ def main(argv=None) -> int:
     ap.add_argument("--episodes", type=int, default=None)
     ap.add_argument("--workers", type=int, default=1)
     ap.add_argument("--mpc", default="mpc", help="the mpc spec (default: mpc, its defaults)")
-    ap.add_argument("--wrong-mass", default="400,800",
-                    help="model carrier masses [kg] for mpc runs with a wrong model ('' none)")
+    ap.add_argument("--wrong-load", default="1,2",
+                    help="model loads (factors of the set's carrier mass: 1 the empty carrier, 2 the full one; "
+                         "the oracle's warm starts hold these) for mpc runs with a wrong model ('' none)")
     ap.add_argument("--no-oracle", action="store_true")
     ap.add_argument("--old-oracle", default=str(OLD_ORACLE))
     ap.add_argument("--cost-entries", type=int, default=2)
@@ -96,8 +97,11 @@ def main(argv=None) -> int:
     out = Path(args.out)
     entries = E.suite_entries(args.suite, args.episodes)
     specs = {"best-passive": "best-passive", "scheduled-passive": "scheduled-passive", "mpc": args.mpc}
-    for m in (x.strip() for x in args.wrong_mass.split(",") if x.strip()):
-        specs[f"mpc (model mass {m} kg)"] = f"{args.mpc}{',' if ':' in args.mpc else ':'}mass={m}"
+    from terminal_entry.envs.scenarios import build_scenario, carrier_key, value_at
+    base = build_scenario({})                       # the environment's default parameter set
+    m0 = float(value_at(base.data, carrier_key(base)))
+    for f in (x.strip() for x in args.wrong_load.split(",") if x.strip()):
+        specs[f"mpc (model mass {float(f) * m0:.0f} kg)"] = f"{args.mpc}{',' if ':' in args.mpc else ':'}load={f}"
     if not args.no_oracle:
         specs["oracle"] = "oracle"
     rows = {}

@@ -60,7 +60,30 @@ def test_scheduled_passive_refit_reproduces_stored_table():
     assert SP.refit(data, coefs, table["default"]) == table
     entries = suite("train")[:3]
     np.testing.assert_allclose(SP.entry_features(entries), data["train"][0][:3], rtol=0, atol=1e-12)
-    np.testing.assert_allclose(SP.constant_returns(entries, coefs), data["train"][1][:3], rtol=0, atol=1e-12)
+    R, P = SP.constant_returns(entries, coefs)
+    np.testing.assert_allclose(R, data["train"][1][:3], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(P, data["train"][2][:3], rtol=1e-12, atol=0)
+
+
+def test_scheduled_passive_never_raises_a_cells_worst_train_load():
+    """Every cell's constant keeps the cell's highest train peak contact force
+    at or below best-passive's (the fitting rule), and the selection's p95 on
+    validation is no higher than best-passive's."""
+    table = SP.load_table()
+    data, coefs = SP.read_returns(SP.TABLE_PATH.parent / SP.RETURNS_FILE)
+    F, R, P = data["train"]
+    j = coefs.index(table["default"])
+    ctrl = SP.ScheduledPassive(table)
+    d = ctrl.coefficient(F[:, 0], F[:, 1], F[:, 2])
+    for c in table["cells"]:
+        sel = np.array([SP._cell(ctrl.edges[0], f[0]) == c["speed_bin"] and SP._cell(ctrl.edges[1], f[1]) ==
+                        c["amplitude_bin"] and SP._cell(ctrl.edges[2], f[2]) == c["phase_bin"] for f in F])
+        assert sel.sum() == c["train_entries"] and np.all(d[sel] == c["coefficient"])
+        k = coefs.index(c["coefficient"])
+        assert P[sel, k].max() <= P[sel, j].max()
+        assert R[sel, k].sum() > R[sel, j].sum()
+    s = table["selection"]
+    assert s["peak_contact_force_p95"] <= s["best_passive_peak_contact_force_p95"]
 
 
 def test_scheduled_passive_plays_its_table_constant():
@@ -116,12 +139,15 @@ def test_mpc_prefix_tree_equals_separate_rollouts():
     A, par, slot, start, soff, ss = ctrl.candidates(n - 35, np.zeros(3))
     assert (par >= 0).sum() > 0
     tree, flat = np.empty(len(A)), np.empty(len(A))
-    s1 = M._plan_returns(row, A, par, slot, start, soff, ss, np.empty((len(ss), C.ROW_SIZE)), tree)
+    pk1, pk2 = np.empty(len(A)), np.empty(len(A))
+    s1 = M._plan_returns(row, A, par, slot, start, soff, ss, np.empty((len(ss), C.ROW_SIZE)), tree, pk1)
     B = len(A)
     none = -np.ones(B, np.int64)
     s2 = M._plan_returns(row, A, none, none, np.zeros(B, np.int64), np.zeros(B + 1, np.int64),
-                         np.zeros(0, np.int64), np.empty((1, C.ROW_SIZE)), flat)
+                         np.zeros(0, np.int64), np.empty((1, C.ROW_SIZE)), flat, pk2)
     np.testing.assert_array_equal(tree, flat)
+    np.testing.assert_array_equal(pk1, pk2)
+    assert np.all(pk1 >= ctrl.view(obs).peak_contact_force[0])     # the peak so far carries over
     assert s1 < s2
 
 
@@ -233,7 +259,7 @@ def test_strong_baselines_script_small(tmp_path):
     assert share == pytest.approx(3.5 / 5.0) and lo <= share <= hi <= 1.0
     out = tmp_path / "sb"
     assert SB.main(["--suite", "validation", "--episodes", "2", "--mpc", "mpc:replan=10,levels=2,switches=10",
-                    "--wrong-mass", "", "--no-oracle", "--cost-entries", "1", "--out", str(out)]) == 0
+                    "--wrong-load", "", "--no-oracle", "--cost-entries", "1", "--out", str(out)]) == 0
     rep = json.loads((out / "strong_baselines.json").read_text())
     assert set(rep["controllers"]) == {"best-passive", "scheduled-passive", "mpc"}
     assert rep["controllers"]["best-passive"]["diff_best_passive"][0] == 0.0
