@@ -346,7 +346,7 @@ class EnvCore:
 
     def __init__(self, params=None, distribution="default", control_dt=DEFAULT_CONTROL_DT,
                  actuator_tau=DEFAULT_TAU, observation="full", sensor_noise=0.0, sensor_delay=0.0,
-                 reward_weights=None, reference_force=DEFAULT_F_REF):
+                 reward_weights=None, reference_force=DEFAULT_F_REF, action="continuous"):
         try:
             self.base = load_scenario(params)
         except ScenarioError as e:
@@ -396,9 +396,15 @@ class EnvCore:
         self._fast = None
         # scenario distribution
         self.distribution = distribution
+        self._params = params
         self._sampler = self._make_sampler(distribution, params)
         # spaces
-        self.action_space = spaces.Box(-1.0, 1.0, shape=(1,), dtype=np.float32)
+        self.action = action
+        self.levels = action_levels(action)
+        if self.levels is None:
+            self.action_space = spaces.Box(-1.0, 1.0, shape=(1,), dtype=np.float32)
+        else:
+            self.action_space = spaces.Discrete(len(self.levels))
         low = np.full(self.obs_dim, -OBS_LIMIT, dtype=np.float32)
         high = np.full(self.obs_dim, OBS_LIMIT, dtype=np.float32)
         for name in ("contact_force", "peak_contact_force", "speed"):
@@ -411,17 +417,35 @@ class EnvCore:
         self._low = low.astype(np.float64)
         self._high = high.astype(np.float64)
 
+    def discrete_actions(self, k: np.ndarray, rows: np.ndarray, single: bool = False) -> np.ndarray:
+        """The continuous actions (float64) of discrete actions ``k`` (one per
+        row); only ``rows`` (a bool mask) are checked, the others give 0.
+        A non-integer or out-of-range action raises ValueError naming the rows."""
+        k = np.asarray(k, dtype=np.float64)
+        n = len(self.levels)
+        bad = rows & ~((k == np.floor(k)) & (k >= 0) & (k < n))
+        if bad.any():
+            r = np.flatnonzero(bad)
+            if single:
+                raise ValueError(f"action: expected an integer 0 to {n - 1} (action={self.action!r}), "
+                                 f"got {k[0]!r}")
+            raise ValueError(f"actions: expected integers 0 to {n - 1} (action={self.action!r}); rows "
+                             f"{r.tolist()} got {k[r].tolist()}")
+        return np.where(rows, self.levels[np.where(rows, k, 0).astype(np.int64)], 0.0)
+
     # -- validation ------------------------------------------------------
     def _make_sampler(self, dist, params):
         if dist is None:
             return None
         from . import scenarios as sc
-        if isinstance(dist, str) and dist == "default":
-            dist = sc.DEFAULT_DISTRIBUTION
+        if isinstance(dist, str) and (dist == "default" or dist in sc.DISTRIBUTIONS):
+            dist = sc.distribution(dist)
         if isinstance(dist, str):
+            # a suite's entries; "suite:NAME" for a suite named like a distribution ("suite:envelope")
+            name = dist[len("suite:"):] if dist.startswith("suite:") else dist
             base = params if (params is None or isinstance(params, str)) else self.base
             try:
-                entries = list(sc.suite(dist, base))
+                entries = list(sc.suite(name, base))
             except ScenarioError as e:
                 raise ScenarioError(f"distribution.{e.key}" if e.key else "distribution", e.reason) from None
             if not entries:
@@ -433,7 +457,7 @@ class EnvCore:
             except ScenarioError as e:
                 raise ScenarioError(f"distribution.{e.key}" if e.key else "distribution", e.reason) from None
         if not isinstance(dist, sc.ScenarioDistribution):
-            raise ValueError(f"distribution: expected None, 'default', a suite name, a mapping of ranges "
+            raise ValueError(f"distribution: expected None, 'default', a distribution or suite name, a mapping of ranges "
                              f"or a ScenarioDistribution, got {type(dist).__name__}")
         try:
             dist.validate(self.base)
@@ -442,15 +466,34 @@ class EnvCore:
         return ("dist", dist)
 
     # -- scenarios -------------------------------------------------------
-    def draw(self, rng: np.random.Generator) -> dict:
+    def draw(self, rng: np.random.Generator, options: Mapping | None = None) -> dict:
         """Dotted overrides of the next episode's scenario, drawn with ``rng``
-        (may carry ``"params"``: the parameter set they apply to)."""
-        if self._sampler is None:
+        (may carry ``"params"``: the parameter set they apply to) from the
+        environment's distribution, or from ``options["distribution"]`` (any
+        value the ``distribution`` argument takes) for this episode."""
+        sampler = self._sampler
+        if isinstance(options, Mapping) and "distribution" in options:
+            sampler = self._option_sampler(options["distribution"])
+        if sampler is None:
             return {}
-        kind, obj = self._sampler
+        kind, obj = sampler
         if kind == "suite":
             return dict(obj[int(rng.integers(len(obj)))])
         return obj.sample(rng, self.base)
+
+    def _option_sampler(self, dist):
+        cache = self.__dict__.setdefault("_option_samplers", {})
+        key = dist if isinstance(dist, str) or dist is None else None
+        if key in cache:
+            return cache[key]
+        try:
+            sampler = self._make_sampler(dist, self._params)
+        except (ScenarioError, ValueError) as e:
+            k, reason = (e.key, e.reason) if isinstance(e, ScenarioError) else ("distribution", str(e))
+            raise ScenarioError(f"options.{k}", reason.removeprefix("distribution: ")) from None
+        if key is not None or dist is None:
+            cache[key] = sampler
+        return sampler
 
     def scenario(self, drawn: Mapping, options: Mapping | None) -> Scenario:
         """The episode's scenario: the base (or the drawn ``params`` set), the
@@ -467,6 +510,8 @@ class EnvCore:
             if "params" in options:
                 over = {}
             for k, v in options.items():
+                if k == "distribution":      # chose the draw (draw()); not a scenario key
+                    continue
                 over.pop(k, None)
                 over[k] = v
         name = over.pop("params", None)
@@ -497,7 +542,7 @@ class EnvCore:
         directly, without building and validating a Scenario (the distribution
         was validated at its corners): ``scenario`` is then None, and
         :meth:`scenario` gives the same one on demand."""
-        if not options:
+        if not options or options.keys() == {"distribution"}:
             fast = self._fast_entry(drawn)
             if fast is not None:
                 return (*fast, None)
@@ -664,6 +709,23 @@ class EpisodeScenarios:
 
     def __iter__(self):
         return (self[r] for r in range(len(self)))
+
+
+MAX_LEVELS = 1024          # discrete:K: more levels than this is the continuous action
+
+
+def action_levels(action) -> np.ndarray | None:
+    """The ``action`` argument: ``"continuous"`` (None: the Box action) or
+    ``"discrete:K"``, K >= 2 damper levels as continuous actions, equally
+    spaced on the logarithmic map from -1 (d_min) to +1 (d_max) exactly;
+    ``discrete:2`` is bang-bang between d_min and d_max."""
+    if action == "continuous":
+        return None
+    kind, _, k = action.partition(":") if isinstance(action, str) else ("", "", "")
+    if kind == "discrete" and k.isdigit() and 2 <= int(k) <= MAX_LEVELS:
+        return np.linspace(-1.0, 1.0, int(k), dtype=np.float64)
+    raise ValueError(f"action: expected 'continuous' or 'discrete:K' with K from 2 to {MAX_LEVELS}, "
+                     f"got {action!r}")
 
 
 def objective(energy, peak, e_ref, f_ref=DEFAULT_F_REF, w_energy=1.0, w_peak=1.0) -> float:

@@ -80,20 +80,25 @@ import itertools
 import json
 import math
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any, Mapping
 
 import numpy as np
+import yaml
 
 from .physics.chain import linear_modes
-from .physics.params import (PARAMETER_SETS, PARAMS_DIR, Scenario, ScenarioError,
-                             load_scenario, profile_half_widths)
+from .physics.params import (MAX_DEPTH, MAX_FILE_BYTES, PARAMETER_SETS, PARAMS_DIR, Scenario,
+                             ScenarioError, check_nesting, load_scenario, profile_half_widths,
+                             short_repr, yaml_load)
 from .physics.profile import wall_samples
 
 __all__ = [
-    "ScenarioDistribution", "DEFAULT_DISTRIBUTION", "SUITES", "SuiteSpec", "DIGITS",
+    "ScenarioDistribution", "DEFAULT_DISTRIBUTION", "DEFAULT_DISTRIBUTION_NAME", "DISTRIBUTIONS",
+    "LEGACY_DISTRIBUTION", "ENVELOPE_DISTRIBUTION", "distribution", "SUITES", "SuiteSpec", "DIGITS",
     "MOUTH_MARGIN", "PHASE_STEP", "SPLITS", "suite", "suite_names", "describe_suite",
     "build_scenario", "carrier_key", "value_at", "max_amplitude", "check_disjoint", "suite_fingerprint",
-    "available_parameter_sets",
+    "available_parameter_sets", "is_suite", "held_out", "read_entries", "check_entries",
+    "entries_fingerprint", "grid_phase", "DRAWN_SUITES",
 ]
 
 TWO_PI = 2.0 * math.pi
@@ -223,6 +228,12 @@ class ScenarioDistribution:
             default: 1.0 the empty carrier, 2.0 one loaded with its own mass
             again), else kilograms.
         carrier_mass_relative: see ``carrier_mass``.
+        carrier_payload: instead of ``carrier_mass`` (which must then be
+            None): kilograms *added* to the base set's carrier mass, which is
+            taken as the empty carrier (``(0, 800)``: empty to ten passengers
+            of 80 kg). A payload is a number of riders, not a factor on the
+            cabin, so it is given in kg; negative values unload a set whose
+            carrier is stored loaded.
         carrier_inertia_follows: scale the carrier's inertia with its mass
             (same radius of gyration); adds the ``...inertia`` key.
         amplitude: modal swing amplitude [rad] (``"swing.amplitude"``); the
@@ -242,6 +253,7 @@ class ScenarioDistribution:
     carrier_mass: tuple | None = (1.0, 2.0)
     carrier_mass_relative: bool = True
     carrier_inertia_follows: bool = True
+    carrier_payload: tuple | None = None
     amplitude: tuple | None = (0.05, 0.2)
     phase: tuple | None = (0.0, TWO_PI)
     params: tuple | None = None
@@ -251,6 +263,10 @@ class ScenarioDistribution:
         set_ = functools.partial(object.__setattr__, self)
         set_("speed", _range("speed", self.speed, positive=True))
         set_("carrier_mass", _range("carrier_mass", self.carrier_mass, positive=True))
+        set_("carrier_payload", _range("carrier_payload", self.carrier_payload))
+        if self.carrier_payload is not None and self.carrier_mass is not None:
+            raise ScenarioError("carrier_payload", "the carrier is drawn either as a payload or as a mass: "
+                                                   "give carrier_mass=None with carrier_payload")
         set_("amplitude", _range("swing.amplitude", self.amplitude, nonneg=True))
         if self.amplitude is not None and self.amplitude[1] >= math.pi / 2:
             raise ScenarioError("swing.amplitude", f"must stay below pi/2, got high {self.amplitude[1]:g}")
@@ -312,7 +328,7 @@ class ScenarioDistribution:
             "phase": None if self.phase is None else list(self.phase),
             "params": None if self.params is None else list(self.params),
             "relative": {k: [lo, hi] for k, lo, hi in self.relative},
-        }
+        } | ({} if self.carrier_payload is None else {"carrier_payload": list(self.carrier_payload)})
 
     @classmethod
     def from_dict(cls, data: Mapping[str, Any] | None) -> "ScenarioDistribution":
@@ -339,7 +355,7 @@ class ScenarioDistribution:
             ck = info["carrier_key"]
             # every corner of the vehicle- and geometry-changing ranges
             dims = []
-            if self.carrier_mass is not None:
+            if self._draws_carrier:
                 dims.append([(ck, self._carrier_value(info, u)) for u in (0.0, 1.0)])
             for (key, lo, hi), b in zip(self.relative, info["relative_base"]):
                 dims.append([(key, _round_sig(b * lo)), (key, _round_sig(b * hi))])
@@ -348,7 +364,7 @@ class ScenarioDistribution:
             amp = self.amplitude[1] if self.amplitude is not None else None
             for corner in itertools.product(*dims) if dims else [()]:
                 ov = dict(corner)
-                if self.carrier_inertia_follows and self.carrier_mass is not None:
+                if self.carrier_inertia_follows and self._draws_carrier:
                     ov[info["inertia_key"]] = info["inertia"] * ov[ck] / info["mass"]
                 try:
                     sc = s.replace(ov)
@@ -363,10 +379,17 @@ class ScenarioDistribution:
                             f"high {amp:g} rad exceeds {amax:.4g} rad, the largest swing whose sheave stays "
                             f"within {MOUTH_MARGIN:g} of the mouth half-width{where} at {ov or 'the base'}")
 
+    @property
+    def _draws_carrier(self) -> bool:
+        return self.carrier_mass is not None or self.carrier_payload is not None
+
     def _carrier_value(self, info, u):
-        lo, hi = self.carrier_mass
-        if self.carrier_mass_relative:
-            lo, hi = lo * info["mass"], hi * info["mass"]
+        if self.carrier_payload is not None:
+            lo, hi = (info["mass"] + x for x in self.carrier_payload)
+        else:
+            lo, hi = self.carrier_mass
+            if self.carrier_mass_relative:
+                lo, hi = lo * info["mass"], hi * info["mass"]
         return _uniform((lo, hi), u, DIGITS["mass"])
 
     # -------------------------------------------------------------- drawing
@@ -401,7 +424,7 @@ class ScenarioDistribution:
             out["params"] = name
         if self.speed is not None:
             out["speed"] = _uniform(self.speed, u[1], DIGITS["speed"])
-        if self.carrier_mass is not None:
+        if self._draws_carrier:
             m = self._carrier_value(info, u[2])
             out[info["carrier_key"]] = m
             if self.carrier_inertia_follows:
@@ -462,21 +485,67 @@ def _base_info(s: Scenario, dist: ScenarioDistribution) -> dict:
             "relative_base": rel}
 
 
-DEFAULT_DISTRIBUTION = ScenarioDistribution()
+# --------------------------------------------------------------------------
+# named distributions
+
+#: The distribution of issues 1-11: speed 2 to 6 m/s, carrier 1 to 2 times the
+#: set's (400 to 800 kg on ``reference``), swing 0.05 to 0.2 rad, any phase.
+LEGACY_DISTRIBUTION = ScenarioDistribution()
+
+#: The operating envelope a terminal is designed for (module doc, "The
+#: envelope"): line speed 1 to 7 m/s, the empty carrier to 800 kg of payload,
+#: swing 0 to 0.25 rad, any phase.
+ENVELOPE_DISTRIBUTION = ScenarioDistribution(speed=(1.0, 7.0), carrier_mass=None,
+                                             carrier_payload=(0.0, 800.0), amplitude=(0.0, 0.25))
+
+DISTRIBUTIONS = {"legacy": LEGACY_DISTRIBUTION, "envelope": ENVELOPE_DISTRIBUTION}
+
+# What training resets and the train / validation / test suites draw from.
+# Changing it re-draws those suites and so invalidates everything tuned,
+# cached or benchmarked on them (models/baselines, models/oracle_cache,
+# benchmarks/results): one coordinated regeneration, not a silent edit.
+DEFAULT_DISTRIBUTION_NAME = "legacy"
+DEFAULT_DISTRIBUTION = DISTRIBUTIONS[DEFAULT_DISTRIBUTION_NAME]
+
+
+def distribution(name) -> ScenarioDistribution:
+    """The distribution named ``name``: ``"default"`` (:data:`DEFAULT_DISTRIBUTION`)
+    or a key of :data:`DISTRIBUTIONS`; a :class:`ScenarioDistribution` is
+    returned as it is. Anything else: a ScenarioError on ``distribution``."""
+    if isinstance(name, ScenarioDistribution):
+        return name
+    if name == "default":
+        return DEFAULT_DISTRIBUTION
+    if isinstance(name, str) and name in DISTRIBUTIONS:
+        return DISTRIBUTIONS[name]
+    raise ScenarioError("distribution", f"unknown distribution {short_repr(name)}; expected default or one of "
+                                        f"{', '.join(DISTRIBUTIONS)}")
+
+
+def _name_of(dist: ScenarioDistribution) -> str | None:
+    for n, d in DISTRIBUTIONS.items():
+        if d == dist:
+            return n
+    return None
 
 
 # --------------------------------------------------------------------------
 # suites
 
+DRAWN_SUITES = ("train", "validation", "test")     # drawn from a distribution: DIST/NAME works too
+GRID_PHASES = 8            # phases of the envelope grid: k * 2 pi / 8, moved half a phase step off the grid
+
+
 @dataclass(frozen=True)
 class SuiteSpec:
     name: str
     size: int
-    seed: int
-    split: str               # phase grid class (see SPLITS)
+    seed: int | None         # None: a grid (nothing drawn)
+    split: str | None        # phase grid class (see SPLITS); None: the grid's half-step phases
     stratified: bool         # Latin hypercube (True) or i.i.d. like reset (False)
     purpose: str
     distribution: ScenarioDistribution = DEFAULT_DISTRIBUTION
+    grid: bool = False       # the corners and edges of ``distribution`` (_grid_entries)
 
 
 SUITES = {
@@ -486,21 +555,69 @@ SUITES = {
                             "model selection and early stopping"),
     "test": SuiteSpec("test", 250, 20303, "test", True,
                       "the held-out set every reported comparison uses"),
+    "envelope": SuiteSpec("envelope", 3 * 2 * (1 + 2 * GRID_PHASES), None, None, False,
+                          "corners and edges of the operating envelope, run once for the final models",
+                          ENVELOPE_DISTRIBUTION, grid=True),
 }
 
 
-def suite_names() -> tuple[str, ...]:
-    return tuple(SUITES)
+def suite_names(qualified: bool = False) -> tuple[str, ...]:
+    """The named suites; ``qualified``: also ``DIST/NAME`` for every named
+    distribution and drawn suite (``envelope/test``, ``legacy/validation``, ...)."""
+    names = tuple(SUITES)
+    if qualified:
+        names += tuple(f"{d}/{n}" for d in DISTRIBUTIONS for n in DRAWN_SUITES)
+    return names
 
 
-def _spec(name) -> SuiteSpec:
-    if name not in SUITES:
-        raise ScenarioError("suite", f"unknown suite {name!r}; expected one of {', '.join(SUITES)}")
-    return SUITES[name]
+def _resolve(name, dist=None) -> tuple[SuiteSpec, ScenarioDistribution]:
+    """(spec, distribution) of a suite name (``NAME`` or ``DIST/NAME``) and an
+    optional distribution (a name or a ScenarioDistribution)."""
+    if not isinstance(name, str):
+        raise ScenarioError("suite", f"expected a suite name, got {short_repr(name)}")
+    known = ", ".join(SUITES) + f" or DIST/NAME (DIST one of {', '.join(DISTRIBUTIONS)}; "
+    known += f"NAME one of {', '.join(DRAWN_SUITES)})"
+    dname, sep, sname = name.rpartition("/")
+    if sep:
+        if dist is not None:
+            raise ScenarioError("suite", f"{name!r} names its distribution already; do not pass distribution too")
+        if dname not in DISTRIBUTIONS or sname not in DRAWN_SUITES:
+            raise ScenarioError("suite", f"unknown suite {name!r}; expected {known}")
+        dist = dname
+    if sname not in SUITES:
+        raise ScenarioError("suite", f"unknown suite {name!r}; expected {known}")
+    spec = SUITES[sname]
+    if dist is None:
+        return spec, spec.distribution
+    try:
+        d = distribution(dist)
+    except ScenarioError as e:
+        raise ScenarioError("suite", f"suite {name!r}: {e.reason}") from None
+    if spec.grid and d != spec.distribution:
+        raise ScenarioError("suite", f"suite {name!r} is the grid of the {_name_of(spec.distribution)} "
+                                     "distribution; it takes no other")
+    return spec, d
 
 
-def _draw_suite(spec: SuiteSpec, base) -> list[dict]:
-    dist = spec.distribution
+def is_suite(name) -> bool:
+    """Whether ``name`` names a suite (``NAME`` or ``DIST/NAME``)."""
+    try:
+        _resolve(name)
+    except ScenarioError:
+        return False
+    return True
+
+
+def held_out(name) -> bool:
+    """Whether a suite is held out from training and selection: every ``test``
+    (of any distribution) and the ``envelope`` grid."""
+    spec, _ = _resolve(name)
+    return spec.split == "test" or spec.grid
+
+
+def _draw_suite(spec: SuiteSpec, dist: ScenarioDistribution, base) -> list[dict]:
+    if spec.grid:
+        return _grid_entries(dist, base)
     rng = np.random.Generator(np.random.PCG64(spec.seed))
     n = spec.size
     if not spec.stratified:
@@ -517,49 +634,97 @@ def _draw_suite(spec: SuiteSpec, base) -> list[dict]:
     return [dist._entry(U[i].tolist(), names[i], base, spec.split) for i in range(n)]
 
 
-def _check_entries(name, entries, base):
+def grid_phase(j: int, n: int = GRID_PHASES) -> float:
+    """Phase ``j`` of ``n`` over a period, at ``(k + 1/2) * PHASE_STEP``: half a
+    step off the phase grid every draw lies on, so no draw of any split or
+    distribution can equal a grid entry."""
+    k = round(j * TWO_PI / n / PHASE_STEP)
+    return round((k + 0.5) * PHASE_STEP, DIGITS["swing.phase"] + 1)
+
+
+def _grid_entries(dist: ScenarioDistribution, base) -> list[dict]:
+    """The corners and edges of ``dist``: speed at its low end, middle and
+    high end; the carrier at its two ends; amplitude at 0 (one phase: the
+    phase of no swing is moot), middle and top (:data:`GRID_PHASES` phases
+    each); relative keys at their middle. Ordered speed, carrier, amplitude,
+    phase."""
+    if dist.params is not None:
+        raise ScenarioError("params", "a grid suite needs a distribution on one base (params=None)")
+    out = []
+    rel = [0.5] * len(dist.relative)
+    for us in (0.0, 0.5, 1.0):
+        for um in (0.0, 1.0):
+            for ua in (0.0, 0.5, 1.0):
+                e = dist._entry([0.0, us, um, ua, 0.0] + rel, None, base, "train")
+                zero = dist.amplitude is None or e["swing.amplitude"] == 0.0
+                for j in range(1 if zero else GRID_PHASES):
+                    out.append({**e, "swing.phase": grid_phase(j)})
+    return out
+
+
+def check_entries(label: str, entries, base) -> list:
+    """Validate suite entries (``label`` names them in messages): each builds
+    a scenario and swings within the mouth's limit. Returns the scenarios."""
+    out = []
     for i, e in enumerate(entries):
         try:
             s = build_scenario(e, base)
         except ScenarioError as err:
-            raise ScenarioError(err.key, f"suite {name!r} entry {i}: {err.reason}") from None
+            raise ScenarioError(err.key, f"{label} entry {i}: {err.reason}") from None
         a = s.data["swing"].get("amplitude")
         if a is not None and a > max_amplitude(s):
-            raise ScenarioError("swing.amplitude", f"suite {name!r} entry {i}: amplitude {a:g} exceeds the "
+            raise ScenarioError("swing.amplitude", f"{label} entry {i}: amplitude {a:g} exceeds the "
                                                    f"mouth's {max_amplitude(s):.4g}")
+        out.append(s)
+    return out
 
 
 @functools.lru_cache(maxsize=64)
-def _suite_cached(name, base_json):
-    spec = _spec(name)
+def _suite_cached(name, dist_json, base_json):
+    spec = SUITES[name]
+    dist = ScenarioDistribution.from_dict(json.loads(dist_json))
     base = Scenario(json.loads(base_json))     # already validated
-    spec.distribution.validate(base)
-    entries = _draw_suite(spec, base)
-    _check_entries(name, entries, base)
+    dist.validate(base)
+    entries = _draw_suite(spec, dist, base)
+    check_entries(f"suite {name!r}", entries, base)
     return json.dumps(entries)
 
 
-def suite(name: str, base=None) -> list[dict]:
+def suite(name: str, base=None, distribution=None) -> list[dict]:
     """The entries of a named suite: dicts of dotted overrides (module doc),
     identical on every run and machine; the caller gets its own copy.
-    ``base``: the scenario they apply to (anything :func:`load_scenario`
-    takes; default ``reference``): the carrier key and the relative carrier
-    mass follow it. Every entry is validated (cached per suite and base)."""
-    _spec(name)
+
+    ``name``: ``train``, ``validation``, ``test`` (drawn from
+    :data:`DEFAULT_DISTRIBUTION`), ``envelope`` (the envelope's grid), or
+    ``DIST/NAME`` for a drawn suite of another named distribution
+    (``envelope/test``). ``distribution``: the same as a name or a
+    :class:`ScenarioDistribution` (``suite("test", distribution="envelope")``
+    is ``suite("envelope/test")``: the same seed and phase class, so the same
+    uniforms on the other ranges). ``base``: the scenario they apply to
+    (anything :func:`load_scenario` takes; default ``reference``): the
+    carrier key and the relative carrier mass follow it. Every entry is
+    validated (cached per suite, distribution and base)."""
+    spec, dist = _resolve(name, distribution)
     b = _as_base(base)
-    return json.loads(_suite_cached(name, json.dumps(b.data, sort_keys=True)))
+    return json.loads(_suite_cached(spec.name, json.dumps(dist.to_dict(), sort_keys=True),
+                                    json.dumps(b.data, sort_keys=True)))
 
 
-def suite_fingerprint(name: str, base=None) -> str:
+def suite_fingerprint(name: str, base=None, distribution=None) -> str:
     """sha256 (first 16 hex digits) of the suite's canonical JSON."""
-    return hashlib.sha256(json.dumps(suite(name, base), sort_keys=True).encode()).hexdigest()[:16]
+    return entries_fingerprint(suite(name, base, distribution))
+
+
+def entries_fingerprint(entries) -> str:
+    """sha256 (first 16 hex digits) of a list of entries' canonical JSON."""
+    return hashlib.sha256(json.dumps(list(entries), sort_keys=True).encode()).hexdigest()[:16]
 
 
 def _key(entry) -> str:
     return json.dumps(entry, sort_keys=True)
 
 
-def check_disjoint(names=("train", "validation", "test"), base=None) -> None:
+def check_disjoint(names=("train", "validation", "test", "envelope"), base=None) -> None:
     """Raise ValueError if two of the suites share a scenario (or one repeats)."""
     seen = {}
     for n in names:
@@ -570,10 +735,85 @@ def check_disjoint(names=("train", "validation", "test"), base=None) -> None:
             seen[k] = (n, i)
 
 
+# --------------------------------------------------------------------------
+# a user's own entries
+
+MAX_ENTRIES = 10_000        # entries of one suite file (a suite is hundreds)
+
+
+def _no_duplicate_pairs(pairs):
+    out = {}
+    for k, v in pairs:
+        if k in out:
+            raise ValueError(f"duplicate key {k!r}")
+        out[k] = v
+    return out
+
+
+def read_entries(path) -> list[dict]:
+    """A suite file: a JSON (``.json``) or YAML list of reset-option mappings
+    with dotted scenario keys, ``[{"speed": 4.0, "swing.amplitude": 0.1}, ...]``.
+
+    Read within the limits of every input file (docs/security.md: a regular
+    file of at most 1 MiB, UTF-8, 32 levels, 100 YAML aliases, 100 000
+    values). Raises ScenarioError: key ``""`` for the file as a whole, the
+    dotted key (with the entry's index in the reason) for an entry's key that
+    is not a string; the values are validated by :func:`check_entries`."""
+    path = Path(path)
+    name = path.name
+    if path.exists() and not path.is_file():   # a FIFO would block the open, /dev/zero never end
+        raise ScenarioError("", f"suite file {str(path)!r} is not a regular file")
+    try:
+        with open(path, "rb") as f:
+            raw = f.read(MAX_FILE_BYTES + 1)
+    except OSError as e:
+        raise ScenarioError("", f"cannot read suite file {str(path)!r}: {e.strerror}") from None
+    if len(raw) > MAX_FILE_BYTES:
+        raise ScenarioError("", f"{name}: larger than {MAX_FILE_BYTES} bytes")
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as e:
+        raise ScenarioError("", f"{name}: not UTF-8 text (byte {e.start})") from None
+    if path.suffix.lower() == ".json":
+        try:
+            data = json.loads(text, object_pairs_hook=_no_duplicate_pairs)
+        except RecursionError:
+            raise ScenarioError("", f"{name}: nested deeper than {MAX_DEPTH} levels") from None
+        except ValueError as e:
+            raise ScenarioError("", f"{name}: malformed JSON: {e}") from None
+    else:
+        try:
+            data = yaml_load(text)
+        except yaml.YAMLError as e:
+            mark = getattr(e, "problem_mark", None)
+            where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
+            raise ScenarioError("", f"{name}: malformed YAML{where}: "
+                                    f"{getattr(e, 'problem', None) or e}") from None
+    try:
+        check_nesting(data)
+    except ScenarioError as e:
+        raise ScenarioError("", f"{name}: {e.reason}") from None
+    if not isinstance(data, list):
+        raise ScenarioError("", f"{name}: a suite file is a list of entries (mappings of dotted scenario "
+                                f"keys), got {type(data).__name__}")
+    if not data:
+        raise ScenarioError("", f"{name}: the list of entries is empty")
+    if len(data) > MAX_ENTRIES:
+        raise ScenarioError("", f"{name}: {len(data)} entries, at most {MAX_ENTRIES}")
+    for i, e in enumerate(data):
+        if not isinstance(e, Mapping):
+            raise ScenarioError("", f"{name} entry {i}: expected a mapping of dotted scenario keys, "
+                                    f"got {short_repr(e)}")
+        for k in e:
+            if not isinstance(k, str) or not k:
+                raise ScenarioError(str(k), f"{name} entry {i}: keys must be dotted scenario keys (strings)")
+    return [dict(e) for e in data]
+
+
 def describe_suite(name: str, base=None, rows: int | None = None) -> str:
     """A text table of a suite (header with size, seed, purpose; one line per
     entry, or the first ``rows``; then min/max per column)."""
-    spec = _spec(name)
+    spec, dist = _resolve(name)
     entries = suite(name, base)
     cols = []
     for e in entries:
@@ -582,8 +822,13 @@ def describe_suite(name: str, base=None, rows: int | None = None) -> str:
                 cols.append(k)
     short = {k: k.replace("vehicle.bodies.", "b").replace(".masses.", ".m").replace("swing.", "")
              for k in cols}
-    head = [f"suite {name!r}: {len(entries)} scenarios, seed {spec.seed} (PCG64), "
-            f"{'Latin hypercube' if spec.stratified else 'i.i.d.'}, phase class {spec.split!r}",
+    of = f"of the {_name_of(dist) or 'given'} distribution"
+    if spec.grid:
+        how = f"a grid {of} (speed x carrier x amplitude x phase), phases half a step off the draw grid"
+    else:
+        how = (f"seed {spec.seed} (PCG64), {'Latin hypercube' if spec.stratified else 'i.i.d.'} {of}, "
+               f"phase class {spec.split!r}")
+    head = [f"suite {name!r}: {len(entries)} scenarios, {how}",
             f"  {spec.purpose}; fingerprint {suite_fingerprint(name, base)}"]
     widths = {k: max(len(short[k]), 10) for k in cols}
     line = "  ".join(["   #"] + [short[k].rjust(widths[k]) for k in cols])

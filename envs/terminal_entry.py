@@ -258,11 +258,12 @@ class TerminalEntryEnv(gym.Env):
                  control_dt: float = C.DEFAULT_CONTROL_DT, actuator_tau: float = C.DEFAULT_TAU,
                  observation: str = "full", sensor_noise: float | Sequence[float] = 0.0,
                  sensor_delay: float = 0.0, reward_weights: Mapping[str, float] | None = None,
-                 reference_force: float = C.DEFAULT_F_REF, render_mode: str | None = None) -> None:
+                 reference_force: float = C.DEFAULT_F_REF, render_mode: str | None = None,
+                 action: str = "continuous") -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode: expected None, 'human' or 'rgb_array', got {render_mode!r}")
         self.core = C.EnvCore(params, distribution, control_dt, actuator_tau, observation,
-                              sensor_noise, sensor_delay, reward_weights, reference_force)
+                              sensor_noise, sensor_delay, reward_weights, reference_force, action)
         self.render_mode = render_mode
         self.metadata = {**self.metadata, "render_fps": max(1, int(round(1.0 / self.core.control_dt)))}
         self.action_space = self.core.action_space
@@ -300,10 +301,10 @@ class TerminalEntryEnv(gym.Env):
     def reset(self, *, seed: int | None = None,
               options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict[str, Any]]:
         super().reset(seed=seed)
-        drawn = self.core.draw(self.np_random)
+        drawn = self.core.draw(self.np_random, options)
         self._p[:], self._y[:], self._aux[:], s = self.core.prepare(drawn, options)
         self._scenarios.set(0, s, drawn, options)
-        self.overrides = {**drawn, **(options or {})}
+        self.overrides = {k: v for k, v in {**drawn, **(options or {})}.items() if k != "distribution"}
         C.row_reset(self._row)
         if self.core.sensor_model:
             self.core.sensor_reset(self._buf, (0,), self._obs64, self._rng_of)
@@ -317,7 +318,7 @@ class TerminalEntryEnv(gym.Env):
     def step(self, action: np.ndarray | Sequence[float] | float) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         if self._code != C.CODE_RUNNING:
             raise RuntimeError("the episode has ended (or reset() was not called): call reset()")
-        a = action_value(action)
+        a = self._continuous(action)
         code = C.row_step(self._row, a)
         if code == C.CODE_NONFINITE:
             self._code = code
@@ -337,6 +338,15 @@ class TerminalEntryEnv(gym.Env):
             self._render_update()
         return self._obs_row.astype(np.float32), r, terminated, False, info
 
+    def _continuous(self, action) -> float:
+        """The continuous action value of ``action`` (a level's for ``discrete:K``)."""
+        if self.core.levels is None:
+            return action_value(action)
+        arr = real_actions(action)
+        if arr.size != 1:
+            raise ValueError(f"action: expected one integer, got shape {arr.shape}")
+        return float(self.core.discrete_actions(arr.reshape(1), np.ones(1, dtype=bool), single=True)[0])
+
     # ------------------------------------------------------------------
     def episode_summary(self) -> dict[str, Any]:
         """The summary of the episode so far (complete once it has terminated)."""
@@ -344,12 +354,14 @@ class TerminalEntryEnv(gym.Env):
                                  self._code)
 
     def damper_coefficient(self, action: np.ndarray | Sequence[float] | float) -> float:
-        """The damper command [N s/m] an action maps to in the current scenario."""
+        """The damper command [N s/m] an action (of the action space) maps to in the current scenario."""
         p = self._p if self._code is not None else self.core.entry(self.core.base)[0]
-        return float(C.action_to_damper(action_value(action), p[Lo.P_DMIN], p[Lo.P_DMAX]))
+        return float(C.action_to_damper(TerminalEntryEnv._continuous(self, action), p[Lo.P_DMIN], p[Lo.P_DMAX]))
 
     def damper_action(self, d: float) -> float:
-        """The action whose command is ``d`` [N s/m] (inverse of the action map)."""
+        """The continuous action whose command is ``d`` [N s/m] (inverse of the
+        logarithmic map; with ``discrete:K`` the levels are its values
+        ``core.levels``)."""
         p = self._p if self._code is not None else self.core.entry(self.core.base)[0]
         return float(C.damper_to_action(float(d), p[Lo.P_DMIN], p[Lo.P_DMAX]))
 

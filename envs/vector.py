@@ -73,7 +73,8 @@ class TerminalEntryVectorEnv(VectorEnv):
                  observation: str = "full", sensor_noise: float | Sequence[float] = 0.0,
                  sensor_delay: float = 0.0, reward_weights: Mapping[str, float] | None = None,
                  reference_force: float = C.DEFAULT_F_REF, render_mode: str | None = None,
-                 autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP) -> None:
+                 autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
+                 action: str = "continuous") -> None:
         if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
             raise ValueError(f"num_envs: expected an integer >= 1, got {num_envs!r}")
         try:
@@ -84,7 +85,7 @@ class TerminalEntryVectorEnv(VectorEnv):
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode: expected None or 'rgb_array', got {render_mode!r}")
         self.core = C.EnvCore(params, distribution, control_dt, actuator_tau, observation,
-                              sensor_noise, sensor_delay, reward_weights, reference_force)
+                              sensor_noise, sensor_delay, reward_weights, reference_force, action)
         n = int(num_envs)
         self.num_envs = n
         self.render_mode = render_mode
@@ -153,10 +154,10 @@ class TerminalEntryVectorEnv(VectorEnv):
                 rng = seeding.np_random()[0]
             elif copies:
                 rng = copy.deepcopy(rng)
-            drawn = core.draw(rng)
             opts = options
             if per_row is not None and per_row[r]:
                 opts = {**(options or {}), **per_row[r]}
+            drawn = core.draw(rng, opts)
             try:
                 p, y0, aux, s = core.prepare(drawn, opts)
             except ScenarioError as e:
@@ -250,6 +251,8 @@ class TerminalEntryVectorEnv(VectorEnv):
             bad = np.flatnonzero(active & ~finite)
             raise ValueError(f"actions: must be finite; rows {bad.tolist()} got {act[bad].tolist()} "
                              "(the damper command cannot be NaN or infinite)")
+        if self.core.levels is not None:
+            act = self.core.discrete_actions(act, active)
         self._ACT[:] = np.where(active, act, 0.0)
         self._ACTIVE[:] = active
         self._kernel(self._ROWS, self._ACT, self._ACTIVE, self._CODE)

@@ -45,12 +45,12 @@ def _carrier(s):
 
 
 def test_suite_names_and_sizes():
-    assert S.suite_names() == ("train", "validation", "test")
+    assert S.suite_names() == ("train", "validation", "test", "envelope")
     assert set(S.SUITES) == set(S.suite_names())
     sizes = {n: len(S.suite(n)) for n in S.suite_names()}
-    assert sizes == {"train": 200, "validation": 100, "test": 250}
+    assert sizes == {"train": 200, "validation": 100, "test": 250, "envelope": 102}
     assert sizes["test"] >= 200
-    seeds = [S.SUITES[n].seed for n in S.suite_names()]
+    seeds = [S.SUITES[n].seed for n in S.DRAWN_SUITES]
     assert len(set(seeds)) == len(seeds)
 
 
