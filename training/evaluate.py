@@ -107,19 +107,77 @@ def make_vector_env(n: int, env_kwargs: Mapping | None = None):
     return TerminalEntryVectorEnv(n, autoreset_mode="NextStep", **kw)
 
 
+SUITE_FILE_SUFFIXES = (".json", ".yaml", ".yml")
+
+
+def is_suite_file(name) -> bool:
+    """Whether ``--suite`` names a file of entries rather than a named suite
+    (a named suite wins: write ``./test`` for a file called ``test``)."""
+    from terminal_entry.envs import scenarios as sc
+    if not isinstance(name, (str, os.PathLike)) or (isinstance(name, str) and sc.is_suite(name)):
+        return False
+    return Path(name).suffix.lower() in SUITE_FILE_SUFFIXES or Path(name).exists()
+
+
+def file_entries(path, env_kwargs: Mapping | None = None) -> list[dict]:
+    """The entries of a suite file (``envs.scenarios.read_entries``: a JSON or
+    YAML list of reset-option mappings with dotted scenario keys), each
+    validated as the evaluation's ``reset(options=entry)`` takes it (the
+    environment's own parameter model, contact model included) and within the
+    mouth's swing limit, as the named suites are. A bad file or entry raises
+    ScenarioError: ``--suite`` for the file, else the entry's key, with the
+    entry's index in the reason."""
+    from terminal_entry.envs import scenarios as sc
+    try:
+        entries = sc.read_entries(path)
+    except ScenarioError as e:
+        raise ScenarioError(e.key or "--suite", e.reason) from None
+    core = make_env(env_kwargs).core
+    name = Path(path).name
+    for i, e in enumerate(entries):
+        if "distribution" in e:      # a reset option, but it draws: an entry sets its scenario exactly
+            raise ScenarioError("distribution", f"{name} entry {i}: not a scenario key (an entry sets the "
+                                                "scenario exactly; give dotted scenario keys)")
+        try:
+            s = core.scenario({}, e)
+        except ScenarioError as err:
+            raise ScenarioError(err.key, f"{name} entry {i}: {err.reason}") from None
+        except ValueError as err:           # an option the environment refuses outright
+            raise ScenarioError("--suite", f"{name} entry {i}: {err}") from None
+        a = s.data["swing"].get("amplitude")
+        if a is not None and a > sc.max_amplitude(s):
+            raise ScenarioError("swing.amplitude", f"{name} entry {i}: amplitude {a:g} rad exceeds "
+                                                   f"{sc.max_amplitude(s):.4g} rad, the largest swing whose "
+                                                   "sheave clears the mouth")
+    return entries
+
+
+def suite_label(suite) -> str:
+    """The suite's name in summaries and folder names: a named suite as it is,
+    a suite file by its stem."""
+    return Path(suite).stem if is_suite_file(suite) else str(suite)
+
+
 def suite_entries(name: str, episodes: int | None = None, env_kwargs: Mapping | None = None) -> list[dict]:
     """The first ``episodes`` entries of suite ``name`` (all by default), for
-    the environment's parameter set."""
+    the environment's parameter set. ``name``: a named suite
+    (``envs.scenarios.suite``: ``test``, ``envelope``, ``envelope/test``, ...)
+    or a suite file (:func:`file_entries`)."""
     from terminal_entry.envs import scenarios as sc
-    if name not in sc.suite_names():
-        raise ScenarioError("--suite", f"unknown suite {name!r}; expected one of {', '.join(sc.suite_names())}")
-    params = (env_kwargs or {}).get("params")
-    entries = sc.suite(name, params if (params is None or isinstance(params, str)) else None)
+    if is_suite_file(name):
+        entries = file_entries(name, env_kwargs)
+    elif not sc.is_suite(name):
+        raise ScenarioError("--suite", f"unknown suite {name!r}; expected one of "
+                                       f"{', '.join(sc.suite_names(qualified=True))}, or a suite file "
+                                       f"({', '.join(SUITE_FILE_SUFFIXES)}: a list of reset options)")
+    else:
+        params = (env_kwargs or {}).get("params")
+        entries = sc.suite(name, params if (params is None or isinstance(params, str)) else None)
     if episodes is not None:
         if isinstance(episodes, bool) or not isinstance(episodes, (int, np.integer)) or episodes < 1:
             raise ScenarioError("--episodes", f"expected an integer >= 1, got {episodes!r}")
         if episodes > len(entries):
-            raise ScenarioError("--episodes", f"suite {name!r} has {len(entries)} entries, asked for {episodes}")
+            raise ScenarioError("--episodes", f"suite {str(name)!r} has {len(entries)} entries, asked for {episodes}")
         entries = entries[:episodes]
     return [dict(e) for e in entries]
 
@@ -198,7 +256,7 @@ def slug(text: str) -> str:
 
 
 def default_out_dir(spec, suite: str) -> Path:
-    return Path("runs") / "eval" / f"{slug(agent_label(spec))}_{suite}"
+    return Path("runs") / "eval" / f"{slug(agent_label(spec))}_{slug(suite_label(suite))}"
 
 
 def plans(controller) -> bool:
@@ -649,12 +707,16 @@ def agents_fingerprint() -> str:
     return h.hexdigest()[:16]
 
 
-def reference_key(suite: str, n: int, seed: int, env_kwargs: Mapping, reference: str = REFERENCE) -> dict:
-    from terminal_entry.envs.scenarios import suite_fingerprint
+def reference_key(suite: str, n: int, seed: int, env_kwargs: Mapping, reference: str = REFERENCE,
+                  entries: Sequence[Mapping] | None = None) -> dict:
+    from terminal_entry.envs.scenarios import entries_fingerprint, suite_fingerprint
     params = env_kwargs.get("params")
-    return {"reference": reference, "suite": suite, "episodes": int(n), "seed": int(seed),
-            "suite_fingerprint": suite_fingerprint(suite, params if isinstance(params, str) or params is None
-                                                   else None),
+    if is_suite_file(suite):         # a file: what it holds now, not its name
+        fingerprint = entries_fingerprint(entries)
+    else:
+        fingerprint = suite_fingerprint(suite, params if isinstance(params, str) or params is None else None)
+    return {"reference": reference, "suite": str(suite), "episodes": int(n), "seed": int(seed),
+            "suite_fingerprint": fingerprint,
             "env_kwargs": json.loads(json.dumps(env_kwargs, sort_keys=True, default=str)),
             "agents": agents_fingerprint()}
 
@@ -665,10 +727,10 @@ def reference_rows(evaluator: Evaluator, suite: str, entries, seed: int, env_kwa
     ``cache_dir/reference/`` when its key (suite, entries, seed, environment,
     a hash of the agents package and its tuned files) matches, else run (and
     cached there). Returns (rows, from_cache)."""
-    key = reference_key(suite, len(entries), seed, env_kwargs, reference)
+    key = reference_key(suite, len(entries), seed, env_kwargs, reference, entries)
     csv_path = json_path = None
     if cache_dir is not None:
-        stem = f"{slug(reference)}_{suite}"
+        stem = f"{slug(reference)}_{slug(suite_label(suite))}"
         csv_path = Path(cache_dir) / "reference" / f"{stem}.csv"
         json_path = Path(cache_dir) / "reference" / f"{stem}.json"
         try:
@@ -724,7 +786,7 @@ def evaluate(spec, suite: str = "test", episodes: int | None = None, workers: in
     finally:
         if own:
             ev.close()
-    summary = {"agent": agent_label(spec), "suite": suite, "seed": int(seed), "workers": ev.workers,
+    summary = {"agent": agent_label(spec), "suite": str(suite), "seed": int(seed), "workers": ev.workers,
                "env_kwargs": json.loads(json.dumps(env_kwargs, default=str)),
                "wall_time_s": wall, **summarize(rows, ref, reference)}
     if statistics is not False:

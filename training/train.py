@@ -356,8 +356,9 @@ def evaluate_policy_on_suite(model, vecnorm, suite: str = "validation", episodes
     """Deterministic episodes of the suite's first ``episodes`` entries (reset
     seed ``seed + i``, options = entry i), as ``training.evaluate`` runs them."""
     from .evaluate import BLOCK, episode_seed, make_vector_env, rollout_batch, suite_entries
-    if suite == "test":
-        raise ValueError("training never evaluates on the test suite")
+    from terminal_entry.envs.scenarios import held_out, is_suite
+    if is_suite(suite) and held_out(suite):      # every test suite and the envelope grid
+        raise ValueError(f"training never evaluates on a held-out suite ({suite})")
     entries = suite_entries(suite, episodes, env_kwargs)
     ctrl = _PolicyController(model, vecnorm)
     rows = []

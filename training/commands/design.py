@@ -84,8 +84,9 @@ def _options(args):
     objectives = D.parse_objectives(args.objective)
     controller = D.check_controller(args.controller.strip().lower())
     from terminal_entry.envs import scenarios as sc
-    if args.suite not in sc.suite_names():
-        raise ScenarioError("--suite", f"unknown suite {args.suite!r}; expected one of {', '.join(sc.suite_names())}")
+    if not sc.is_suite(args.suite):
+        raise ScenarioError("--suite", f"unknown suite {args.suite!r}; expected one of "
+                                       f"{', '.join(sc.suite_names(qualified=True))}")
     entries = sc.suite(args.suite, space.base)
     if args.episodes is not None:
         n = int_option("--episodes", 0)(args.episodes)

@@ -6,7 +6,13 @@ skyhook, scheduled-passive, mpc (mpc:replan=4,...), oracle, sb3:PATH.zip (a
 trained Stable-Baselines3 model, read without running code from it; its
 statistics are found beside it, RL-Zoo's RUN/TerminalEntry-v0/vecnormalize.pkl
 included, and named in summary.json; a model without them is warned about on
-stderr; docs/security.md). The suite's
+stderr; docs/security.md), learned (the shipped policy chosen on validation,
+models/learned.json). SUITE is a named suite (train, validation, test,
+envelope, DIST/NAME such as envelope/test) or a file of your own entries: a
+JSON or YAML list of reset-option mappings with the suites' dotted scenario
+keys, e.g. [{"speed": 6.5, "swing.amplitude": 0.25, "swing.phase": 1.0,
+"vehicle.bodies.1.masses.0.mass": 1200}], read within the input-file limits
+and validated entry by entry before anything runs. The suite's
 first N entries (all by default) run as reset(seed=SEED + i, options=entry_i)
 with nothing drawn, in fixed blocks of 16 entries spread over K worker
 processes: the numbers do not depend on K.
@@ -21,8 +27,9 @@ its interval, mean and 95th percentile of the peak contact force, means of
 the other metrics). best-passive's episodes are cached in DIR/reference/.
 
 Exit status: 0 done; 2 bad input (unknown agent, missing or corrupt model
-file, a model whose spaces do not fit the environment, a bad option; one line,
-nothing runs); 1 a run that stopped or an output that cannot be written.
+file, a model whose spaces do not fit the environment, a bad option, a bad
+suite file or entry: one line naming the entry's index and the key; nothing
+runs); 1 a run that stopped or an output that cannot be written.
 """
 from __future__ import annotations
 
@@ -54,7 +61,11 @@ def positive_int(option):
 
 def add_common(p, suite_default="test") -> None:
     p.add_argument("--suite", default=suite_default, metavar="SUITE",
-                   help=f"scenario suite: train, validation or test (default: {suite_default})")
+                   help="scenario suite: train, validation, test, envelope (the operating envelope's "
+                        "corners and edges), DIST/NAME (a drawn suite of another distribution: "
+                        "envelope/test, legacy/validation, ...), or FILE (.json / .yaml: a list of "
+                        "reset-option mappings with dotted scenario keys, e.g. "
+                        f"[{{speed: 4, swing.amplitude: 0.1}}]) (default: {suite_default})")
     p.add_argument("--episodes", metavar="N", help="the suite's first N entries (default: all)")
     p.add_argument("--workers", metavar="K", help="worker processes (default: the CPUs up to 4 for the "
                                                    "benchmark, the oracle and sb3 models; 1 for the others)")
