@@ -23,6 +23,9 @@ spec                        controller
                             the full state, nominal carrier mass
                             (``mpc:replan=4,mass=600|auto,...``)
 ``sb3:PATH.zip``            ``agents.policy.load_sb3_agent(PATH, env)``
+``learned``                 the shipped policy chosen on validation: the model
+                            folder named in ``models/learned.json`` (the one
+                            place that says which; :func:`learned_model`)
 ==========================  ==================================================
 
 Tuned laws take their parameters from ``models/baselines/tuned.json``
@@ -40,7 +43,8 @@ from .base import Controller, ObservationView, Plant, plant_of
 from .passive import AsymmetricPassive, Passive
 from .semi_active import BalanceLogic, ForceLimit, Skyhook
 
-__all__ = ["make_agent", "known_agents", "load_tuned", "tuned_params", "MODELS_DIR", "TUNED_PATH", "Controller",
+__all__ = ["make_agent", "known_agents", "load_tuned", "tuned_params", "learned_model", "MODELS_DIR", "TUNED_PATH",
+           "LEARNED_PATH", "Controller",
            "ObservationView", "Plant", "Passive", "AsymmetricPassive", "BalanceLogic", "ForceLimit",
            "Skyhook", "TUNED_LAWS"]
 
@@ -49,6 +53,7 @@ ROOT = Path(__file__).resolve().parents[1]
 # install, the package data terminal_entry/models/ in a regular install.
 MODELS_DIR = ROOT / "models"
 TUNED_PATH = MODELS_DIR / "baselines" / "tuned.json"
+LEARNED_PATH = MODELS_DIR / "learned.json"
 
 # tuned name -> (class, parameter names in order)
 TUNED_LAWS = {
@@ -59,7 +64,7 @@ TUNED_LAWS = {
     "skyhook": (Skyhook, ("c_sky", "d_off")),
 }
 _KNOWN = ("passive:D", "best-passive", "asymmetric-passive", "balance", "force-limit", "skyhook",
-          "scheduled-passive", "oracle", "mpc", "sb3:PATH.zip")
+          "scheduled-passive", "oracle", "mpc", "learned", "sb3:PATH.zip")
 
 
 def known_agents() -> tuple[str, ...]:
@@ -90,6 +95,28 @@ def tuned_params(name: str, path=None) -> dict:
         raise ValueError(f"tuned parameters: no entry for {name!r} in {path or TUNED_PATH}; "
                          f"run `python -m terminal_entry.agents.tuning --only {name}`")
     return dict(entry["params"])
+
+
+def learned_model(path=None) -> Path:
+    """The ``model.zip`` of the ``learned`` spec: ``models/learned.json``'s
+    ``model``, a model folder relative to the models folder (so it resolves
+    from any working directory and in an installed package). The file also
+    records what chose it (``chosen_by``, ``chosen_on``)."""
+    p = Path(path) if path is not None else LEARNED_PATH
+    try:
+        data = json.loads(p.read_text())
+    except FileNotFoundError:
+        raise FileNotFoundError(f"learned: {p} does not exist (it names the shipped policy)") from None
+    except (OSError, ValueError) as e:
+        raise ValueError(f"learned: {p} is not valid JSON ({e})") from None
+    rel = data.get("model") if isinstance(data, dict) else None
+    if not isinstance(rel, str) or not rel or Path(rel).is_absolute() or ".." in Path(rel).parts:
+        raise ValueError(f"learned: {p} must name the model folder relative to {p.parent} in 'model', "
+                         f"got {rel!r}")
+    zip_path = p.parent / rel / "model.zip"
+    if not zip_path.is_file():
+        raise FileNotFoundError(f"learned: {p} names {rel}, but {zip_path} does not exist")
+    return zip_path
 
 
 def _parse_args(name, arg, names):
@@ -131,6 +158,11 @@ def make_agent(spec: str, env: Any = None, *, tuned_path: str | Path | None = No
             raise ValueError("agent 'sb3': give the model file, sb3:PATH.zip")
         from .policy import load_sb3_agent
         return load_sb3_agent(arg, env)
+    if name == "learned":
+        if arg:
+            raise ValueError("agent 'learned' takes no arguments (models/learned.json names the policy)")
+        from .policy import load_sb3_agent
+        return load_sb3_agent(learned_model(), env)
     if name == "oracle":
         from .oracle import OracleController
         ctrl = OracleController(env, arg) if arg else OracleController(env)

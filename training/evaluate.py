@@ -791,6 +791,8 @@ def evaluate(spec, suite: str = "test", episodes: int | None = None, workers: in
                "wall_time_s": wall, **summarize(rows, ref, reference)}
     if statistics is not False:
         summary["statistics"] = statistics
+    if isinstance(spec, str) and spec.strip().lower() == "learned":
+        summary["model"] = getattr(ctrl, "name", None)       # what `learned` resolved to
     if compare:
         summary["reference_from_cache"] = cached
     if out is not None:
@@ -804,12 +806,12 @@ def evaluate(spec, suite: str = "test", episodes: int | None = None, workers: in
 def _statistics_of(spec, ctrl):
     """An sb3 model's normalization statistics file (None: none found, said
     on stderr: the policy then sees raw observations); False: not a model."""
-    if not (isinstance(spec, str) and spec.strip().lower().startswith("sb3:")):
+    if not (isinstance(spec, str) and (spec.strip().lower().startswith("sb3:") or spec.strip().lower() == "learned")):
         return False
     from terminal_entry.agents.policy import normalization_candidates
     path = ctrl.params().get("statistics")
     if path is None:
-        model = Path(spec.strip()[4:])
+        model = Path(str(getattr(ctrl, "name", spec)).strip()[4:])     # "sb3:PATH" (learned: resolved)
         print(f"warning: {spec.strip()}: no normalization statistics (looked for "
               f"{', '.join(p.name if p.parent == model.parent else str(p) for p in normalization_candidates(model))}); "
               "the policy sees raw observations", file=sys.stderr)

@@ -52,7 +52,7 @@ def default_workers(agent: str | None = None) -> int:
     if agent is None:
         return cpus
     name = agent.strip().lower()
-    return cpus if name.startswith(("oracle", "sb3:", "mpc")) else 1
+    return cpus if name.startswith(("oracle", "sb3:", "mpc", "learned")) else 1
 
 
 def positive_int(option):
@@ -101,7 +101,7 @@ def parse_common(args):
 def add_arguments(p) -> None:
     p.add_argument("agent", metavar="AGENT",
                    help="controller spec: passive:COEF, best-passive, asymmetric-passive, balance, "
-                        "force-limit, skyhook, oracle, sb3:PATH.zip")
+                        "force-limit, skyhook, scheduled-passive, mpc, oracle, learned, sb3:PATH.zip")
     add_common(p)
     p.add_argument("--out", metavar="DIR", help="output folder (default: runs/eval/AGENT_SUITE/)")
     p.add_argument("--reference", default="best-passive", metavar="SPEC",
