@@ -411,6 +411,53 @@ def test_reward_baseline_is_a_per_scenario_constant_and_stateless():
     assert np.array_equal(rew2, after)
 
 
+@pytest.mark.parametrize("gamma", [1.0, 0.999])
+def test_reward_baseline_is_potential_based_shaping(gamma):
+    """The baseline term is potential-based shaping (Ng et al. 1999), so the
+    optimum is unchanged: with Phi(s_t) the discounted return-to-go of the
+    constant-damper shadow run of the episode's scenario from step t
+    (Phi(s_T) = 0 at the end), every shaped reward is
+    ``r_t + gamma Phi(s_t+1) - Phi(s_t)``, and the discounted shaped return is
+    the unshaped one minus Phi(s_0), whatever the actions. gamma 0.999 is
+    configs/ppo_init.yml's."""
+    from stable_baselines3.common.vec_env import VecMonitor
+
+    from terminal_entry.envs.vector import SB3VecEnv
+    from terminal_entry.training.baseline_reward import PassiveBaselineReward, constant_action_rewards
+    a_bp = T.damper_action("best-passive")["action"]
+    n = 3
+    base = SB3VecEnv(n)
+    base.seed(4)
+    env = PassiveBaselineReward(VecMonitor(base), a_bp)
+    env.reset()
+    rng = np.random.default_rng(2)
+    scen = list(base.venv.scenarios)
+    true, shaped = [[] for _ in range(n)], [[] for _ in range(n)]
+    episodes, spread = 0, []
+    for _ in range(800):
+        _, rew, done, infos = env.step(rng.uniform(-1, 1, size=(n, 1)).astype(np.float32))
+        for r in range(n):
+            true[r].append(infos[r]["reward_energy"] + infos[r]["reward_peak"])    # the env's own reward
+            shaped[r].append(float(rew[r]))
+            if not done[r]:
+                continue
+            b = constant_action_rewards(base.venv.core, scen[r], a_bp)
+            T_ = len(b)
+            assert len(true[r]) == T_
+            disc = gamma ** np.arange(T_)
+            phi = np.array([np.sum(disc[: T_ - t] * b[t:]) for t in range(T_)] + [0.0])
+            f = np.array(shaped[r]) - np.array(true[r])
+            assert np.allclose(f, gamma * phi[1:] - phi[:-1], rtol=0, atol=2e-6)
+            g_true, g_shaped = np.sum(disc * true[r]), np.sum(disc * shaped[r])
+            assert g_shaped == pytest.approx(g_true - phi[0], abs=1e-4)
+            spread.append(np.ptp(phi))
+            true[r], shaped[r] = [], []
+            scen[r] = base.venv.scenarios[r]
+            episodes += 1
+    assert episodes >= 6
+    assert max(spread) > 0.05        # not vacuous: the potential does move within episodes
+
+
 def test_export_best_checkpoint(tmp_path, ppo_run):
     """export_model(..., "best") copies the run's best validation model and says so in args.json."""
     dest = T.export_model(ppo_run, tmp_path / "m", "best")

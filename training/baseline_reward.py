@@ -15,7 +15,12 @@ scenario (drawn at reset) and the step index, not on the agent's actions, so
 for every scenario the shifted return is the return minus a constant. The
 episode's shifted return is exactly R - R_passive: if the episode ends early
 (the sheave behind a lip at the mouth), the shadow's remaining rewards are
-subtracted at the last step. The wrapper keeps no state of its own beyond a
+subtracted at the last step. In the terms of reward shaping this is potential-based (Ng, Harada & Russell
+1999): with Phi(s_t) the discounted return-to-go of the shadow run from step
+t (a function of the scenario and the step index, 0 at the end), the shift
+of step t is ``gamma Phi(s_t+1) - Phi(s_t) = -b_t`` for every gamma, and the
+discounted shaped return is the true one minus Phi(s_0)
+(tests/test_training.py checks both identities). The wrapper keeps no state of its own beyond a
 cache: the shadow is a function of each row's scenario, and the step index is
 the row's control-step counter, so a checkpointed run resumes exactly.
 Evaluations and the monitor (below this wrapper) see the true reward.
