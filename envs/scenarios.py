@@ -30,18 +30,81 @@ The override-dict contract
     ov = dist.sample(env.np_random, base)       # dict of dotted overrides
     scenario = build_scenario(ov, base)         # validated Scenario
 
+Named distributions
+-------------------
+:data:`DISTRIBUTIONS` names the distributions a caller can pick by name
+(:func:`distribution`; the environment's ``distribution="envelope"``,
+``reset(options={"distribution": "envelope"})``, ``suite(..., distribution=)``):
+
+* ``legacy`` (:data:`LEGACY_DISTRIBUTION`): line speed 2 to 6 m/s, carrier
+  1 to 2 times the set's (400 to 800 kg on ``reference``), swing 0.05 to
+  0.2 rad, any phase: the distribution of every result up to issue 11.
+* ``envelope`` (:data:`ENVELOPE_DISTRIBUTION`): the operating envelope a
+  terminal is designed for (below).
+
+:data:`DEFAULT_DISTRIBUTION` is ``DISTRIBUTIONS[DEFAULT_DISTRIBUTION_NAME]``:
+what training resets and the ``train`` / ``validation`` / ``test`` suites
+draw from. It is still ``legacy``: switching it re-draws those three suites,
+and with them everything tuned, cached and benchmarked on them
+(``models/baselines``, ``models/oracle_cache``, ``benchmarks/results``), so
+the switch is the one line ``DEFAULT_DISTRIBUTION_NAME = "envelope"`` made
+together with that regeneration. Until then the envelope's suites are
+``envelope/train``, ``envelope/validation`` and ``envelope/test``.
+
+The envelope
+------------
+* **Line speed 1 to 7 m/s.** Detachable monocable lines run at 5 to 6 m/s;
+  EN 12929-1 admits up to 7 m/s by derogation (docs/model.md, "Parameter
+  sets"; the ``speed`` range note of section 12); entries are slowed
+  to about 1 m/s for boarding in degraded operation and at start-up.
+* **Carrier: empty to full payload, 0 to 800 kg over the set's carrier**
+  (``carrier_payload=(0, 800)``): 800 kg is ten passengers at the 80 kg per
+  person the parameter sets' design loads use (docs/model.md: "80 kg per
+  passenger, fully loaded as the design case"; the 10-seat cabin of
+  ``gondola``). The payload is in kilograms, not a factor, because it is a
+  number of riders whatever the cabin weighs; the base set's carrier is taken
+  as the empty one (``reference``: the study's 400 kg carrier, so 400 to
+  1200 kg). ``chair`` and the ``gondola`` sets store their carrier fully
+  loaded; for them the empty-to-full range is
+  ``ScenarioDistribution(carrier_mass=None, carrier_payload=(-480, 0))`` (6
+  riders) or ``(-800, 0)`` (10).
+* **Swing 0 to 0.25 rad, any phase**: from a calm entry to 1.25 times the
+  0.2 rad design swing of station guidance the mouths are sized for; 0.25 rad
+  is still admissible on every parameter set at both ends of the payload (the
+  largest admissible swing, :func:`max_amplitude`, is 0.279 rad on ``chair``,
+  0.306 to 0.324 rad on the others, and does not depend on the line speed), so
+  no speed or set needs a cap; :meth:`ScenarioDistribution.validate` refuses
+  the envelope on a base whose mouth is narrower.
+
 Suites and their seeds
 ----------------------
-=============  ====  ======  ===================  ==============================
-suite          size  seed    draw                 phase grid class (k mod 4)
-=============  ====  ======  ===================  ==============================
-``train``      200   20101   i.i.d., as reset      0  (as every training reset)
-``validation`` 100   20202   Latin hypercube       2
-``test``       250   20303   Latin hypercube       1 or 3 (odd k)
-=============  ====  ======  ===================  ==============================
+==============  ====  ======  ===================  ==============================
+suite           size  seed    draw                 phase grid class (k mod 4)
+==============  ====  ======  ===================  ==============================
+``train``       200   20101   i.i.d., as reset      0  (as every training reset)
+``validation``  100   20202   Latin hypercube       2
+``test``        250   20303   Latin hypercube       1 or 3 (odd k)
+``envelope``    102   --      the envelope's grid   half a step off the grid
+==============  ====  ======  ===================  ==============================
 
-Each suite draws with ``np.random.Generator(np.random.PCG64(seed))`` from
-:data:`DEFAULT_DISTRIBUTION`. The swing phase is always on the grid
+The first three draw with ``np.random.Generator(np.random.PCG64(seed))`` from
+:data:`DEFAULT_DISTRIBUTION`; ``DIST/NAME`` (``envelope/test``,
+``legacy/validation``) is the same suite drawn from another named
+distribution: the same seed, the same uniforms and phase class, mapped onto
+that distribution's ranges (``suite("test", distribution="envelope")`` is
+the same). ``envelope`` is not drawn: it is the grid of
+:data:`ENVELOPE_DISTRIBUTION`'s corners and edges, speed 1 / 4 / 7 m/s x the
+empty and the fully loaded carrier x amplitude 0 / 0.125 / 0.25 rad, with
+:data:`GRID_PHASES` phases 45 degrees apart for each non-zero amplitude (a
+zero swing has no phase: one entry), 3 x 2 x 17 = 102 entries, to be run
+once, for the final models (:func:`held_out`: it and every ``test`` are
+refused by training's evaluations). Its phases are ``(k + 1/2) * 1e-4``
+rad, half a step off the grid below, so it is disjoint from every drawn
+suite and every training reset of any distribution by construction. The
+environment's ``distribution`` argument reads a name as a distribution
+first, so the grid as a pool of resets is ``"suite:envelope"``.
+
+The swing phase of every draw is always on the grid
 ``phase = k * 1e-4`` rad, and the grid is split by residue: training resets
 (``sample`` with its default ``split="train"``) and the ``train`` suite use
 ``k = 0 (mod 4)``, ``validation`` ``k = 2 (mod 4)``, ``test`` odd ``k``. So no
@@ -70,7 +133,16 @@ narrower mouth half-width; :meth:`ScenarioDistribution.validate` refuses a
 range whose top exceeds it (checked at the corners of the mass and relative
 ranges), and the suites check every entry (the bound was checked against the
 simulator: at 1.0 of it no run failed over speeds 2 to 6 m/s, carrier masses
-200 to 1600 kg and 24 phases).
+200 to 1600 kg and 24 phases; every entry of the ``envelope`` grid, 1 to
+7 m/s, runs to the rail end at both damper limits on every parameter set).
+
+A user's own entries
+--------------------
+:func:`read_entries` reads a suite file, a JSON or YAML list of reset-option
+mappings with the dotted keys above, within the limits of every input file
+(docs/security.md); ``training.evaluate.file_entries`` validates each entry
+as ``reset(options=entry)`` takes it (``terminal-entry evaluate AGENT
+--suite FILE``).
 """
 from __future__ import annotations
 

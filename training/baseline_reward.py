@@ -20,7 +20,10 @@ subtracted at the last step. In the terms of reward shaping this is potential-ba
 t (a function of the scenario and the step index, 0 at the end), the shift
 of step t is ``gamma Phi(s_t+1) - Phi(s_t) = -b_t`` for every gamma, and the
 discounted shaped return is the true one minus Phi(s_0)
-(tests/test_training.py checks both identities). The wrapper keeps no state of its own beyond a
+(tests/test_training.py checks both identities). An early end at the mouth
+happens before the sheave touches the trumpet, so no action causes or avoids
+it; the shadow's remaining rewards then come off at once, still a
+per-scenario constant. The wrapper keeps no state of its own beyond a
 cache: the shadow is a function of each row's scenario, and the step index is
 the row's control-step counter, so a checkpointed run resumes exactly.
 Evaluations and the monitor (below this wrapper) see the true reward.
