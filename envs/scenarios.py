@@ -53,10 +53,11 @@ together with that regeneration. Until then the envelope's suites are
 
 The envelope
 ------------
-* **Line speed 1 to 7 m/s.** Detachable monocable lines run at 5 to 6 m/s;
-  EN 12929-1 admits up to 7 m/s by derogation (docs/model.md, "Parameter
-  sets"; the ``speed`` range note of section 12); entries are slowed
-  to about 1 m/s for boarding in degraded operation and at start-up.
+* **Line speed 1 to 7 m/s.** Detachable monocable lines run at 5 to 6 m/s
+  and EN 12929-1 admits up to 7 m/s by derogation (docs/model.md,
+  "Parameter sets", and the ``speed`` range note of section 12); 1 m/s is the
+  slowest entry of the source study (its 3 / 1 / 6 m/s, docs/model.md,
+  "Sources"), the line run slow.
 * **Carrier: empty to full payload, 0 to 800 kg over the set's carrier**
   (``carrier_payload=(0, 800)``): 800 kg is ten passengers at the 80 kg per
   person the parameter sets' design loads use (docs/model.md: "80 kg per
