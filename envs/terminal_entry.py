@@ -78,6 +78,19 @@ class TerminalEntryEnv(gym.Env):
     (``d`` lags exactly, also inside the step); it starts each episode at
     the scenario's passive ``trumpet.damper.coefficient``.
 
+    ``action="discrete:K"`` (K from 2 to 1024): ``Discrete(K)`` (int64), level
+    ``k`` commanding the continuous action ``-1 + 2k/(K-1)``, i.e. K
+    coefficients equally spaced on the same logarithmic map, ``d_min`` at
+    ``k = 0`` and ``d_max`` at ``k = K-1`` exactly (reference set, K = 5:
+    500, 1778, 6325, 22494, 80000 N s/m). ``discrete:2`` is bang-bang
+    between the damper's limits, the form of the oracle's schedules. An
+    action that is not an integer in ``[0, K)`` raises ``ValueError`` (no
+    clipping: a wrong index is a bug). A level steps exactly as the
+    continuous action of its value (same kernel, tested bit for bit);
+    ``damper_coefficient`` takes the space's actions, ``core.levels`` holds
+    the levels' continuous values. The vector environment's space is
+    ``MultiDiscrete([K] * num_envs)``, ``SB3VecEnv``'s ``Discrete(K)``.
+
     ## Observation Space
 
     ``Box(float32)`` of one fixed length whatever the hanger (absent bodies
@@ -161,13 +174,17 @@ class TerminalEntryEnv(gym.Env):
     ## Starting State
 
     ``reset`` draws a scenario from ``distribution`` with ``self.np_random``
-    (default: line speed 2 to 6 m/s, carrier mass 1 to 2 times the set's,
-    swing amplitude 0.05 to 0.2 rad and any phase; see
-    ``envs.scenarios.ScenarioDistribution``), then applies
-    ``reset(options={...})``: dotted scenario keys as in the CLI's ``--set``
-    (``{"speed": 4.0, "vehicle.bodies.1.masses.0.mass": 600.0,
-    "swing.phase": 1.0}``), set exactly; ``"params"`` selects a parameter set
-    (then the draw is not used). Unknown or invalid keys raise
+    (default ``envs.scenarios.DEFAULT_DISTRIBUTION``, now ``legacy``: line
+    speed 2 to 6 m/s, carrier mass 1 to 2 times the set's, swing amplitude
+    0.05 to 0.2 rad and any phase; ``"envelope"``: the operating envelope,
+    1 to 7 m/s, the empty carrier to 800 kg of payload, 0 to 0.25 rad, any
+    phase; see ``envs.scenarios``), then applies ``reset(options={...})``:
+    dotted scenario keys as in the CLI's ``--set`` (``{"speed": 4.0,
+    "vehicle.bodies.1.masses.0.mass": 600.0, "swing.phase": 1.0}``), set
+    exactly; ``"params"`` selects a parameter set (then the draw is not used);
+    ``"distribution"`` (any value of the argument) draws this episode from
+    another distribution, with the same generator (later resets go back to
+    the argument's). Unknown or invalid keys raise
     ``ScenarioError`` (a ``ValueError``) naming the key. At t = 0 the sheave
     is ``approach`` before the mouth, the trumpet at rest, the vehicle in its
     initial swing.
@@ -232,7 +249,7 @@ class TerminalEntryEnv(gym.Env):
     | argument          | type                                   | default       | meaning |
     |-------------------|----------------------------------------|---------------|---------|
     | `params`          | str, path, dict or None                | `None`        | None: `reference`; a parameter set (`reference`, `chair`, `gondola`, `gondola_double`), scenario YAML or a mapping merged over `reference`; compliant contact |
-    | `distribution`    | str, `ScenarioDistribution`, dict or None | `"default"` | scenario draw at reset: `"default"` (`envs.scenarios.DEFAULT_DISTRIBUTION`), a suite (`"train"`, `"validation"`, `"test"`: one of its entries, uniformly), a distribution or a mapping of its ranges, or `None` (always `params`) |
+    | `distribution`    | str, `ScenarioDistribution`, dict or None | `"default"` | scenario draw at reset: `"default"` (`envs.scenarios.DEFAULT_DISTRIBUTION`), a named distribution (`"legacy"`, `"envelope"`), a suite (`"train"`, `"validation"`, `"test"`, `"envelope/test"`, ...: one of its entries, uniformly; `"suite:envelope"` for the envelope grid, since names are read as distributions first), a distribution or a mapping of its ranges, or `None` (always `params`) |
     | `control_dt`      | float                                  | `0.01`        | control step [s] |
     | `actuator_tau`    | float                                  | `0.015`       | actuator time constant [s]; 0: an ideal damper |
     | `observation`     | str                                    | `"full"`      | `"full"` or `"sensors"` |
@@ -241,6 +258,7 @@ class TerminalEntryEnv(gym.Env):
     | `reward_weights`  | dict or None                           | `None`        | `{"energy": w_E, "peak": w_F}`; None: 1 and 1 |
     | `reference_force` | float                                  | `5e4`         | `F_ref` [N] |
     | `render_mode`     | str or None                            | `None`        | `"rgb_array"` or `"human"` (a window; needs a display): top view of the trumpet (rest and current position), the sheave and its path, the contact-force trace |
+    | `action`          | str                                    | `"continuous"` | `"continuous"` (the Box above) or `"discrete:K"` (K damper levels, Action Space) |
 
     Invalid arguments raise ``ValueError`` / ``ScenarioError`` naming the
     argument or key.
@@ -249,6 +267,10 @@ class TerminalEntryEnv(gym.Env):
 
     * v0: initial version (compliant contact, logarithmic action map,
       observation modes ``full`` and ``sensors``).
+    * v0, later additions that leave the defaults bit for bit as they were
+      (so no new version): ``action="discrete:K"``; the named distributions
+      (``"legacy"``, ``"envelope"``) and ``DIST/NAME`` suites for
+      ``distribution``; the ``"distribution"`` reset option.
     """
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 100}
