@@ -62,6 +62,27 @@ def test_cli_run_folder(ppo_run):
     assert not _no_temp_files(ppo_run)
 
 
+def test_train_on_a_named_distribution(tmp_path, capsys):
+    """--distribution envelope: training resets from the envelope, selection on
+    envelope/validation (recorded, so resume and --retrain keep it); held-out
+    suites are refused to training's evaluations."""
+    out = tmp_path / "env_run"
+    assert main(["train", "--algo", "ppo", "--timesteps", "300", "--seed", "1", "--out", str(out),
+                 "--distribution", "envelope", *SMALL]) == 0
+    args = json.loads((out / "args.json").read_text())
+    assert args["env_kwargs"] == {"distribution": "envelope"} and args["eval_suite"] == "envelope/validation"
+    assert T.eval_suite_of({}) == T.eval_suite_of({"distribution": "legacy"}) == "validation"
+    from stable_baselines3 import PPO
+    model = PPO.load(out / "model.zip", device="cpu")
+    for held in ("test", "envelope/test", "envelope"):
+        with pytest.raises(ValueError):
+            T.evaluate_policy_on_suite(model, None, held, 2)
+    capsys.readouterr()
+    assert "--distribution" in _one_line_exit2(["train", "--algo", "ppo", "--distribution", "wide",
+                                                "--out", str(tmp_path / "x")], capsys)
+    assert "--distribution" in _one_line_exit2(["train", "--resume", str(out), "--distribution", "legacy"], capsys)
+
+
 def test_save_load_identical_actions(ppo_run):
     from stable_baselines3 import PPO
     from terminal_entry.agents import make_agent

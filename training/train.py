@@ -382,8 +382,9 @@ class RunCallback(_callbacks_base()):
 
     def __init__(self, run_dir: Path, eval_freq: int, eval_episodes: int | None, checkpoint_freq: int,
                  keep: int = 2, env_kwargs: Mapping | None = None, state: Mapping | None = None,
-                 on_eval=None, status: Mapping | None = None, verbose: int = 0):
+                 on_eval=None, status: Mapping | None = None, verbose: int = 0, eval_suite: str = "validation"):
         super().__init__(verbose)
+        self.eval_suite = eval_suite
         self.status = dict(status) if status is not None else None   # status.json while running
         self._status_at = time.monotonic()
         self.run_dir = Path(run_dir)
@@ -425,7 +426,7 @@ class RunCallback(_callbacks_base()):
 
     def evaluate(self):
         vecnorm = _vecnormalize_of(self.training_env)
-        rows = evaluate_policy_on_suite(self.model, vecnorm, "validation", self.eval_episodes, self.env_kwargs)
+        rows = evaluate_policy_on_suite(self.model, vecnorm, self.eval_suite, self.eval_episodes, self.env_kwargs)
         rets = [r["return"] for r in rows]
         self.evaluations.append((int(self.num_timesteps), rets, [r["episode_length"] for r in rows],
                                  [r["peak_contact_force"] for r in rows]))
@@ -651,6 +652,17 @@ def set_initial_action(model, action: float) -> None:
         pol.actor_target.load_state_dict(pol.actor.state_dict())
 
 
+def eval_suite_of(env_kwargs: Mapping | None) -> str:
+    """The validation suite of a run: that of the distribution it trains on
+    (``envelope/validation`` for ``distribution="envelope"``), so that a run
+    is selected on held-out draws of its own distribution."""
+    from terminal_entry.envs.scenarios import DEFAULT_DISTRIBUTION_NAME, DISTRIBUTIONS
+    d = (env_kwargs or {}).get("distribution", "default")
+    if isinstance(d, str) and d in DISTRIBUTIONS and d != DEFAULT_DISTRIBUTION_NAME:
+        return f"{d}/validation"
+    return "validation"
+
+
 def prepare_run(algo: str, cfg: Mapping, run_dir, seed: int, eval_freq: int, eval_episodes: int | None,
                 checkpoint_freq: int, env_kwargs: Mapping | None = None, extra: Mapping | None = None) -> dict:
     """Create the run folder with ``config.yml`` and ``args.json``."""
@@ -658,7 +670,7 @@ def prepare_run(algo: str, cfg: Mapping, run_dir, seed: int, eval_freq: int, eva
     run_dir.mkdir(parents=True, exist_ok=True)
     args = {"algo": algo, "env_id": ENV_ID, "seed": int(seed), "total_timesteps": int(cfg["n_timesteps"]),
             "n_envs": int(cfg["n_envs"]), "eval_freq": int(eval_freq), "eval_episodes": eval_episodes,
-            "eval_suite": "validation", "checkpoint_freq": int(checkpoint_freq),
+            "eval_suite": eval_suite_of(env_kwargs), "checkpoint_freq": int(checkpoint_freq),
             "env_kwargs": dict(env_kwargs or {}), **dict(extra or {})}
     atomic_write_text(run_dir / "config.yml", config_yaml(cfg))
     atomic_write_text(run_dir / "args.json", json.dumps(args, indent=2) + "\n")
@@ -718,6 +730,7 @@ def train_run(run_dir, resume: bool = False, total_timesteps: int | None = None,
             set_initial_action(model, args["init_action"]["action"])
     cb = RunCallback(run_dir, args["eval_freq"], args.get("eval_episodes"), args["checkpoint_freq"],
                      env_kwargs=env_kwargs, state=state["callback"] if state else None, on_eval=on_eval,
+                     eval_suite=args.get("eval_suite", "validation"),
                      status={"algo": algo, "total_timesteps": total, "finished": False,
                              "resumed_from": ckpt.name if ckpt is not None else None})
     if state is not None and cb.evaluations:      # drop evaluations made after the checkpoint

@@ -6,7 +6,9 @@ and n_envs. The run goes to runs/ALGO/TerminalEntry-v0_SEED/ (or --out DIR):
 config.yml (resolved), args.json, model.zip + vecnormalize.json, best/ (best
 on the validation suite), evaluations.csv/.npz, monitor.csv, checkpoints/,
 tb/ (TensorBoard), status.json. Evaluations run deterministically on the
-validation suite's entries (reset options; never the test suite).
+validation suite's entries (reset options; never a test suite or the envelope
+grid). --distribution NAME (legacy, envelope) trains on that distribution and
+evaluates on NAME/validation.
 
 --resume RUN_DIR continues a run (killed or finished short) from its latest
 checkpoint to its total timesteps (or a new --timesteps total), exactly as the
@@ -47,6 +49,9 @@ def add_arguments(p) -> None:
     p.add_argument("--reward-baseline", metavar="SPEC",
                    help="train on the reward minus a constant damper's on the same scenario (best-passive or "
                         "passive:COEFFICIENT; a control variate, training.baseline_reward; evaluations unchanged)")
+    p.add_argument("--distribution", metavar="NAME",
+                   help="scenario distribution of the training resets: legacy or envelope (default: the "
+                        "environment's default); validation evaluations then use NAME/validation")
     p.add_argument("--torch-threads", default="1", metavar="T", help="torch and Numba threads of the process (default 1)")
     p.add_argument("--no-progress-bar", action="store_true", help="no progress bar")
     p.add_argument("--verbose", action="store_true", help="SB3's training log on stdout")
@@ -64,7 +69,7 @@ def run(args) -> int:
         if args.algo is not None and args.algo.lower() != targs["algo"]:
             raise ScenarioError("--algo", f"the run in {str(run_dir)!r} is {targs['algo']}, not {args.algo}")
         for opt in ("config", "n_envs", "out", "eval_freq", "eval_episodes", "checkpoint_freq", "init_action",
-                    "reward_baseline"):
+                    "reward_baseline", "distribution"):
             if getattr(args, opt) is not None:
                 raise ScenarioError("--" + opt.replace("_", "-"), "cannot change with --resume "
                                     "(the run's own settings are used)")
@@ -81,16 +86,23 @@ def run(args) -> int:
         ckpt_freq = (_int("--checkpoint-freq", 0)(args.checkpoint_freq) if args.checkpoint_freq is not None
                      else T.DEFAULT_CHECKPOINT_FREQ)
         cfg = T.resolve_config(algo, T.load_config(algo, args.config), n_envs, timesteps)
+        env_kwargs = {}
+        if args.distribution is not None:
+            from terminal_entry.envs.scenarios import DISTRIBUTIONS
+            if args.distribution not in DISTRIBUTIONS:
+                raise ScenarioError("--distribution", f"unknown distribution {args.distribution!r}; expected "
+                                                      f"one of {', '.join(DISTRIBUTIONS)}")
+            env_kwargs["distribution"] = args.distribution
         if eval_episodes is not None:
             from ..evaluate import suite_entries
-            suite_entries("validation", eval_episodes)   # more than the suite holds -> exit 2
+            suite_entries(T.eval_suite_of(env_kwargs), eval_episodes)   # more than the suite holds -> exit 2
         run_dir = check_output_dir(args.out if args.out else T.default_run_dir(algo, seed), "--out")
         if T.is_run(run_dir):
             raise ScenarioError("--out", f"{str(run_dir)!r} already holds a run; continue it with "
                                          "--resume, or choose another --out / --seed")
         init = T.damper_action(args.init_action)
         baseline = T.damper_action(args.reward_baseline, option="--reward-baseline")
-        T.prepare_run(algo, cfg, run_dir, seed, eval_freq, eval_episodes, ckpt_freq,
+        T.prepare_run(algo, cfg, run_dir, seed, eval_freq, eval_episodes, ckpt_freq, env_kwargs=env_kwargs,
                       extra={"config_file": str(args.config or T.default_config_path(algo)),
                              **({"init_action": init} if init else {}),
                              **({"reward_baseline": baseline} if baseline else {})})
