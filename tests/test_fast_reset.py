@@ -17,12 +17,15 @@ from terminal_entry.envs.physics import layout as Lo
 from terminal_entry.envs.physics.step import trumpet_flow
 
 
-@pytest.mark.parametrize("source", ["draw", "train", "test", "gondola"])
+@pytest.mark.parametrize("source", ["draw", "train", "test", "gondola", "envelope-draw", "envelope",
+                                    "envelope/test"])
 def test_fast_path_equals_the_general_path(source):
-    core = C.EnvCore(params="gondola" if source == "gondola" else None)
+    core = C.EnvCore(params="gondola" if source == "gondola" else None,
+                     distribution="envelope" if source == "envelope-draw" else "default")
     rng = np.random.default_rng(7)
+    entries = S.suite(source) if S.is_suite(source) else None
     for i in range(25):
-        drawn = core.draw(rng) if source in ("draw", "gondola") else S.suite(source)[i]
+        drawn = core.draw(rng) if entries is None else entries[(i * 7) % len(entries)]
         p, y0, aux, s = core.prepare(drawn, None)
         assert s is None, "a plain draw takes the fast path"
         ref = core.entry(core.scenario(drawn, None))
