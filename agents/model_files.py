@@ -85,6 +85,26 @@ def _shape(data: dict, key: str) -> tuple[int, ...]:
     return tuple(raw)
 
 
+MAX_DISCRETE = 1024               # actions of a Discrete model (the environment's discrete:K limit)
+
+
+def _action_space(data: dict):
+    """The model's action space from its readable fields: the environment's
+    Box [-1, 1] of shape (1,), or Discrete(n) (``action="discrete:n"``; only
+    ActorCriticPolicy acts on it)."""
+    from gymnasium import spaces
+    entry = data.get("action_space")
+    if _readable(entry, ":type:") == "<class 'gymnasium.spaces.discrete.Discrete'>":
+        n, start = _readable(entry, "n"), _readable(entry, "start")
+        if n is None or not n.isdigit() or not 2 <= int(n) <= MAX_DISCRETE or start != "0":
+            raise ValueError(f"its Discrete action space has n={n!r}, start={start!r}; expected n from 2 to "
+                             f"{MAX_DISCRETE}, start 0"[:200])
+        return spaces.Discrete(int(n))
+    if _shape(data, "action_space") != (1,):
+        raise ValueError(f"the model acts with shape {_shape(data, 'action_space')}, the environment takes (1,)")
+    return spaces.Box(-1.0, 1.0, (1,), np.float32)
+
+
 def _member(z: zipfile.ZipFile, name: str) -> bytes:
     try:
         info = z.getinfo(name)
@@ -124,10 +144,10 @@ def read_policy(path) -> SB3Policy:
     if not isinstance(kwargs, dict) or ":serialized:" in kwargs:
         raise ValueError("its policy_kwargs are pickled (a custom class such as activation_fn); "
                          "only JSON policy_kwargs are read")
-    if _shape(data, "action_space") != (1,):
-        raise ValueError(f"the model acts with shape {_shape(data, 'action_space')}, the environment takes (1,)")
     obs_space = spaces.Box(-np.inf, np.inf, _shape(data, "observation_space"), np.float32)
-    act_space = spaces.Box(-1.0, 1.0, (1,), np.float32)
+    act_space = _action_space(data)
+    if isinstance(act_space, spaces.Discrete) and cls.__name__ != "ActorCriticPolicy":
+        raise ValueError(f"a {cls.__name__} with a Discrete action space is not an SB3 model")
     if cls.__name__ == "ActorCriticPolicy":      # the on-policy algorithms pass use_sde themselves
         kwargs = {"use_sde": bool(data.get("use_sde", False)), **kwargs}
     try:

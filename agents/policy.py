@@ -7,6 +7,9 @@ or ``vecnormalize.pkl`` in the same folder (this project's runs and models);
 ``TerminalEntry-v0/vecnormalize.pkl`` in the same folder (RL Baselines3 Zoo's
 ``<run>/TerminalEntry-v0.zip`` or ``<run>/best_model.zip``). The observation
 is normalized with them before the policy sees it, exactly as in training.
+A ``Discrete(K)`` policy (trained with ``action="discrete:K"``) acts through
+its levels' continuous values (``envs.core.action_levels``), so like every
+controller it drives the default, continuous environment.
 
 Nothing in these files runs code: the archive and the statistics are read by
 :mod:`agents.model_files` (JSON, tensors through
@@ -58,10 +61,19 @@ class SB3Agent(Controller):
         if want != (plant.obs_dim,):
             raise ValueError(f"the model observes shape {want}, the environment gives "
                              f"({plant.obs_dim},) (observation={plant.mode!r})")
-        if self.model.action_space.shape != (1,):
+        if self._levels is None and self.model.action_space.shape != (1,):
             raise ValueError(f"the model acts with shape {self.model.action_space.shape}, "
                              "the environment takes (1,)")
         return super().bind(env)
+
+    @property
+    def _levels(self):
+        """A Discrete(K) model's levels as continuous actions (None: a Box model)."""
+        n = getattr(self.model.action_space, "n", None)
+        if n is None:
+            return None
+        from terminal_entry.envs.core import action_levels
+        return action_levels(f"discrete:{int(n)}")
 
     def normalize(self, obs: np.ndarray) -> np.ndarray:
         return obs if self.statistics is None else self.statistics.normalize(obs)
@@ -72,6 +84,11 @@ class SB3Agent(Controller):
         single = obs.ndim == 1
         a, state = self.model.predict(self.normalize(obs.reshape(-1, obs.shape[-1])), state=state,
                                       episode_start=episode_start, deterministic=deterministic)
+        levels = self._levels
+        if levels is not None:
+            # a Discrete(K) policy acts through its level's continuous value, so it
+            # runs on the default (continuous) environment, as on action="discrete:K"
+            a = levels[np.asarray(a, dtype=np.int64).reshape(-1)]
         a = np.clip(np.asarray(a, dtype=np.float32).reshape(-1, 1), -1.0, 1.0)
         return (a.reshape(1) if single else a), state
 

@@ -199,3 +199,34 @@ def test_shipped_policy_reproduces_its_benchmark_episodes():
     old = evaluate(_SB3Loaded(folder), suite="test", workers=1, compare=False, progress=False)
     assert [r["return"] for r in new["rows"]] == [r["return"] for r in old["rows"]]
     assert new["summary"]["return"] == old["summary"]["return"]
+
+
+@pytest.mark.parametrize("n, start, ok", [("3", "0", True), ("1", "0", False), ("100000", "0", False),
+                                          ("3", "1", False), ("x", "0", False)])
+def test_discrete_action_space_from_readable_fields(tmp_path, n, start, ok):
+    """A Discrete(K) model (action="discrete:K") is rebuilt from the archive's
+    readable ``n`` and ``start``; any other value is refused in one line."""
+    import json as _json
+    import zipfile as _zip
+
+    from stable_baselines3 import PPO
+
+    from terminal_entry.agents.model_files import read_policy
+    from terminal_entry.envs.vector import SB3VecEnv
+    src = tmp_path / "d.zip"
+    PPO("MlpPolicy", SB3VecEnv(2, action="discrete:3"), n_steps=16, batch_size=16, device="cpu").save(src)
+    dst = tmp_path / "e.zip"
+    with _zip.ZipFile(src) as zin, _zip.ZipFile(dst, "w") as zout:
+        for item in zin.infolist():
+            data = zin.read(item.filename)
+            if item.filename == "data":
+                d = _json.loads(data)
+                d["action_space"]["n"], d["action_space"]["start"] = n, start
+                data = _json.dumps(d).encode()
+            zout.writestr(item, data)
+    if ok:
+        assert read_policy(dst).action_space.n == 3
+    else:
+        with pytest.raises(ValueError) as e:
+            read_policy(dst)
+        assert "Discrete" in str(e.value) and "\n" not in str(e.value)

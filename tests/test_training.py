@@ -83,6 +83,50 @@ def test_train_on_a_named_distribution(tmp_path, capsys):
     assert "--distribution" in _one_line_exit2(["train", "--resume", str(out), "--distribution", "legacy"], capsys)
 
 
+def test_train_a_discrete_policy_and_run_it_anywhere(tmp_path, capsys):
+    """--action discrete:3: PPO on Discrete(3); the saved model loads through
+    sb3:PATH (no unpickling) and acts through its levels' continuous values,
+    so on the default environment it gives the discrete environment's
+    episodes exactly."""
+    out = tmp_path / "disc"
+    assert main(["train", "--algo", "ppo", "--timesteps", "300", "--seed", "3", "--out", str(out),
+                 "--action", "discrete:3", *SMALL]) == 0
+    assert json.loads((out / "args.json").read_text())["env_kwargs"] == {"action": "discrete:3"}
+    from stable_baselines3 import PPO
+
+    from terminal_entry.agents import make_agent
+    from terminal_entry.agents.model_files import read_statistics
+    from terminal_entry.training import evaluate as E
+    sb3 = PPO.load(out / "model.zip", device="cpu")
+    assert sb3.action_space.n == 3
+    entries = E.suite_entries("validation", 4)
+    cont = E.Evaluator(1, progress=False).run(f"sb3:{out / 'model.zip'}", entries)
+    stats = read_statistics(out / "vecnormalize.json")
+    disc = T.evaluate_policy_on_suite(sb3, _StatsNorm(stats), "validation", 4, {"action": "discrete:3"})
+    assert [r["return"] for r in cont] == [r["return"] for r in disc]
+    agent = make_agent(f"sb3:{out / 'model.zip'}", E.make_env())
+    a, _ = agent.predict(np.zeros((5, 16), np.float32))
+    assert set(np.round(a.ravel(), 6).tolist()) <= {-1.0, 0.0, 1.0}
+    capsys.readouterr()
+    assert "--action" in _one_line_exit2(["train", "--algo", "sac", "--action", "discrete:3",
+                                          "--out", str(tmp_path / "x")], capsys)
+    assert "--action" in _one_line_exit2(["train", "--algo", "ppo", "--action", "discrete:1",
+                                          "--out", str(tmp_path / "y")], capsys)
+    assert "--init-action" in _one_line_exit2(["train", "--algo", "ppo", "--action", "discrete:2",
+                                               "--init-action", "best-passive", "--out", str(tmp_path / "z")],
+                                              capsys)
+
+
+class _StatsNorm:
+    """VecNormalize's normalize_obs over the project's statistics (for evaluate_policy_on_suite)."""
+
+    def __init__(self, stats):
+        self.stats, self.norm_obs = stats, stats.norm_obs
+
+    def normalize_obs(self, obs):
+        return self.stats.normalize(obs)
+
+
 def test_save_load_identical_actions(ppo_run):
     from stable_baselines3 import PPO
     from terminal_entry.agents import make_agent

@@ -348,6 +348,8 @@ class _PolicyController:
     def predict(self, obs, state=None, episode_start=None, deterministic=True):
         x = self.vecnorm.normalize_obs(obs) if self.vecnorm is not None and self.vecnorm.norm_obs else obs
         a, state = self.model.predict(x, state=state, episode_start=episode_start, deterministic=True)
+        if hasattr(self.model.action_space, "n"):      # Discrete: level indices for action="discrete:K"
+            return a, state
         return np.clip(a, -1.0, 1.0), state
 
 

@@ -8,7 +8,8 @@ on the validation suite), evaluations.csv/.npz, monitor.csv, checkpoints/,
 tb/ (TensorBoard), status.json. Evaluations run deterministically on the
 validation suite's entries (reset options; never a test suite or the envelope
 grid). --distribution NAME (legacy, envelope) trains on that distribution and
-evaluates on NAME/validation.
+evaluates on NAME/validation. --action discrete:K trains a PPO / A2C policy
+on K damper levels (sb3:PATH.zip then runs it on any environment).
 
 --resume RUN_DIR continues a run (killed or finished short) from its latest
 checkpoint to its total timesteps (or a new --timesteps total), exactly as the
@@ -52,6 +53,9 @@ def add_arguments(p) -> None:
     p.add_argument("--distribution", metavar="NAME",
                    help="scenario distribution of the training resets: legacy or envelope (default: the "
                         "environment's default); validation evaluations then use NAME/validation")
+    p.add_argument("--action", metavar="MODE",
+                   help="action space of the environment: continuous (default) or discrete:K (K damper levels, "
+                        "log-spaced from d_min to d_max; discrete:2 bang-bang; ppo and a2c only)")
     p.add_argument("--torch-threads", default="1", metavar="T", help="torch and Numba threads of the process (default 1)")
     p.add_argument("--no-progress-bar", action="store_true", help="no progress bar")
     p.add_argument("--verbose", action="store_true", help="SB3's training log on stdout")
@@ -69,7 +73,7 @@ def run(args) -> int:
         if args.algo is not None and args.algo.lower() != targs["algo"]:
             raise ScenarioError("--algo", f"the run in {str(run_dir)!r} is {targs['algo']}, not {args.algo}")
         for opt in ("config", "n_envs", "out", "eval_freq", "eval_episodes", "checkpoint_freq", "init_action",
-                    "reward_baseline", "distribution"):
+                    "reward_baseline", "distribution", "action"):
             if getattr(args, opt) is not None:
                 raise ScenarioError("--" + opt.replace("_", "-"), "cannot change with --resume "
                                     "(the run's own settings are used)")
@@ -93,6 +97,19 @@ def run(args) -> int:
                 raise ScenarioError("--distribution", f"unknown distribution {args.distribution!r}; expected "
                                                       f"one of {', '.join(DISTRIBUTIONS)}")
             env_kwargs["distribution"] = args.distribution
+        if args.action is not None and args.action != "continuous":
+            from terminal_entry.envs.core import action_levels
+            try:
+                action_levels(args.action)
+            except ValueError as e:
+                raise ScenarioError("--action", str(e).removeprefix("action: ")) from None
+            if algo not in ("ppo", "a2c"):
+                raise ScenarioError("--action", f"{algo} acts on a continuous Box only; use ppo or a2c for "
+                                                f"{args.action}")
+            if args.init_action:
+                raise ScenarioError("--init-action", "starts a continuous policy at a coefficient; not for "
+                                                     f"--action {args.action}")
+            env_kwargs["action"] = args.action
         if eval_episodes is not None:
             from ..evaluate import suite_entries
             suite_entries(T.eval_suite_of(env_kwargs), eval_episodes)   # more than the suite holds -> exit 2
