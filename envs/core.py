@@ -482,17 +482,18 @@ class EnvCore:
         return obj.sample(rng, self.base)
 
     def _option_sampler(self, dist):
+        # names (and None) are resolved once per environment; ranges every time
         cache = self.__dict__.setdefault("_option_samplers", {})
-        key = dist if isinstance(dist, str) or dist is None else None
-        if key in cache:
-            return cache[key]
+        named = dist is None or isinstance(dist, str)
+        if named and dist in cache:
+            return cache[dist]
         try:
             sampler = self._make_sampler(dist, self._params)
         except (ScenarioError, ValueError) as e:
             k, reason = (e.key, e.reason) if isinstance(e, ScenarioError) else ("distribution", str(e))
             raise ScenarioError(f"options.{k}", reason.removeprefix("distribution: ")) from None
-        if key is not None or dist is None:
-            cache[key] = sampler
+        if named:
+            cache[dist] = sampler
         return sampler
 
     def scenario(self, drawn: Mapping, options: Mapping | None) -> Scenario:
@@ -722,7 +723,7 @@ def action_levels(action) -> np.ndarray | None:
     if action == "continuous":
         return None
     kind, _, k = action.partition(":") if isinstance(action, str) else ("", "", "")
-    if kind == "discrete" and k.isdigit() and 2 <= int(k) <= MAX_LEVELS:
+    if kind == "discrete" and k.isascii() and k.isdigit() and 2 <= int(k) <= MAX_LEVELS:
         return np.linspace(-1.0, 1.0, int(k), dtype=np.float64)
     raise ValueError(f"action: expected 'continuous' or 'discrete:K' with K from 2 to {MAX_LEVELS}, "
                      f"got {action!r}")

@@ -220,6 +220,11 @@ def test_reset_option_distribution():
     with pytest.raises(ScenarioError) as e:
         env.reset(seed=0, options={"distribution": "wide"})
     assert e.value.key.startswith("options.distribution")
+    # a mapping of ranges, and None (nothing drawn: the base scenario), are not mixed up in the cache
+    env.reset(seed=0, options={"distribution": None})
+    assert env.scenario.data == env.core.base.data
+    _, info = env.reset(seed=0, options={"distribution": {"speed": (6.5, 6.6)}})
+    assert 6.5 <= info["overrides"]["speed"] <= 6.6
     # the vector environment: per-row options
     v = TerminalEntryVectorEnv(3)
     v.reset(seed=100, options={"scenarios": [{"distribution": "envelope"}, None, {"distribution": "envelope"}]})
@@ -256,7 +261,7 @@ def test_discrete_levels_and_space():
     assert ds[0] == dmin and ds[-1] == dmax                   # the limits exactly
     assert np.allclose(np.diff(np.log(ds)), math.log(dmax / dmin) / 4)    # log-spaced
     assert TerminalEntryEnv().action_space == gym.spaces.Box(-1.0, 1.0, (1,), np.float32)
-    for bad in ("discrete", "discrete:1", "discrete:x", "discrete:2000", "bang", 3):
+    for bad in ("discrete", "discrete:1", "discrete:x", "discrete:2000", "discrete:\u00b2", "bang", 3):
         with pytest.raises(ValueError) as e:
             TerminalEntryEnv(action=bad)
         assert str(e.value).startswith("action:")
