@@ -36,6 +36,8 @@ obs, r, term, trunc, info = env.step(np.zeros(1, np.float32))
 assert np.isfinite(r)
 assert len(model_runs(MODELS_DIR)) == 12, MODELS_DIR       # models shipped as package data
 agent = make_agent("best-passive", env)                         # tuned.json from the package
+learned = make_agent("learned", env)                            # learned.json names a shipped model
+assert "site-packages" in learned.name, learned.name
 from importlib.resources import files
 assert (files("terminal_entry") / "py.typed").is_file()         # PEP 561: typed
 print("ok", terminal_entry.__version__)
