@@ -34,8 +34,10 @@ def pinned_base():
 def test_named_distributions_and_the_default():
     assert set(S.DISTRIBUTIONS) == {"legacy", "envelope"}
     # not switched in this version: the committed baselines, caches and results are the legacy draws
+    # (the switch is this name and the regeneration together; this line changes with it)
     assert S.DEFAULT_DISTRIBUTION_NAME == "legacy"
-    assert S.DEFAULT_DISTRIBUTION is S.DISTRIBUTIONS["legacy"] == S.ScenarioDistribution()
+    assert S.DEFAULT_DISTRIBUTION is S.DISTRIBUTIONS[S.DEFAULT_DISTRIBUTION_NAME]
+    assert S.LEGACY_DISTRIBUTION == S.ScenarioDistribution()
     assert S.distribution("default") is S.DEFAULT_DISTRIBUTION
     assert S.distribution("envelope") is S.ENVELOPE_DISTRIBUTION
     e = S.ENVELOPE_DISTRIBUTION
@@ -107,10 +109,11 @@ def test_payload_validation_and_config_round_trip():
 # suites
 
 def test_legacy_suites_unchanged(pinned_base):
+    """legacy/NAME is the suite every committed result was measured on, whatever the default."""
     for name, fp in FINGERPRINTS.items():
-        assert S.suite_fingerprint(name, pinned_base) == fp
-        assert S.suite(f"legacy/{name}", pinned_base) == S.suite(name, pinned_base)
-        assert S.suite(name, pinned_base, distribution="legacy") == S.suite(name, pinned_base)
+        assert S.suite_fingerprint(f"legacy/{name}", pinned_base) == fp
+        assert S.suite(name, pinned_base, distribution="legacy") == S.suite(f"legacy/{name}", pinned_base)
+        assert S.suite(name, pinned_base) == S.suite(f"{S.DEFAULT_DISTRIBUTION_NAME}/{name}", pinned_base)
 
 
 def test_suites_of_the_envelope(pinned_base):
@@ -155,7 +158,7 @@ def test_envelope_grid(pinned_base):
         k = e["swing.phase"] / S.PHASE_STEP
         assert abs(k - math.floor(k) - 0.5) < 1e-6
     assert S.suite("envelope", pinned_base) == g          # deterministic
-    S.check_disjoint(("train", "validation", "test", "envelope", "envelope/train",
+    S.check_disjoint(("legacy/train", "legacy/validation", "legacy/test", "envelope", "envelope/train",
                       "envelope/validation", "envelope/test"), pinned_base)
 
 
@@ -192,8 +195,8 @@ def test_env_distribution_by_name():
     env = TerminalEntryEnv(distribution="envelope")
     ref = TerminalEntryEnv(distribution=S.ENVELOPE_DISTRIBUTION)
     assert _draws(env) == _draws(ref)
-    default = _draws(TerminalEntryEnv())
-    assert _draws(TerminalEntryEnv(distribution="legacy")) == default != _draws(env)
+    assert _draws(TerminalEntryEnv()) == _draws(TerminalEntryEnv(distribution=S.DEFAULT_DISTRIBUTION_NAME))
+    assert _draws(TerminalEntryEnv(distribution="legacy")) != _draws(env)
     # a suite of the envelope, and the grid by its suite name (the distribution's name comes first)
     env = TerminalEntryEnv(distribution="envelope/validation")
     assert all(d in S.suite("envelope/validation") for d in _draws(env))
@@ -207,11 +210,11 @@ def test_env_distribution_by_name():
 def test_reset_option_distribution():
     """``reset(options={"distribution": ...})`` draws this episode from another
     distribution with the same generator; later resets use the argument's."""
-    env = TerminalEntryEnv()
+    env = TerminalEntryEnv(distribution="legacy")
     a = _draws(env, options={"distribution": "envelope"})
     assert a == _draws(TerminalEntryEnv(distribution="envelope"))
     assert all("distribution" not in d for d in a)
-    assert _draws(env) == _draws(TerminalEntryEnv())
+    assert _draws(env) == _draws(TerminalEntryEnv(distribution="legacy")) != a
     # with scenario keys: drawn from the envelope, then the keys set exactly
     _, info = env.reset(seed=3, options={"distribution": "envelope", "speed": 6.9})
     assert info["overrides"]["speed"] == 6.9 and env.scenario.data["speed"] == 6.9
@@ -226,12 +229,12 @@ def test_reset_option_distribution():
     _, info = env.reset(seed=0, options={"distribution": {"speed": (6.5, 6.6)}})
     assert 6.5 <= info["overrides"]["speed"] <= 6.6
     # the vector environment: per-row options
-    v = TerminalEntryVectorEnv(3)
+    v = TerminalEntryVectorEnv(3, distribution="legacy")
     v.reset(seed=100, options={"scenarios": [{"distribution": "envelope"}, None, {"distribution": "envelope"}]})
     single = TerminalEntryEnv(distribution="envelope")
     single.reset(seed=102)
     assert v.scenarios[2].data == single.scenario.data
-    single = TerminalEntryEnv()
+    single = TerminalEntryEnv(distribution="legacy")
     single.reset(seed=101)
     assert v.scenarios[1].data == single.scenario.data
 

@@ -82,9 +82,11 @@ def test_suite_values_rounded_and_in_range(name, pinned_base):
         assert round(e["swing.amplitude"], 4) == e["swing.amplitude"]
         assert d.amplitude[0] <= e["swing.amplitude"] <= d.amplitude[1]
         assert 0.0 <= e["swing.phase"] < 2 * math.pi
-        assert d.carrier_mass[0] * m0 <= e[ck] <= d.carrier_mass[1] * m0
+        lo, hi = ((m0 + d.carrier_payload[0], m0 + d.carrier_payload[1]) if d.carrier_payload is not None
+                  else (d.carrier_mass[0] * m0, d.carrier_mass[1] * m0))
+        assert lo <= e[ck] <= hi
         assert round(e[ck], 1) == e[ck]
-    for e in S.suite(name, pinned_base):
+    for e in S.suite(name, pinned_base, distribution="legacy"):
         assert 400.0 <= e["vehicle.bodies.1.masses.0.mass"] <= 800.0
 
 
@@ -132,8 +134,9 @@ def test_stratified_suites_cover_the_ranges():
     for name in ("validation", "test"):
         entries = S.suite(name)
         n = len(entries)
-        for key, (lo, hi) in (("speed", (2.0, 6.0)), ("swing.amplitude", (0.05, 0.2)),
-                              ("swing.phase", (0.0, 2 * math.pi))):
+        d = S.SUITES[name].distribution
+        for key, (lo, hi) in (("speed", d.speed), ("swing.amplitude", d.amplitude),
+                              ("swing.phase", d.phase)):
             u = (np.array([e[key] for e in entries]) - lo) / (hi - lo)
             counts = np.bincount(np.minimum((u * n).astype(int), n - 1), minlength=n)
             assert counts.max() <= 2   # one per stratum, up to rounding at the edges
