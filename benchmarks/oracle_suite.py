@@ -165,6 +165,7 @@ def summarize(entries, results, controllers, wall, settings, suite, command):
 
 
 def write_outputs(out, suite, entries, results, summary):
+    suite = suite.replace("/", "-")          # envelope/test -> oracle_envelope-test.csv
     os.makedirs(out, exist_ok=True)
     keys = []
     for e in entries:
@@ -222,7 +223,7 @@ def _histogram(path, results, summary):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--suite", default="test", choices=S.suite_names())
+    ap.add_argument("--suite", default="test", choices=S.suite_names(qualified=True))
     ap.add_argument("--n", type=int, default=None, help="first N scenarios of the suite (default: all)")
     ap.add_argument("--workers", type=int, default=1)
     ap.add_argument("--budget", type=int, default=O.OracleSettings.budget_steps,

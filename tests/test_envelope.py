@@ -20,7 +20,9 @@ from terminal_entry.envs.vector import SB3VecEnv, TerminalEntryVectorEnv
 
 from test_scenarios import FINGERPRINTS, PINNED_TRUMPET, PINNED_VEHICLE  # noqa: E402
 
-ENVELOPE_FINGERPRINTS = {"envelope": "242ffd392fa86dcf", "envelope/test": "da8c05fd62396b51"}
+# pinned as FINGERPRINTS are (test_scenarios): the draws across runs, machines and library versions
+ENVELOPE_FINGERPRINTS = {"envelope": "242ffd392fa86dcf", "envelope/train": "ad2aaf73bc5e69e7",
+                         "envelope/validation": "9e2fd29e3402cad1", "envelope/test": "da8c05fd62396b51"}
 
 
 @pytest.fixture(scope="module")
