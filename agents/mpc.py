@@ -13,15 +13,18 @@ The model scenario is the environment's base parameter set (the
 installation's design values) with
 
 * the line speed read from the observation (``speed``);
-* the carrier mass **not** taken from the scenario: ``mass=KG`` (default
-  :data:`NOMINAL_LOAD` times the set's carrier mass, 1.5: the middle of the
-  default distribution's load range, 600 kg on ``reference``; its inertia
-  scaled with it, as the distribution scales it; ``load=F``: F times the
-  set's carrier mass, so a spec means the same load on any set), or ``mass=auto``: an
-  online estimate, the mass of :data:`LOAD_GRID` (times the set's carrier
-  mass: the empty to the fully loaded carrier) whose model has predicted the
-  observed vehicle and trumpet state one control step ahead best so far,
-  summed over the steps with contact (the nominal mass until then);
+* the carrier mass **not** taken from the scenario. The load range is
+  ``carrier=LO/HI`` [kg], by default the one the environment's distribution
+  draws (the default distribution's when the environment replays given
+  entries: the evaluator's): 400 to 800 kg on ``reference`` under
+  ``legacy``, 400 to 1200 kg under ``envelope``. The model's mass is
+  ``mass=KG``, by default the range's middle (its inertia scaled with it, as
+  the distribution scales it; ``load=F``: F times the set's carrier mass, so
+  a spec means the same load on any set), or ``mass=auto``: an online
+  estimate, the mass of :data:`LOAD_POINTS` points across the range whose
+  model has predicted the observed vehicle and trumpet state one control
+  step ahead best so far, summed over the steps with contact (the middle
+  until then);
 * at each replan, the state of the ``full`` observation: the vehicle's
   angles and rates (every body: an ideal state estimator's output, the
   premise of the ``full`` mode), the trumpet's angle and rate, the actuator
@@ -48,7 +51,7 @@ The model's load is a guess, and a plan that is best for the guessed load
 can be much worse than the passive damper for the true one (a switch timed
 to the swing of a heavier carrier arrives late for a lighter one). So a
 plan is adopted only if, rolled out from the same snapshot under each load
-of :data:`CHECK_LOADS` (the empty and the full carrier), and under the
+of the load range's ends (the empty and the full carrier), and under the
 model's own load, it returns at least what holding ``best-passive``'s
 coefficient does under that load *and* its peak contact force is no higher:
 the best of the model's ``K`` highest-rated candidates that passes, else
@@ -67,11 +70,28 @@ the trumpet no longer touches it and the command has no effect on the
 return). Before that the command is ``best-passive``'s coefficient (the
 trumpet is at rest: only the actuator lag carries over). Deterministic: the
 rollouts are serial and exact; the first best candidate wins ties.
-``replan=4`` was chosen on validation entries 0-13 (old integrator): 78 %
-of the oracle's headroom on entries 0-5 against 77 % at ``replan=2``, at
-half the cost (``benchmarks/strong_baselines.py`` measures it).
+The defaults were chosen on the ``validation`` suite (100 entries, this
+integrator; ``benchmarks/strong_baselines.py --suite validation --no-oracle``
+measures any spec), difference to best-passive [95 % CI], worst entry,
+95th-percentile peak contact force (best-passive: 46.3 kN):
 
-Spec: ``mpc`` or ``mpc:replan=4,lead=10,levels=4,switches=2/5/10/15/20/30/45,mass=600,horizon=0,check=3``
+=====================================================  ==========================  ========  =======
+spec                                                   diff. to best-passive       worst     p95 F
+=====================================================  ==========================  ========  =======
+replan=4, levels=4, switches to 45, no check (v2)      +0.0396 [+0.0299, +0.0502]  -0.0123   49.0 kN
+  the same, load check on the return only, check=3     +0.0374 [+0.0279, +0.0480]  -0.0090   49.8 kN
+  the same, load check on return and peak, check=3     +0.0308 [+0.0234, +0.0388]  -0.0079   45.9 kN
+  check=8                                              +0.0318 [+0.0242, +0.0398]  -0.0079   45.9 kN
+  check=8, replan=3                                    +0.0319 [+0.0245, +0.0400]  0         44.8 kN
+  check=8, levels=6, switches to 60                    +0.0330 [+0.0255, +0.0410]  0         44.8 kN
+  **check=8, levels=6, switches to 60, replan=2**      +0.0355 [+0.0273, +0.0441]  0         43.8 kN
+=====================================================  ==========================  ========  =======
+
+The check was added after version 2 lost 0.067 to best-passive on one test
+entry (its model 600 kg, the carrier 464 kg); the choice among the variants
+was made on validation only.
+
+Spec: ``mpc`` or ``mpc:replan=2,lead=10,levels=6,switches=2/5/10/15/20/30/45/60,mass=600,horizon=0,check=8``
 (``mass=auto``: the online load estimate; ``load=1``: the set's empty carrier;
 ``mass`` and ``load`` left out: the nominal load).
 Cost counters (``stats``): model steps, replans, their wall time, control
@@ -93,21 +113,19 @@ from terminal_entry.envs.scenarios import carrier_key, value_at
 from .base import Controller, damper_actions, find_core
 from .passive import positive
 
-__all__ = ["MPC", "parse_mpc", "NOMINAL_LOAD", "MAX_PLAN"]
+__all__ = ["MPC", "parse_mpc", "MAX_PLAN"]
 
-NOMINAL_LOAD = 1.5             # model carrier mass / the set's carrier mass (default distribution: 1 to 2)
-LOAD_GRID = (1.0, 1.25, 1.5, 1.75, 2.0)   # mass=auto: the loads it tells apart (same factor)
+LOAD_POINTS = 5                # mass=auto: the loads it tells apart, evenly across the load range
 PREDICTED = ("phi_1", "phi_2", "phi_3", "dphi_1", "dphi_2", "dphi_3", "phi_T", "dphi_T")
 _PRED = np.array([C.FULL_NAMES.index(c) for c in PREDICTED])
 _FORCE = C.FULL_NAMES.index("contact_force")
 MAX_PLAN = 1024                # control steps a plan holds (episodes: 80 to 300)
-CHECK_LOADS = (1.0, 2.0)       # the load check's model loads (same factor): the empty and the full carrier
-DEFAULTS = {"replan": 4, "lead": 10, "levels": 4, "switches": (2, 5, 10, 15, 20, 30, 45),
-            "mass": None, "load": None, "horizon": 0, "check": 3}
+DEFAULTS = {"replan": 2, "lead": 10, "levels": 6, "switches": (2, 5, 10, 15, 20, 30, 45, 60),
+            "mass": None, "load": None, "carrier": None, "horizon": 0, "check": 8}
 # state columns: step count, last position, step the plan started at, the
 # load estimate's squared prediction errors, the last action and observation, the plan
 S_STEP, S_POS, S_PLAN0, S_ERR = 0, 1, 2, 3
-S_PREV_A = S_ERR + len(LOAD_GRID)
+S_PREV_A = S_ERR + LOAD_POINTS
 S_PREV_OBS = S_PREV_A + 1
 S_PLAN = S_PREV_OBS + len(C.FULL_NAMES)
 
@@ -176,6 +194,12 @@ def parse_mpc(arg: str | None) -> dict:
             elif k == "mass":
                 st[k] = "auto" if v == "auto" else positive("agent 'mpc': mass", float(v),
                                                             "expected a carrier mass > 0 kg or auto")
+            elif k == "carrier":
+                lo, hi = (positive("agent 'mpc': carrier", float(x), "expected LO/HI carrier masses > 0 kg")
+                          for x in v.split("/"))
+                if not lo < hi:
+                    raise ValueError
+                st[k] = (lo, hi)
             elif k == "load":
                 st[k] = positive("agent 'mpc': load", float(v), "expected a factor > 0 of the set's carrier mass")
             else:
@@ -188,7 +212,7 @@ def parse_mpc(arg: str | None) -> dict:
                 raise
             raise ValueError(f"agent 'mpc': {k}={v!r} is not valid (replan >= 1, lead >= 0, levels >= 2, "
                              "horizon >= 0 steps, check >= 0 candidates, switches increasing integers >= 1 "
-                             "joined by '/', mass > 0 kg or auto, load > 0)") from None
+                             "joined by '/', mass > 0 kg or auto, load > 0, carrier LO/HI kg with LO < HI)") from None
     if st["mass"] is not None and st["load"] is not None:
         raise ValueError("agent 'mpc': give mass or load, not both")
     return st
@@ -227,22 +251,43 @@ class MPC(Controller):
             self._inertia = None
         m = self.settings["mass"]
         self.auto = m == "auto"
+        lo, hi = self.settings["carrier"] or self.load_range(self.core, self._m0)
+        self.carrier_range = (lo, hi)
         load = self.settings["load"]
         self.model_mass = (m if m is not None and not self.auto else
-                           (load if load is not None else NOMINAL_LOAD) * self._m0)
-        self.mass_grid = tuple(f * self._m0 for f in LOAD_GRID)
-        self.check_masses = tuple(f * self._m0 for f in CHECK_LOADS)
+                           load * self._m0 if load is not None else 0.5 * (lo + hi))
+        self.mass_grid = tuple(float(x) for x in np.linspace(lo, hi, LOAD_POINTS))
+        self.check_masses = (lo, hi)
         self.nbodies = base.nbodies
         if self.d_passive is None:
             self.d_passive = self.plant.d_nominal
         self._templates = {}
         return self
 
+    @staticmethod
+    def load_range(core, m0: float) -> tuple[float, float]:
+        """(low, high) carrier mass [kg] of the loads the environment draws: its
+        distribution's (a suite's: its entries' extremes), or the default
+        distribution's when it draws none (replayed entries: the evaluator);
+        the base's own carrier if nothing varies it."""
+        from terminal_entry.envs.scenarios import DEFAULT_DISTRIBUTION, carrier_key
+        kind, src = core._sampler if core._sampler is not None else (None, None)
+        r = None
+        if kind == "dist":
+            r = src.carrier_range(m0)
+        elif kind == "suite":
+            ck = carrier_key(core.base)
+            ms = [e[ck] for e in src if ck in e]
+            r = (min(ms), max(ms)) if ms and min(ms) < max(ms) else None
+        r = r or DEFAULT_DISTRIBUTION.carrier_range(m0)
+        return (float(r[0]), float(r[1])) if r is not None else (m0, m0 * (1 + 1e-9))
+
     def params(self):
         s = self.settings
         return {"replan": s["replan"], "lead": s["lead"], "levels": s["levels"],
                 "switches": "/".join(str(x) for x in s["switches"]),
                 "model_mass": "auto" if self.auto else self.model_mass,
+                "carrier": "/".join(f"{x:g}" for x in self.carrier_range),
                 "horizon": s["horizon"], "check": s["check"]}
 
     def overrides(self, mass: float) -> dict:
@@ -359,7 +404,7 @@ class MPC(Controller):
     def checked(self, q, i: int, step: int, A, R, PK) -> int:
         """The best of the ``check`` highest-rated plans that returns at least
         the passive plan's, with a peak contact force no higher, under the
-        model's load and every load of CHECK_LOADS; else the passive plan
+        model's load and at both ends of the load range; else the passive plan
         (module doc: the load check)."""
         jp = self.passive_plan
         top = [int(b) for b in np.argsort(-R, kind="stable")[:self.settings["check"]]
@@ -392,7 +437,7 @@ class MPC(Controller):
     def estimate(self, q, i: int, state) -> float:
         """mass=auto: add row ``i``'s one-step prediction errors of each load
         (from the last observation and action) and return the best load so far."""
-        err = state[i, S_ERR:S_ERR + len(LOAD_GRID)]
+        err = state[i, S_ERR:S_ERR + LOAD_POINTS]
         k = int(state[i, S_STEP])
         if k > 0 and (q.contact_force[i] > 0.0 or state[i, S_PREV_OBS + _FORCE] > 0.0):
             prev = self.view(state[i, S_PREV_OBS:S_PLAN])

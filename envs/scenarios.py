@@ -456,14 +456,18 @@ class ScenarioDistribution:
     def _draws_carrier(self) -> bool:
         return self.carrier_mass is not None or self.carrier_payload is not None
 
-    def _carrier_value(self, info, u):
+    def carrier_range(self, mass: float) -> tuple[float, float] | None:
+        """(low, high) carrier mass [kg] drawn on a base whose carrier is
+        ``mass`` kg; None if the distribution keeps the base's carrier."""
         if self.carrier_payload is not None:
-            lo, hi = (info["mass"] + x for x in self.carrier_payload)
-        else:
-            lo, hi = self.carrier_mass
-            if self.carrier_mass_relative:
-                lo, hi = lo * info["mass"], hi * info["mass"]
-        return _uniform((lo, hi), u, DIGITS["mass"])
+            return tuple(float(mass + x) for x in self.carrier_payload)
+        if self.carrier_mass is None:
+            return None
+        lo, hi = self.carrier_mass
+        return (lo * mass, hi * mass) if self.carrier_mass_relative else (float(lo), float(hi))
+
+    def _carrier_value(self, info, u):
+        return _uniform(self.carrier_range(info["mass"]), u, DIGITS["mass"])
 
     # -------------------------------------------------------------- drawing
     @property

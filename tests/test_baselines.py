@@ -14,7 +14,7 @@ import terminal_entry  # noqa: F401  (registers TerminalEntry-v0)
 from terminal_entry.agents import make_agent
 from terminal_entry.agents import oracle as O
 from terminal_entry.agents import scheduled as SP
-from terminal_entry.agents.mpc import MPC, NOMINAL_LOAD
+from terminal_entry.agents.mpc import MPC
 from terminal_entry.agents.rollout import rollout
 from terminal_entry.envs import core as C
 from terminal_entry.envs.physics import layout as Lo
@@ -166,7 +166,8 @@ def test_mpc_deterministic_within_range_and_nominal_mass():
     assert np.all(cmd >= pl.d_min * (1 - 1e-12)) and np.all(cmd <= pl.d_max * (1 + 1e-12))
     assert ctrl.stats["replans"] > 0 and ctrl.stats["model_steps"] > 0
     m0 = env.core.base.data["vehicle"]["bodies"][-1]["masses"][-1]["mass"]
-    assert ctrl.model_mass == pytest.approx(NOMINAL_LOAD * m0) != entry[carrier_key(env.core.base)]
+    assert ctrl.carrier_range == (m0, 2 * m0)          # the default (legacy) distribution's loads
+    assert ctrl.model_mass == pytest.approx(1.5 * m0) != entry[carrier_key(env.core.base)]
     bp = rollout(make_agent("best-passive", env), [entry]).returns[0]
     assert runs[0].returns[0] >= bp - 0.01          # its candidates hold best-passive's constant
 

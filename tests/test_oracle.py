@@ -23,7 +23,7 @@ from terminal_entry.envs.vector import TerminalEntryVectorEnv
 HARD = (0, 13)
 # the baselines' warm starts without mpc (seconds per entry) and a short global search
 SMALL = O.OracleSettings(budget_steps=8000, global_steps=4000,
-                         warm_specs=tuple(s for s in O.WARM_SPECS if s != "mpc"))
+                         warm_specs=tuple(s for s in O.WARM_SPECS if not s.startswith("mpc")))
 
 
 @pytest.fixture(scope="module")
