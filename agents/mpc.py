@@ -83,15 +83,19 @@ replan=4, levels=4, switches to 45, no check (v2)      +0.0396 [+0.0299, +0.0502
   the same, load check on return and peak, check=3     +0.0308 [+0.0234, +0.0388]  -0.0079   45.9 kN
   check=8                                              +0.0318 [+0.0242, +0.0398]  -0.0079   45.9 kN
   check=8, replan=3                                    +0.0319 [+0.0245, +0.0400]  0         44.8 kN
-  check=8, levels=6, switches to 60                    +0.0330 [+0.0255, +0.0410]  0         44.8 kN
-  **check=8, levels=6, switches to 60, replan=2**      +0.0355 [+0.0273, +0.0441]  0         43.8 kN
+  **check=8, levels=6, switches to 60**                +0.0330 [+0.0255, +0.0410]  0         44.8 kN
+  check=8, levels=6, switches to 60, replan=2          +0.0355 [+0.0273, +0.0441]  0         43.8 kN
 =====================================================  ==========================  ========  =======
+
+``replan=2`` gains 0.0025 more at twice the cost per control step (and
+twice the oracle's warm start, which replays ``mpc``): the default keeps
+``replan=4``, the spec ``mpc:replan=2`` gives the other.
 
 The check was added after version 2 lost 0.067 to best-passive on one test
 entry (its model 600 kg, the carrier 464 kg); the choice among the variants
 was made on validation only.
 
-Spec: ``mpc`` or ``mpc:replan=2,lead=10,levels=6,switches=2/5/10/15/20/30/45/60,mass=600,horizon=0,check=8``
+Spec: ``mpc`` or ``mpc:replan=4,lead=10,levels=6,switches=2/5/10/15/20/30/45/60,mass=600,horizon=0,check=8``
 (``mass=auto``: the online load estimate; ``load=1``: the set's empty carrier;
 ``mass`` and ``load`` left out: the nominal load).
 Cost counters (``stats``): model steps, replans, their wall time, control
@@ -120,7 +124,7 @@ PREDICTED = ("phi_1", "phi_2", "phi_3", "dphi_1", "dphi_2", "dphi_3", "phi_T", "
 _PRED = np.array([C.FULL_NAMES.index(c) for c in PREDICTED])
 _FORCE = C.FULL_NAMES.index("contact_force")
 MAX_PLAN = 1024                # control steps a plan holds (episodes: 80 to 300)
-DEFAULTS = {"replan": 2, "lead": 10, "levels": 6, "switches": (2, 5, 10, 15, 20, 30, 45, 60),
+DEFAULTS = {"replan": 4, "lead": 10, "levels": 6, "switches": (2, 5, 10, 15, 20, 30, 45, 60),
             "mass": None, "load": None, "carrier": None, "horizon": 0, "check": 8}
 # state columns: step count, last position, step the plan started at, the
 # load estimate's squared prediction errors, the last action and observation, the plan

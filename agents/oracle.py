@@ -82,10 +82,10 @@ scenario's passive coefficient) and, when ``agents.make_agent`` can build
 them, the realized schedules of the baseline controllers (``WARM_SPECS``):
 their episode is run on the scenario and the actions they took (clipped to
 [-1, 1], i.e. the damper commands through the inverse action map) are
-replayed (``scheduled-passive`` and ``mpc``, with the nominal load and with
-the empty and the full carrier as its model, among them: so the oracle is
-at least every causal controller of the benchmarks on every scenario, by
-construction). Then a global search over bang-bang schedules
+replayed (``scheduled-passive`` and ``mpc`` among them: so the oracle is at
+least every causal controller of the benchmarks on every scenario, by
+construction; a benchmark that runs other variants, e.g. ``mpc:load=1``,
+adds them to ``warm_specs``). Then a global search over bang-bang schedules
 (:func:`global_search`: switching times between ``d_min`` and ``d_max``,
 up to ``global_switches`` of them in the window, differential evolution
 within ``global_steps`` environment steps): the local SLP below cannot
@@ -136,12 +136,12 @@ from terminal_entry.envs import core as C
 from terminal_entry.envs.physics import layout as Lo
 
 ORACLE_VERSION = 3    # 2: the global bang-bang search and the scheduled-passive / mpc warm starts;
-                      # 3: mpc with its load check, and mpc with the empty and the full carrier as its model
+                      # 3: mpc (the warm start) with its load check
 DEFAULT_CACHE_DIR = Path(__file__).resolve().parents[1] / "models" / "oracle_cache"
 LEAD = 5               # window steps before the first trumpet contact (actuator lag 15 ms)
 N_CONSTANT = 9         # log-spaced constant warm starts over the damper range
 WARM_SPECS = ("best-passive", "asymmetric-passive", "balance", "force-limit", "skyhook", "scheduled-passive",
-              "mpc", "mpc:load=1", "mpc:load=2")
+              "mpc")
 V2_STARTS = ("bang-bang", "scheduled-passive") + tuple(s for s in WARM_SPECS if s.startswith("mpc"))
 # ^ the warm starts versions 2 and 3 added (the local search also runs from the best of the others)
 

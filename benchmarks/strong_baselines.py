@@ -86,9 +86,10 @@ def main(argv=None) -> int:
     ap.add_argument("--episodes", type=int, default=None)
     ap.add_argument("--workers", type=int, default=1)
     ap.add_argument("--mpc", default="mpc", help="the mpc spec (default: mpc, its defaults)")
-    ap.add_argument("--wrong-load", default="1,2",
+    ap.add_argument("--wrong-load", default="",
                     help="model loads (factors of the set's carrier mass: 1 the empty carrier, 2 the full one; "
-                         "the oracle's warm starts hold these) for mpc runs with a wrong model ('' none)")
+                         "e.g. 1,2; not among the oracle's warm starts, so the oracle need not dominate them) for mpc runs "
+                         "with a wrong model (default: none)")
     ap.add_argument("--no-oracle", action="store_true")
     ap.add_argument("--old-oracle", default=str(OLD_ORACLE))
     ap.add_argument("--cost-entries", type=int, default=2)
