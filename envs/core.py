@@ -24,13 +24,14 @@ from numba import njit, prange
 
 from .physics import layout as Lo
 from .physics.chain import (carrier_free_constants, initial_swing, linear_modes, modal_swing,
-                            pack_chain, vehicle_energy, with_carrier)
+                            pack_chain, rope_compliant, vehicle_energy, with_carrier)
 from .physics.contact import compliant_sample
 from .physics.pack import initial_state, pack
 from .physics.params import HANGERS, Scenario, ScenarioError, load_scenario
 from .physics.run import run_summary
 from .physics.numerics import step_limits
-from .physics.step import WORK_SIZE, advance
+from .physics.step import WORK_SIZE, advance, carrier_accelerations
+from .physics.chain import G as GRAVITY
 
 # --------------------------------------------------------------------------
 # constants of the environment
@@ -38,6 +39,9 @@ from .physics.step import WORK_SIZE, advance
 DESIGN_SWING = 0.2          # rad: the design swing that defines E_ref
 DEFAULT_F_REF = 5.0e4       # N: reference contact force
 DEFAULT_WEIGHTS = {"energy": 1.0, "peak": 1.0}
+# optional reward terms, 0 unless asked for (and then only are they in EnvCore.weights,
+# so that anything keyed on the weights, such as the oracle's caches, stays today's)
+OPTIONAL_WEIGHTS = {"comfort": 0.0}
 DEFAULT_CONTROL_DT = 0.01   # s
 DEFAULT_TAU = 0.015         # s: actuator time constant
 
@@ -68,7 +72,8 @@ A_FREF = 4
 A_WE = 5            # energy weight
 A_WP = 6            # peak weight
 A_MODE = 7          # 0 full, 1 sensors
-A_SIZE = 8
+A_WC = 8            # comfort weight (0: no comfort term)
+A_SIZE = 9
 
 # control state (per entry)
 K_T = 0             # time
@@ -78,7 +83,8 @@ K_E = 3             # E_vehicle + E_contact at the end of the last step
 K_PEAK = 4          # running peak contact force at the end of the last step
 K_CMD = 5           # last damper command
 K_E0 = 6            # E_vehicle + E_contact at reset
-K_SIZE = 7
+K_ACC = 7           # running peak |a| at the passenger point at the end of the last step
+K_SIZE = 8
 
 # reward terms and step outputs (per entry)
 T_REWARD = 0
@@ -89,7 +95,11 @@ T_DPEAK = 4         # rise of the running peak contact force in the step [N]
 T_D = 5             # damper coefficient at the end of the step
 T_DCMD = 6          # damper command of the step
 T_FN = 7            # contact force at the end of the step
-T_SIZE = 8
+T_AY = 8            # carrier's lateral acceleration at the end of the step [m/s^2]
+T_AZ = 9            # carrier's vertical acceleration there
+T_COMFORT = 10      # reward term: -w_C * rise of the passenger point's peak |a| / g
+T_DACC = 11         # that rise [m/s^2]
+T_SIZE = 12
 
 # step codes
 CODE_RUNNING = 0
@@ -174,6 +184,7 @@ def entry_reset(p, aux, y, ctl, stats, cs, obs):
     ctl[K_PEAK] = 0.0
     ctl[K_CMD] = p[Lo.P_D]
     ctl[K_E0] = e
+    ctl[K_ACC] = 0.0
     observe(p, aux, y, ctl, cs, stats, obs)
 
 
@@ -224,6 +235,20 @@ def entry_step(p, aux, y, ctl, stats, work, last, cs, a, obs, terms):
     r_e = aux[A_WE] * de / aux[A_EREF]
     r_p = -aux[A_WP] * dpeak / aux[A_FREF]
     terms[T_REWARD] = r_e + r_p
+    # the comfort term: the rise of the passenger point's peak |a| in the step, in g
+    acc_peak = stats[Lo.R_MAX_A_P]
+    dacc = acc_peak - ctl[K_ACC]
+    r_c = 0.0
+    if aux[A_WC] != 0.0:        # added only when weighted: today's rewards bit for bit
+        r_c = -aux[A_WC] * dacc / GRAVITY
+        terms[T_REWARD] += r_c
+    a4 = work[WORK_SIZE - 4:WORK_SIZE]
+    carrier_accelerations(p, y, cs, work, a4)
+    terms[T_AY] = a4[0]
+    terms[T_AZ] = a4[1]
+    terms[T_COMFORT] = r_c
+    terms[T_DACC] = dacc
+    ctl[K_ACC] = acc_peak
     terms[T_ENERGY] = r_e
     terms[T_PEAK] = r_p
     terms[T_DE] = de
@@ -383,13 +408,16 @@ class EnvCore:
         self.sensor_model = self.delay_steps > 0 or self.noisy
         # reward
         w = dict(DEFAULT_WEIGHTS)
+        known = ", ".join([*DEFAULT_WEIGHTS, *OPTIONAL_WEIGHTS])
         if reward_weights is not None:
             if not isinstance(reward_weights, Mapping):
-                raise ValueError(f"reward_weights: expected a mapping with keys energy, peak, got {reward_weights!r}")
+                raise ValueError(f"reward_weights: expected a mapping with keys {known}, got {reward_weights!r}")
             for k, v in reward_weights.items():
-                if k not in DEFAULT_WEIGHTS:
-                    raise ValueError(f"reward_weights.{k}: unknown weight (known: energy, peak)")
+                if k not in DEFAULT_WEIGHTS and k not in OPTIONAL_WEIGHTS:
+                    raise ValueError(f"reward_weights.{k}: unknown weight (known: {known})")
                 w[k] = _float_arg(f"reward_weights.{k}", v, nonneg=True)
+                if k in OPTIONAL_WEIGHTS and w[k] == OPTIONAL_WEIGHTS[k]:
+                    del w[k]
         self.weights = w
         self.f_ref = _float_arg("reference_force", reference_force, positive=True)
         self._base_entry = None
@@ -511,8 +539,8 @@ class EnvCore:
             self._fast = {"carrier": ck, "inertia": ck[:-len("mass")] + "inertia", "chains": {}}
         f = self._fast
         keys = {"speed", "swing.amplitude", "swing.phase", f["carrier"], f["inertia"]}
-        if not drawn.keys() <= keys:
-            return None
+        if not drawn.keys() <= keys or rope_compliant(self.base.data):
+            return None             # (a compliant rope's swing is the coupled mode: the general path)
         p, y0, aux = self.entry(self.base)
         d = self.base.data
         m = drawn.get(f["carrier"], None)
@@ -591,6 +619,7 @@ class EnvCore:
         aux[A_WE] = self.weights["energy"]
         aux[A_WP] = self.weights["peak"]
         aux[A_MODE] = MODE_FULL if self.mode == "full" else MODE_SENSORS
+        aux[A_WC] = self.weights.get("comfort", 0.0)
         return p, y0, aux
 
     # -- sensor model ----------------------------------------------------
@@ -631,13 +660,15 @@ class EnvCore:
         e_end = ev + ec
         energy = float(ctl[K_E0] - e_end)
         peak = float(stats[Lo.R_PEAK])
+        acc = float(stats[Lo.R_MAX_A_P])
         return {
             "status": STATUS_NAMES[int(code)],
             "t": float(ctl[K_T]),
             **run_summary(p, int(p[Lo.P_NB]), stats, float(ctl[K_E0]), e_end, y[Lo.S_WD]),
             "E_ref": float(aux[A_EREF]),
             "F_ref": float(aux[A_FREF]),
-            "objective": objective(energy, peak, aux[A_EREF], aux[A_FREF], aux[A_WE], aux[A_WP]),
+            "objective": objective(energy, peak, aux[A_EREF], aux[A_FREF], aux[A_WE], aux[A_WP],
+                                   acc, aux[A_WC]),
         }
 
 
@@ -666,10 +697,15 @@ class EpisodeScenarios:
         return (self[r] for r in range(len(self)))
 
 
-def objective(energy, peak, e_ref, f_ref=DEFAULT_F_REF, w_energy=1.0, w_peak=1.0) -> float:
+def objective(energy, peak, e_ref, f_ref=DEFAULT_F_REF, w_energy=1.0, w_peak=1.0,
+              acceleration=0.0, w_comfort=0.0) -> float:
     """The designer's objective: w_E * energy taken out / E_ref - w_F * peak / F_ref
-    (what an episode's return equals)."""
-    return float(w_energy * energy / e_ref - w_peak * peak / f_ref)
+    - w_C * peak |a| at the passenger point / g (what an episode's return equals;
+    the comfort part only where w_C is not 0)."""
+    v = w_energy * energy / e_ref - w_peak * peak / f_ref
+    if w_comfort != 0.0:
+        v -= w_comfort * acceleration / GRAVITY
+    return float(v)
 
 
 def hanger_code(nbodies: int) -> str:

@@ -156,7 +156,11 @@ class TerminalEntryEnv(gym.Env):
     more energy into the swing), so neither dominates. Energy removed can be
     negative: the rope drive does work through the sloped walls. The terms
     are in ``info`` every step: ``reward_energy``, ``reward_peak``,
-    ``energy_removed`` [J], ``peak_rise`` [N].
+    ``energy_removed`` [J], ``peak_rise`` [N]. An optional comfort term,
+    ``reward_weights={"comfort": w_C}`` (default 0: no term), adds
+    ``-w_C * (rise of the running peak |a| at the passenger point) / g``
+    (docs/model.md, section 9), so the return also charges the hardest
+    passenger load in g.
 
     ## Starting State
 
@@ -211,6 +215,10 @@ class TerminalEntryEnv(gym.Env):
     | reward_peak     | float | the reward's peak term (<= 0)                                   |
     | energy_removed  | float | energy taken out of the vehicle in the step [J]                 |
     | peak_rise       | float | rise of the running peak of F_N in the step [N]                 |
+    | carrier_acceleration_lateral | float | a_y of the carrier's centre at the end of the step [m/s^2] |
+    | carrier_acceleration_vertical | float | a_z of the carrier's centre there [m/s^2]          |
+    | reward_comfort  | float | the reward's comfort term (0 unless weighted)                   |
+    | acceleration_peak_rise | float | rise of the passenger point's running peak |a| [m/s^2]  |
     | status          | str   | last step only: ``rail_end`` or ``mouth_outside``               |
     | summary         | dict  | last step only: the episode summary (below)                     |
 
@@ -326,9 +334,11 @@ class TerminalEntryEnv(gym.Env):
         self._code = code
         if self.core.sensor_model:
             self.core.sensor_step(self._buf, (0,), self._obs64, self._rng_of, self._ctl[C.K_STEP:C.K_STEP + 1])
-        r, r_e, r_p, de, dpeak, d, dcmd, fn = self._terms.tolist()
+        r, r_e, r_p, de, dpeak, d, dcmd, fn, ay, az, r_c, dacc = self._terms.tolist()
         info = {"t": float(self._ctl[C.K_T]), "damper": d, "damper_command": dcmd, "contact_force": fn,
-                "reward_energy": r_e, "reward_peak": r_p, "energy_removed": de, "peak_rise": dpeak}
+                "reward_energy": r_e, "reward_peak": r_p, "energy_removed": de, "peak_rise": dpeak,
+                "carrier_acceleration_lateral": ay, "carrier_acceleration_vertical": az,
+                "reward_comfort": r_c, "acceleration_peak_rise": dacc}
         terminated = code != C.CODE_RUNNING
         if terminated:
             info["status"] = C.STATUS_NAMES[code]

@@ -45,10 +45,13 @@ from .terminal_entry import TerminalEntryEnv
 PARALLEL_MIN_ROWS = 64   # narrower batches step on one thread (thread start-up costs more)
 
 STEP_INFO_KEYS = ("damper", "damper_command", "contact_force", "reward_energy", "reward_peak",
-                  "energy_removed", "peak_rise")
+                  "energy_removed", "peak_rise", "carrier_acceleration_lateral",
+                  "carrier_acceleration_vertical", "reward_comfort", "acceleration_peak_rise")
 _TERM_OF = {"damper": C.T_D, "damper_command": C.T_DCMD, "contact_force": C.T_FN,
             "reward_energy": C.T_ENERGY, "reward_peak": C.T_PEAK, "energy_removed": C.T_DE,
-            "peak_rise": C.T_DPEAK}
+            "peak_rise": C.T_DPEAK, "carrier_acceleration_lateral": C.T_AY,
+            "carrier_acceleration_vertical": C.T_AZ, "reward_comfort": C.T_COMFORT,
+            "acceleration_peak_rise": C.T_DACC}
 
 
 class TerminalEntryVectorEnv(VectorEnv):

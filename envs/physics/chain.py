@@ -17,8 +17,8 @@ import numpy as np
 from numba import njit
 from scipy.linalg import eigh
 
-from .layout import (P_C, P_GM, P_IDIAG, P_JC, P_JK, P_NB, P_ROPE_C, P_ROPE_K,
-                     S_DPHI, S_PHI)
+from .layout import (P_B, P_C, P_CAR_A, P_GM, P_IDIAG, P_JC, P_JK, P_MTOT, P_NB, P_PAS_A,
+                     P_PAS_E, P_RLAT_C, P_RLAT_K, P_ROPE_C, P_ROPE_K, S_DPHI, S_DU, S_PHI, S_U)
 
 G = 9.81
 
@@ -116,7 +116,110 @@ def locked_hanger(vehicle: dict) -> dict:
             offset += body["length"]
     out = {key: v for key, v in vehicle.items() if key not in ("bodies", "joints", "hanger")}
     out.update(hanger="rigid", bodies=[{"masses": masses}], joints=[])
+    if "passenger" in vehicle:      # the same point, now measured from the rope axis
+        out["passenger"] = {**vehicle["passenger"], "distance": offset + vehicle["passenger"]["distance"]}
     return out
+
+
+def passenger_point(vehicle: dict) -> tuple[float, float]:
+    """(distance along the last body from its pivot, offset across it) of the
+    passenger point; without ``vehicle.passenger``, the carrier's centre."""
+    pas = vehicle.get("passenger")
+    if pas is None:
+        return float(vehicle["bodies"][-1]["masses"][-1]["distance"]), 0.0
+    return float(pas["distance"]), float(pas["offset"])
+
+
+def pack_points(p: np.ndarray, vehicle: dict) -> None:
+    """The levers of the carrier's centre and of the passenger point (a point
+    on the last body at the distance given), as _levers gives a mass's."""
+    bodies = vehicle["bodies"]
+    nb = len(bodies)
+    carrier = bodies[-1]["masses"][-1]
+    p[P_CAR_A:P_CAR_A + nb] = _levers(bodies, nb - 1, carrier)
+    dist, off = passenger_point(vehicle)
+    p[P_PAS_A:P_PAS_A + nb] = _levers(bodies, nb - 1, {"distance": dist})
+    p[P_PAS_E] = off
+
+
+def rope_stiffness(rope: dict) -> float:
+    """The rope's lateral stiffness at the grip, T (1/a + 1/b): a taut rope of
+    tension T between supports a behind and b ahead, pulled sideways at the grip."""
+    return rope["tension"] * (1.0 / rope["support_before"] + 1.0 / rope["support_after"])
+
+
+def rope_compliant(data: dict) -> bool:
+    return data.get("rope", {}).get("model", "rigid") == "compliant"
+
+
+def vehicle_mass(vehicle: dict) -> float:
+    return float(sum(m["mass"] for b in vehicle["bodies"] for m in b["masses"]))
+
+
+def rope_lateral(data: dict, constants=None):
+    """(k, c, M_ext) of the lateral rope compliance, or None for the rigid
+    rod. c = 2 zeta sqrt(k m_grip) with m_grip = 1 / (M_ext^-1)_uu, the
+    vehicle's effective mass at the grip (what the rope carries in a quick
+    sideways push, the hanger pivoting beneath it)."""
+    if not rope_compliant(data):
+        return None
+    veh = data["vehicle"]
+    C, I, Gm = chain_constants(veh) if constants is None else constants
+    nb = len(I)
+    M = np.zeros((nb + 1, nb + 1))
+    B = np.array([sum(m["mass"] * _levers(veh["bodies"], k, m)[i]
+                      for k, b in enumerate(veh["bodies"]) for m in b["masses"]) for i in range(nb)])
+    M[0, 0] = vehicle_mass(veh)
+    M[0, 1:] = B
+    M[1:, 0] = B
+    M[1:, 1:] = C + np.diag(I)
+    rope = data["rope"]
+    k = rope_stiffness(rope)
+    m_grip = 1.0 / np.linalg.inv(M)[0, 0]
+    c = 2.0 * rope["damping_ratio"] * math.sqrt(k * m_grip)
+    return k, c, M
+
+
+def rope_modes(data: dict):
+    """Undamped modes about the hanging rest with the grip's displacement as
+    the first coordinate: (omega ascending, shapes as columns [u, phi_1..]),
+    each normalised so the last body's component is 1."""
+    veh = data["vehicle"]
+    k, _, M = rope_lateral(data)
+    C, I, Gm = chain_constants(veh)
+    K = np.zeros_like(M)
+    K[0, 0] = k
+    K[1:, 1:] = stiffness_matrix(veh, Gm)
+    w2, U = eigh(K, M)
+    for j in range(U.shape[1]):
+        last = U[-1, j]
+        U[:, j] /= last if abs(last) > 1e-12 * np.abs(U[:, j]).max() else U[np.abs(U[:, j]).argmax(), j]
+    return np.sqrt(np.maximum(w2, 0.0)), U
+
+
+def lowest_mode(data: dict):
+    """(omega_1, shape of phi, shape of u) of the swing a modal ``swing``
+    starts on: the chain's lowest mode, or with a compliant rope the coupled
+    one (its u entry is the grip's share of the swing)."""
+    if rope_compliant(data):
+        omega, U = rope_modes(data)
+        return float(omega[0]), U[1:, 0], float(U[0, 0])
+    omega, U = linear_modes(data["vehicle"])
+    return float(omega[0]), U[:, 0], 0.0
+
+
+def pack_rope(p: np.ndarray, data: dict, constants=None) -> None:
+    """The rope's lateral stiffness, damping and the u-rows of the mass
+    matrix; left 0 (the rigid rod) unless rope.model is compliant."""
+    r = rope_lateral(data, constants)
+    if r is None:
+        return
+    k, c, M = r
+    nb = M.shape[0] - 1
+    p[P_RLAT_K] = k
+    p[P_RLAT_C] = c
+    p[P_MTOT] = M[0, 0]
+    p[P_B:P_B + nb] = M[0, 1:]
 
 
 def pack_chain(p: np.ndarray, vehicle: dict, constants=None) -> None:
@@ -206,8 +309,86 @@ def solve_small(nb, M, b, x):
 
 
 @njit(cache=True, error_model="numpy")
+def accelerations(p, y, q1, fy, M, Q, acc):
+    """The chain's accelerations into acc[0:nb] under the generalized contact
+    force q1 on phi_1 and, with a compliant rope, the lateral contact force fy
+    on the grip. Returns (joint and rope damper power, u'').
+
+    With the rope the grip's displacement u joins the coordinates:
+        m u'' + sum_i B_i cos(phi_i) phi_i'' = sum_i B_i sin(phi_i) phi_i'^2 - k u - c u' + fy
+        M phi'' + b u'' = Q,   b_i = B_i cos(phi_i)
+    solved by eliminating u'' (two solves with the chain's M, no 4x4 system)."""
+    nb = int(p[P_NB])
+    loss = mass_and_forces(p, y, M, Q)
+    Q[0] += q1
+    k = p[P_RLAT_K]
+    if k == 0.0:                # the rigid rod: exactly the chain of old
+        solve_small(nb, M, Q, acc)
+        return loss, 0.0
+    q0, qa, qb = Q[0], Q[1], Q[2]
+    qu = fy - k * y[S_U] - p[P_RLAT_C] * y[S_DU]
+    for i in range(nb):
+        bi = p[P_B + i]
+        qu += bi * math.sin(y[S_PHI + i]) * y[S_DPHI + i] ** 2
+        Q[i] = bi * math.cos(y[S_PHI + i])
+    solve_small(nb, M, Q, acc)              # z = M^-1 b
+    z0, z1, z2 = acc[0], acc[1], acc[2]
+    bz = 0.0
+    for i in range(nb):
+        bz += Q[i] * acc[i]
+    b0, b1, b2 = Q[0], Q[1], Q[2]
+    Q[0], Q[1], Q[2] = q0, qa, qb
+    solve_small(nb, M, Q, acc)              # x = M^-1 Q
+    bx = b0 * acc[0]
+    if nb >= 2:
+        bx += b1 * acc[1]
+    if nb >= 3:
+        bx += b2 * acc[2]
+    udd = (qu - bx) / (p[P_MTOT] - bz)      # the Schur complement m - b^T M^-1 b > 0
+    acc[0] -= z0 * udd
+    if nb >= 2:
+        acc[1] -= z1 * udd
+    if nb >= 3:
+        acc[2] -= z2 * udd
+    return loss + p[P_RLAT_C] * y[S_DU] ** 2, udd
+
+
+@njit(cache=True, error_model="numpy")
+def point_accelerations(p, y, acc, udd, out):
+    """(a_y, a_z) of the carrier's centre into out[0:2] and of the passenger
+    point into out[2:4], in world axes [m/s^2], from the chain's accelerations
+    acc and the grip's u''. A point at levers l_i (and offset e across the last
+    body) is at y = u + sum l_i sin(phi_i) + e cos(phi_n),
+    z = -sum l_i cos(phi_i) + e sin(phi_n); these are its second derivatives."""
+    nb = int(p[P_NB])
+    ay = udd
+    az = 0.0
+    pay = udd
+    paz = 0.0
+    for i in range(nb):
+        c = math.cos(y[S_PHI + i])
+        s = math.sin(y[S_PHI + i])
+        w2 = y[S_DPHI + i] ** 2
+        tan_y = c * acc[i] - s * w2
+        tan_z = s * acc[i] + c * w2
+        ay += p[P_CAR_A + i] * tan_y
+        az += p[P_CAR_A + i] * tan_z
+        pay += p[P_PAS_A + i] * tan_y
+        paz += p[P_PAS_A + i] * tan_z
+        if i == nb - 1:
+            e = p[P_PAS_E]
+            pay -= e * (s * acc[i] + c * w2)
+            paz += e * (c * acc[i] - s * w2)
+    out[0] = ay
+    out[1] = az
+    out[2] = pay
+    out[3] = paz
+
+
+@njit(cache=True, error_model="numpy")
 def vehicle_energy(p, y):
-    """Transverse kinetic + gravity (from the hanging rest) + joint and rope springs."""
+    """Transverse kinetic + gravity (from the hanging rest) + joint and rope springs
+    (torsion, and the rope's lateral give where it is compliant)."""
     nb = int(p[P_NB])
     T = 0.0
     V = 0.0
@@ -219,4 +400,10 @@ def vehicle_energy(p, y):
     for j in range(nb - 1):
         V += 0.5 * p[P_JK + j] * (y[S_PHI + j + 1] - y[S_PHI + j]) ** 2
     V += 0.5 * p[P_ROPE_K] * y[S_PHI] ** 2
+    if p[P_RLAT_K] != 0.0:
+        du = y[S_DU]
+        T += 0.5 * p[P_MTOT] * du * du
+        for i in range(nb):
+            T += du * p[P_B + i] * math.cos(y[S_PHI + i]) * y[S_DPHI + i]
+        V += 0.5 * p[P_RLAT_K] * y[S_U] ** 2
     return T + V

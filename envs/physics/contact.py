@@ -14,16 +14,20 @@ from numba import njit
 
 from .layout import (C_ECON, C_FL, C_FN, C_FRAIL, C_FX, C_FY, C_GAPL, C_GDOTL,
                      C_PLOSS, C_QPHI1, C_QT, C_SIG, C_TRUMPET, P_CC, P_COEF, P_COEF_SIDE,
-                     P_K, P_SHAPE, P_SHEAVE_A, P_SHEAVE_R, P_SPEED, P_WMIN, P_X0, S_DPHI,
-                     S_DPHIT, S_PHI, S_PHIT, SHAPE_SPLINE)
+                     P_K, P_RLAT_K, P_SHAPE, P_SHEAVE_A, P_SHEAVE_R, P_SPEED, P_WMIN, P_X0,
+                     S_DPHI, S_DPHIT, S_DU, S_PHI, S_PHIT, S_U, SHAPE_SPLINE)
 from .profile import segment_of, side_contact
 
 
 @njit(cache=True, error_model="numpy")
 def sheave_centre(p, t, y):
-    """(X, Y, dY) of the sheave centre: X prescribed by the rope."""
+    """(X, Y, dY) of the sheave centre: X prescribed by the rope; Y carried
+    sideways by the grip's give on a compliant rope (read only then: the
+    rigid mode's state has no u slots)."""
     a = p[P_SHEAVE_A]
     X = p[P_X0] + p[P_SPEED] * t
+    if p[P_RLAT_K] != 0.0:
+        return X, y[S_U] + a * math.sin(y[S_PHI]), y[S_DU] + a * math.cos(y[S_PHI]) * y[S_DPHI]
     return X, a * math.sin(y[S_PHI]), a * math.cos(y[S_PHI]) * y[S_DPHI]
 
 
@@ -99,6 +103,8 @@ def compliant_sample(p, t, y, out, cull=False):
         else:
             jT = -(nx * (qxi * sT + qeta * cT) + ny * (qxi * cT - qeta * sT))
         gdot = speed * nx + j1 * y[S_DPHI] + jT * y[S_DPHIT]
+        if p[P_RLAT_K] != 0.0:      # the grip's own sideways motion
+            gdot += ny * y[S_DU]
         out[C_GDOTL + side] = gdot
         delta = -gap
         ddelta = -gdot

@@ -48,7 +48,17 @@ P_EVENT_TOL = P_H_FREE + 3  # width to which a non-smooth point is located [s]
 P_SLOPE = P_H_FREE + 4      # largest wall slope |w'| of either side (gap-rate bound)
 P_T_MOUTH = P_H_FREE + 5    # time at which the sheave crosses the mouth line
 P_STEP_SCALE = P_H_FREE + 6 # factor on every step the rules allow (numerics.step_scale)
-P_SIZE = P_H_FREE + 7
+# carrier accelerations (chain.point_accelerations): each point's lever per
+# coordinate, as the chain's a_i (docs/model.md, section 2)
+P_CAR_A = P_H_FREE + 7      # the carrier's centre of mass (3)
+P_PAS_A = P_CAR_A + 3       # the passenger point (3): along the bodies
+P_PAS_E = P_PAS_A + 3       # the passenger point's offset across the last body (+y at rest)
+# lateral rope compliance (the grip's displacement u on the rope); all 0 = the rigid rod
+P_RLAT_K = P_PAS_E + 1      # the rope's lateral stiffness at the grip, T (1/a + 1/b) [N/m]
+P_RLAT_C = P_RLAT_K + 1     # its damping [N s/m]
+P_MTOT = P_RLAT_K + 2       # the vehicle's total mass (the u-u entry of the mass matrix)
+P_B = P_RLAT_K + 3          # sum(m a_i) per coordinate (3): the u-phi_i coupling, times cos(phi_i)
+P_SIZE = P_B + 3
 
 SHAPE_POLYLINE = 0
 SHAPE_SPLINE = 1
@@ -66,7 +76,10 @@ S_WR = 10           # W_rope
 S_WD = 11           # W_damper
 S_IMPT = 12         # integral of the trumpet's F_N dt (impulse)
 S_IMPR = 13         # integral of the rail's F_N dt
-S_SIZE = 14
+S_CORE = 14         # the slots above: what the rigid mode (reference.py) integrates
+S_U = 14            # the grip's lateral displacement on the rope (0 for the rigid rod)
+S_DU = 15
+S_SIZE = 16
 
 # --- contact sample (per side: 0 left, 1 right) -----------------------------
 C_FN = 0            # total normal force
@@ -103,7 +116,12 @@ R_RAIL_TIME = 11
 R_RAIL_IMPULSE = 12
 R_STEPS = 13        # integration steps taken (diagnostic of the integrator's cost)
 R_EVENTS = 14       # non-smooth points located
-R_SIZE = 15
+R_MAX_AY = 15       # largest |a_y| at the carrier's centre of mass [m/s^2]
+R_MAX_AZ = 16       # largest |a_z| there
+R_MAX_AY_P = 17     # the same at the passenger point
+R_MAX_AZ_P = 18
+R_MAX_A_P = 19      # largest |a| at the passenger point (the comfort term's measure)
+R_SIZE = 20
 
 # --- status codes of the kernels ---------------------------------------------
 OK = 0

@@ -20,7 +20,7 @@ import math
 import numpy as np
 from numba import njit
 
-from .chain import chain_constants, stiffness_matrix
+from .chain import chain_constants, rope_lateral, stiffness_matrix
 
 TYRE_LIMIT = 1.0        # h * omega of the trumpet's contact mode
 TYRE_DAMPING_LIMIT = 1.0  # h * c / m of the tyre damping against the trumpet
@@ -39,16 +39,34 @@ def _chain_rates(M, D, K):
     return rd, math.sqrt(rk), (Li[:, 0] ** 2).sum()
 
 
-def chain_rates(vehicle: dict, constants=None):
-    """(fastest linearized rate of the hanger chain [1/s], (M^-1)_11 at rest)."""
+def chain_rates(vehicle: dict, constants=None, rope=None):
+    """(fastest linearized rate of the hanger chain [1/s], (M^-1)_11 at rest).
+    ``rope``: rope_lateral's (k, c, M_ext) of a compliant rope; the grip's
+    displacement then joins the chain (its mode is usually the fastest), and
+    the second figure is the sheave's inverse mass J M^-1 J^T / a^2 with
+    J = (1, a) on (u, phi_1), so that contact_masses reads it alike."""
     C, I, Gm = chain_constants(vehicle) if constants is None else constants
     nb = len(I)
     D = np.zeros((nb, nb))
     for j, jt in enumerate(vehicle["joints"]):
         D[j:j + 2, j:j + 2] += jt["damping"] * np.array([[1.0, -1.0], [-1.0, 1.0]])
     D[0, 0] += vehicle["rope_torsion"]["damping"]
-    rd, rk, minv11 = _chain_rates(C + np.diag(I), D, stiffness_matrix(vehicle, Gm))
-    return max(rd, rk), minv11
+    K = stiffness_matrix(vehicle, Gm)
+    if rope is None:
+        rd, rk, minv11 = _chain_rates(C + np.diag(I), D, K)
+        return max(rd, rk), minv11
+    k, c, M = rope
+    De = np.zeros_like(M)
+    Ke = np.zeros_like(M)
+    De[0, 0], Ke[0, 0] = c, k
+    De[1:, 1:], Ke[1:, 1:] = D, K
+    rd, rk, _ = _chain_rates(M, De, Ke)
+    a = vehicle["sheave"]["distance"]
+    Mi = np.linalg.inv(M)
+    J = np.zeros(nb + 1)
+    J[0], J[1] = 1.0, a
+    w = float(J @ Mi @ J)
+    return max(rd, rk), (w / (a * a) if a != 0.0 else Mi[1, 1])
 
 
 def contact_masses(data: dict, minv11: float) -> tuple[float, float]:
@@ -65,7 +83,7 @@ def step_bounds(data: dict, constants=None) -> dict:
     ``constants``: chain_constants of the vehicle, if already at hand."""
     num = data["numerics"]
     c = data["contact"]
-    rate, minv11 = chain_rates(data["vehicle"], constants)
+    rate, minv11 = chain_rates(data["vehicle"], constants, rope_lateral(data, constants))
     m_tr, m_veh = contact_masses(data, minv11)
     m_c = 1.0 / (1.0 / m_tr + 1.0 / m_veh)
     out = {"numerics.max_step": (num["max_step"], "free"),

@@ -4,7 +4,7 @@ from __future__ import annotations
 import numpy as np
 
 from . import layout as Lo
-from .chain import initial_swing, pack_chain
+from .chain import initial_swing, lowest_mode, modal_swing, pack_chain, pack_points, pack_rope, rope_compliant
 from .numerics import max_wall_slope, step_limits
 from .params import Scenario, profile_half_widths
 from .profile import pack_profile
@@ -15,6 +15,8 @@ def pack(s: Scenario) -> np.ndarray:
     d = s.data
     p = np.zeros(Lo.P_SIZE)
     pack_chain(p, d["vehicle"])
+    pack_points(p, d["vehicle"])
+    pack_rope(p, d)
     sh = d["vehicle"]["sheave"]
     p[Lo.P_SHEAVE_A] = sh["distance"]
     p[Lo.P_SHEAVE_R] = sh["radius"]
@@ -45,9 +47,19 @@ def pack(s: Scenario) -> np.ndarray:
 
 
 def initial_state(s: Scenario) -> np.ndarray:
-    """State at t = 0: the initial swing, the trumpet at rest, all works 0."""
+    """State at t = 0: the initial swing, the trumpet at rest, all works 0.
+    With a compliant rope a modal swing is the coupled lowest mode (the grip
+    swings with it); explicit angles and rates start the grip at rest at u = 0."""
     y = np.zeros(Lo.S_SIZE)
-    phi, dphi = initial_swing(s.data["vehicle"], s.data["swing"])
+    d = s.data
+    sw = d["swing"]
+    if rope_compliant(d) and "angles" not in sw:
+        omega, u_phi, u_grip = lowest_mode(d)
+        phi, dphi = modal_swing(omega, u_phi, sw["amplitude"], sw["phase"])
+        ug, dug = modal_swing(omega, np.array([u_grip]), sw["amplitude"], sw["phase"])
+        y[Lo.S_U], y[Lo.S_DU] = ug[0], dug[0]
+    else:
+        phi, dphi = initial_swing(d["vehicle"], sw)
     nb = len(phi)
     y[Lo.S_PHI:Lo.S_PHI + nb] = phi
     y[Lo.S_DPHI:Lo.S_DPHI + nb] = dphi

@@ -28,6 +28,7 @@ PARAMETER_SETS = ("reference", "chair", "gondola", "gondola_double")
 HANGERS = {"rigid": 1, "articulated": 2, "double_articulated": 3}
 PROFILE_SHAPES = ("polyline", "spline")
 CONTACT_MODELS = ("compliant", "rigid")
+ROPE_MODELS = ("rigid", "compliant")
 MAX_LIST = 64                 # values of one list key (stations are bounded tighter by layout)
 MAX_OUTPUT_ROWS = 1_000_000   # rows of one run's output (t_end / output.dt)
 # input files: a scenario is ~1 kB and a few levels deep; these only stop abuse
@@ -209,6 +210,14 @@ SCHEMA = {
         "joints": [SPRING_DAMPER],
         "rope_torsion": SPRING_DAMPER,
         "sheave": {"distance": _between(-5.0, 5.0, "m"), "radius": _between(0.0, 0.5, "m")},
+        "passenger": {"distance": _between(0.0, 20.0, "m"), "offset": _between(-5.0, 5.0, "m")},
+    },
+    "rope": {
+        "model": _choice(ROPE_MODELS),
+        "tension": _between(1e3, 2e6, "N"),
+        "support_before": _between(0.5, 2000.0, "m"),
+        "support_after": _between(0.5, 2000.0, "m"),
+        "damping_ratio": _between(0.0, 1.0),
     },
     "trumpet": {
         "inertia": _between(1.0, 1e5, "kg m^2"),
@@ -297,6 +306,8 @@ def _validate(s):
         _require(j, ("stiffness", "damping"), f"vehicle.joints.{i}")
     _require(v["rope_torsion"], ("stiffness", "damping"), "vehicle.rope_torsion")
     _require(v["sheave"], ("distance", "radius"), "vehicle.sheave")
+    if "passenger" in v:
+        _require(v["passenger"], ("distance", "offset"), "vehicle.passenger")
 
     t = s["trumpet"]
     _require(t, ("inertia", "spring", "damper", "profile", "rail_length"), "trumpet")
@@ -312,6 +323,14 @@ def _validate(s):
 
     c = s["contact"]
     _require(c, ("model", "stiffness", "damping", "restitution"), "contact")
+    rope = s.get("rope")
+    if rope is not None:
+        _require(rope, ("model",), "rope")
+        if rope["model"] == "compliant":
+            _require(rope, ("tension", "support_before", "support_after", "damping_ratio"), "rope")
+            if c["model"] == "rigid":
+                raise ScenarioError("rope.model", "the rigid contact model holds the rope rigid; "
+                                    "a compliant rope needs contact.model: compliant")
     _require(s["output"], ("dt",), "output")
     _validate_run_size(s)
     num = {**NUMERICS_DEFAULTS, **s.get("numerics", {})}

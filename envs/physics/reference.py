@@ -90,14 +90,14 @@ from numba import njit
 from scipy.integrate import solve_ivp
 
 from . import layout as Lo
-from .chain import mass_and_forces, solve_small, vehicle_energy
+from .chain import mass_and_forces, point_accelerations, solve_small, vehicle_energy
 from .contact import contact_jacobian, sheave_centre
 from .ledger import trumpet_energy
 from .pack import initial_state, pack
 from .params import Scenario
 from .profile import (F_HINGE, F_LIP, F_RAIL_END, F_RAIL_START, F_SEGMENT,
                       F_VERTEX, segment_of, side_contact, wall_curvature)
-from .run import (COLUMNS, EXTRA_COLUMNS, RunResult, SimulationError,
+from .run import (COLUMNS, EXTRA_COLUMNS, LOAD_COLUMNS, RunResult, SimulationError,
                   output_times, raise_status, state_text, summarize)
 from .step import mouth_check
 
@@ -111,7 +111,8 @@ MAX_STALLED = 50        # consecutive events without progress in t
 # ODE state: the S_* layout plus the impulse integrals of the contact forces
 Z_ITR = Lo.S_IMPT       # integral of the trumpet's F_N dt
 Z_IRAIL = Lo.S_IMPR      # integral of the rail's F_N dt
-Z_SIZE = Lo.S_SIZE
+Z_SIZE = Lo.S_CORE     # no rope slots: the rigid mode holds the rope rigid (and solve_ivp's
+                       # error norm, an RMS over the state, would change with its length)
 
 # contact information of one side (contact_info)
 G_GAP, G_NX, G_NY, G_QXI, G_QETA, G_RAIL, G_FEAT, G_DIST, G_J1, G_JT, G_SIG, G_MEFF = range(12)
@@ -119,7 +120,8 @@ G_SIZE = 12
 
 # columns of rows_kernel
 K_FN, K_FX, K_FY, K_FL, K_FR, K_FRAIL, K_GAPL, K_GAPR, K_EV, K_ET, K_YS, K_X = range(12)
-K_SIZE = 12
+K_AY, K_AZ, K_AYP, K_AZP = range(12, 16)   # the carrier's and the passenger point's accelerations
+K_SIZE = 16
 
 
 # --------------------------------------------------------------------------
@@ -360,6 +362,7 @@ def rows_kernel(p, T, Z, act, sigs, out):
     cs = np.zeros(Lo.C_SIZE)
     dz = np.zeros(Z_SIZE)
     z = np.zeros(Z_SIZE)
+    a4 = np.zeros(4)
     for k in range(T.shape[0]):
         for i in range(Z_SIZE):
             z[i] = Z[i, k]
@@ -377,6 +380,11 @@ def rows_kernel(p, T, Z, act, sigs, out):
         X, Y, _ = sheave_centre(p, T[k], z)
         out[k, K_YS] = Y
         out[k, K_X] = X
+        point_accelerations(p, z, dz[Lo.S_DPHI:Lo.S_DPHI + 3], 0.0, a4)
+        out[k, K_AY] = a4[0]
+        out[k, K_AZ] = a4[1]
+        out[k, K_AYP] = a4[2]
+        out[k, K_AZP] = a4[3]
 
 
 # --------------------------------------------------------------------------
@@ -649,7 +657,7 @@ class _Run:
     def run(self):
         s, p = self.s, self.p
         z = np.zeros(Z_SIZE)
-        z[:Lo.S_SIZE] = initial_state(s)
+        z[:Lo.S_CORE] = initial_state(s)[:Lo.S_CORE]
         t_end = s.t_end
         t_mouth = s.data["approach"] / s.data["speed"]
         e0 = vehicle_energy(p, z) + trumpet_energy(p, z)
@@ -696,7 +704,7 @@ class _Run:
     def collect(self, segments, e0):
         s, p = self.s, self.p
         times = output_times(s)
-        names = COLUMNS + EXTRA_COLUMNS + ("impulse",)
+        names = COLUMNS + EXTRA_COLUMNS + ("impulse",) + LOAD_COLUMNS
         out = {n: np.full(len(times), np.nan) for n in names}
         stats = np.zeros(Lo.R_SIZE)
         peak_t = peak_tr = peak_rail = 0.0
@@ -725,6 +733,12 @@ class _Run:
                 peak_tr = max(peak_tr, float(ftr.max()))
                 peak_rail = max(peak_rail, float(frl.max()))
                 min_force = min(min_force, float(K[use, K_FL].min()), float(K[use, K_FR].min()))
+                # accelerations between impacts (an impact itself is a velocity jump: its impulse)
+                for slot, col in ((Lo.R_MAX_AY, K_AY), (Lo.R_MAX_AZ, K_AZ), (Lo.R_MAX_AY_P, K_AYP),
+                                  (Lo.R_MAX_AZ_P, K_AZP)):
+                    stats[slot] = max(stats[slot], float(np.abs(K[use, col]).max()))
+                stats[Lo.R_MAX_A_P] = max(stats[Lo.R_MAX_A_P],
+                                          float(np.hypot(K[use, K_AYP], K[use, K_AZP]).max()))
             phit = np.abs(Z[Lo.S_PHIT])
             j = int(np.argmax(phit))
             if phit[j] > max_phit:
@@ -805,6 +819,12 @@ class _Run:
         n_imp = np.searchsorted(imp_t, T, side="right")
         cum = np.where(n_imp > 0, imp_cum[np.maximum(n_imp - 1, 0)] if len(imp_cum) else 0.0, 0.0)
         out["impulse"][idx] = Z[Z_ITR] + Z[Z_IRAIL] + cum
+        out["a_y"][idx] = K[:, K_AY]
+        out["a_z"][idx] = K[:, K_AZ]
+        out["a_y_passenger"][idx] = K[:, K_AYP]
+        out["a_z_passenger"][idx] = K[:, K_AZP]
+        out["u_grip"][idx] = 0.0
+        out["du_grip"][idx] = 0.0
 
 
 def simulate_rigid(s: Scenario) -> RunResult:

@@ -19,18 +19,26 @@ from typing import Any, Mapping
 import numpy as np
 
 from . import layout as Lo
-from .chain import vehicle_energy
+from .chain import G, vehicle_energy
 from .contact import compliant_sample, sheave_centre
 from .ledger import trumpet_energy
 from .pack import initial_state, pack
 from .params import Scenario, load_scenario
-from .step import advance, new_work
+from .step import advance, carrier_accelerations, new_work
 
 COLUMNS = ("t", "x", "phi_1", "dphi_1", "phi_2", "dphi_2", "phi_3", "dphi_3", "phi_T", "dphi_T",
            "F_N", "F_x", "F_y", "d", "E_vehicle", "E_trumpet", "E_contact", "W_damper",
            "W_joints", "W_contact", "W_rope")
 EXTRA_COLUMNS = ("F_N_left", "F_N_right", "F_N_rail", "gap_left", "gap_right", "y_S",
                  "balance_residual")
+# appended after every earlier column (docs/model.md, section 9): the carrier's
+# and the passenger point's accelerations, the grip's lateral give on the rope
+LOAD_COLUMNS = ("a_y", "a_z", "a_y_passenger", "a_z_passenger", "u_grip", "du_grip")
+# summary maxima of the accelerations: key -> stats slot (each also in g as key + "_g")
+ACCELERATION_KEYS = {"max_lateral_acceleration": Lo.R_MAX_AY, "max_vertical_acceleration": Lo.R_MAX_AZ,
+                     "max_lateral_acceleration_passenger": Lo.R_MAX_AY_P,
+                     "max_vertical_acceleration_passenger": Lo.R_MAX_AZ_P,
+                     "max_acceleration_passenger": Lo.R_MAX_A_P}
 SUMMARY_KEYS = ("peak_contact_force", "peak_contact_force_trumpet", "peak_contact_force_rail",
                 "time_of_peak", "impulse", "contact_time", "n_contacts", "max_trumpet_angle",
                 "energy_transferred", "damper_work", "residual_swing")
@@ -51,7 +59,7 @@ class RunResult:
         return len(self.columns["t"])
 
     def csv_bytes(self) -> bytes:
-        return csv_bytes(self.columns, COLUMNS + EXTRA_COLUMNS, self.scenario.nbodies)
+        return csv_bytes(self.columns, COLUMNS + EXTRA_COLUMNS + LOAD_COLUMNS, self.scenario.nbodies)
 
     def to_csv(self, path) -> None:
         atomic_write_bytes(path, self.csv_bytes())
@@ -143,8 +151,9 @@ def output_times(s: Scenario) -> np.ndarray:
     return t
 
 
-def sample_row(p, t, y, d, e0, cs, row: dict) -> None:
-    """One output row from (t, y): states, forces, energies, works."""
+def sample_row(p, t, y, d, e0, cs, row: dict, work=None) -> None:
+    """One output row from (t, y): states, forces, energies, works, the
+    carrier's accelerations (``work``: the integrator's scratch)."""
     compliant_sample(p, t, y, cs)
     X, Y, _ = sheave_centre(p, t, y)
     row["t"] = t
@@ -175,6 +184,11 @@ def sample_row(p, t, y, d, e0, cs, row: dict) -> None:
     row["y_S"] = Y
     row["balance_residual"] = (ev + et + cs[Lo.C_ECON] + y[Lo.S_WD] + y[Lo.S_WJ] + y[Lo.S_WC]
                                - y[Lo.S_WR]) - e0
+    a4 = np.zeros(4)
+    carrier_accelerations(p, y, cs, new_work() if work is None else work, a4)
+    row["a_y"], row["a_z"], row["a_y_passenger"], row["a_z_passenger"] = a4
+    row["u_grip"] = y[Lo.S_U]
+    row["du_grip"] = y[Lo.S_DU]
 
 
 def state_text(t, y, nb) -> str:
@@ -211,7 +225,18 @@ def run_summary(p, nbodies: int, stats: np.ndarray, e_start: float, e_end: float
         "energy_transferred": float(e_start - e_end),
         "damper_work": float(damper_work),
         "residual_swing": residual_swing(p, e_end, nbodies),
+        **acceleration_summary(stats),
     }
+
+
+def acceleration_summary(stats: np.ndarray) -> dict:
+    """The accelerations' maxima over every step, in m/s^2 and in g."""
+    out = {}
+    for key, slot in ACCELERATION_KEYS.items():
+        out[key] = float(stats[slot])
+    for key, slot in ACCELERATION_KEYS.items():
+        out[key + "_g"] = float(stats[slot]) / G
+    return out
 
 
 def summarize(s: Scenario, columns: dict, stats: np.ndarray) -> dict:
@@ -250,7 +275,7 @@ def simulate_compliant(s: Scenario, d_schedule=None) -> RunResult:
     last = np.zeros(Lo.S_SIZE + 1)
     cs = np.zeros(Lo.C_SIZE)
     times = output_times(s)
-    names = COLUMNS + EXTRA_COLUMNS
+    names = COLUMNS + EXTRA_COLUMNS + LOAD_COLUMNS
     out = {n: np.empty(len(times)) for n in names}
     row = {}
     compliant_sample(p, 0.0, y, cs)
@@ -263,7 +288,7 @@ def simulate_compliant(s: Scenario, d_schedule=None) -> RunResult:
                 raise_status(status, t if status == Lo.MOUTH_OUTSIDE else last[Lo.S_SIZE],
                              y, s)
             t = tr  # advance lands on tr up to rounding
-        sample_row(p, t, y, d, e0, cs, row)
+        sample_row(p, t, y, d, e0, cs, row, work)
         for n in names:
             out[n][r] = row[n]
     res = RunResult(s, out)

@@ -37,8 +37,8 @@ import numpy as np
 from numba import njit
 
 from . import layout as Lo
-from .chain import mass_and_forces, solve_small
-from .contact import compliant_sample
+from .chain import accelerations, point_accelerations
+from .contact import compliant_sample, sheave_centre
 from .profile import wall_eval
 
 INTEGRATOR_VERSION = 3  # results cached against the physics (the oracle's) key on this
@@ -70,12 +70,12 @@ def rhs(p, t, y, dy, d, coupled, M, Q, acc, cs, sample=True):
     nb = int(p[Lo.P_NB])
     if sample:
         compliant_sample(p, t, y, cs, True)
-    joint_loss = mass_and_forces(p, y, M, Q)
-    Q[0] += cs[Lo.C_QPHI1]
-    solve_small(nb, M, Q, acc)
+    joint_loss, udd = accelerations(p, y, cs[Lo.C_QPHI1], cs[Lo.C_FY], M, Q, acc)
     for i in range(3):
         dy[Lo.S_PHI + i] = y[Lo.S_DPHI + i] if i < nb else 0.0
         dy[Lo.S_DPHI + i] = acc[i] if i < nb else 0.0
+    dy[Lo.S_U] = y[Lo.S_DU]
+    dy[Lo.S_DU] = udd
     if coupled:
         cd = d * p[Lo.P_XD2]
         w = y[Lo.S_DPHIT]
@@ -201,16 +201,15 @@ def step(p, t, y, d0, d_cmd, tau, s0, h, coupled, work, sampled=False):
     return changed
 
 
-WORK_SIZE = 15 + Lo.C_SIZE + 5 * N_STATE + N_STATE   # stages, then the bisection's saved state
-_O_SAVE = 15 + Lo.C_SIZE + 5 * N_STATE
+WORK_SIZE = 15 + Lo.C_SIZE + 5 * N_STATE + N_STATE + 4   # stages, the bisection's saved state,
+_O_SAVE = 15 + Lo.C_SIZE + 5 * N_STATE                      # the carrier's accelerations
+_O_ACC = _O_SAVE + N_STATE
 
 
 @njit(cache=True, error_model="numpy")
 def mouth_check(p, t, y):
     """True if the sheave centre is behind a lip as it crosses the mouth line."""
-    a = p[Lo.P_SHEAVE_A]
-    X = p[Lo.P_X0] + p[Lo.P_SPEED] * t
-    Y = a * math.sin(y[Lo.S_PHI])
+    X, Y, _ = sheave_centre(p, t, y)
     cT = math.cos(y[Lo.S_PHIT])
     sT = math.sin(y[Lo.S_PHIT])
     eta = X * sT + Y * cT
@@ -221,7 +220,18 @@ def mouth_check(p, t, y):
 
 
 @njit(cache=True, error_model="numpy")
-def record(p, t, y, cs, stats, h):
+def carrier_accelerations(p, y, cs, work, out):
+    """(a_y, a_z) of the carrier's centre and of the passenger point into
+    out[0:4] at state y with the contact sample cs (work: scratch)."""
+    M = work[0:9].reshape((3, 3))
+    Q = work[9:12]
+    acc = work[12:15]
+    _, udd = accelerations(p, y, cs[Lo.C_QPHI1], cs[Lo.C_FY], M, Q, acc)
+    point_accelerations(p, y, acc, udd, out)
+
+
+@njit(cache=True, error_model="numpy")
+def record(p, t, y, cs, stats, h, work):
     """Update the running statistics with the contact sample at the end of a step."""
     F = cs[Lo.C_FN]
     Frail = cs[Lo.C_FRAIL]
@@ -252,6 +262,14 @@ def record(p, t, y, cs, stats, h):
         stats[Lo.R_MAX_PHIT] = a
         stats[Lo.R_T_MAX_PHIT] = t
         stats[Lo.R_PHIT_AT_MAX] = y[Lo.S_PHIT]
+    # the carrier's accelerations, peaks over every step as the force's
+    a4 = work[_O_ACC:_O_ACC + 4]
+    carrier_accelerations(p, y, cs, work, a4)
+    stats[Lo.R_MAX_AY] = max(stats[Lo.R_MAX_AY], abs(a4[0]))
+    stats[Lo.R_MAX_AZ] = max(stats[Lo.R_MAX_AZ], abs(a4[1]))
+    stats[Lo.R_MAX_AY_P] = max(stats[Lo.R_MAX_AY_P], abs(a4[2]))
+    stats[Lo.R_MAX_AZ_P] = max(stats[Lo.R_MAX_AZ_P], abs(a4[3]))
+    stats[Lo.R_MAX_A_P] = max(stats[Lo.R_MAX_A_P], math.sqrt(a4[2] * a4[2] + a4[3] * a4[3]))
 
 
 @njit(cache=True, error_model="numpy")
@@ -285,6 +303,8 @@ def _step_rules(p, t, y, cs, d0, d_cmd):
     vx = p[Lo.P_SPEED] * (1.0 if X < -p[Lo.P_LEN] + p[Lo.P_SHEAVE_R] else p[Lo.P_SLOPE])
     v = (abs(a * math.cos(y[Lo.S_PHI]) * y[Lo.S_DPHI]) + vx
          + abs(y[Lo.S_DPHIT]) * (p[Lo.P_LEN] + 1.0) + V_MARGIN)
+    if p[Lo.P_RLAT_K] != 0.0:
+        v += abs(y[Lo.S_DU])
     gap = 1e300                 # the nearer of the sides that do not touch
     for side in range(2):
         g = cs[Lo.C_GAPL + side]
@@ -351,14 +371,14 @@ def advance(p, t, y, d0, d_cmd, tau, t_stop, stats, work, last):
                 y[i] = y0[i]
             if lo > 0.0:
                 step(p, t, y, d0, d_cmd, tau, s0, lo, coupled, work)
-                record(p, t + lo, y, cs, stats, lo)
+                record(p, t + lo, y, cs, stats, lo, work)
             # ... then across it in one short step with everything coupled
             step(p, t + lo, y, d0, d_cmd, tau, s0 + lo, hi - lo, True, work)
             if hi < h:
                 t_next = t + hi
             h = hi - lo
         t = t_next
-        record(p, t, y, cs, stats, h)
+        record(p, t, y, cs, stats, h, work)
         for i in range(N_STATE):
             if not math.isfinite(y[i]):
                 for j in range(N_STATE):
