@@ -214,9 +214,9 @@ SCHEMA = {
     },
     "rope": {
         "model": _choice(ROPE_MODELS),
-        "tension": _between(1e3, 2e6, "N"),
-        "support_before": _between(0.5, 2000.0, "m"),
-        "support_after": _between(0.5, 2000.0, "m"),
+        "tension": _between(1e3, 1e7, "N"),
+        "support_before": _between(0.1, 5000.0, "m"),
+        "support_after": _between(0.1, 5000.0, "m"),
         "damping_ratio": _between(0.0, 1.0),
     },
     "trumpet": {

@@ -762,6 +762,11 @@ class _Run:
                 self._fill(out, idx, tr, Zr, Kr, e0, imp_t, imp_cum)
         if np.isnan(out["t"]).any():
             raise SimulationError("rigid contact: output rows not covered by the integration")
+        # DOP853's points are sparse in a persistent contact: the rows count too
+        for slot, col in ((Lo.R_MAX_AY, "a_y"), (Lo.R_MAX_AZ, "a_z"), (Lo.R_MAX_AY_P, "a_y_passenger"),
+                          (Lo.R_MAX_AZ_P, "a_z_passenger")):
+            stats[slot] = max(stats[slot], float(np.abs(out[col]).max()))
+        stats[Lo.R_MAX_A_P] = max(stats[Lo.R_MAX_A_P], float(np.hypot(out["a_y_passenger"], out["a_z_passenger"]).max()))
         stats[Lo.R_PEAK] = peak_t
         stats[Lo.R_PEAK_TRUMPET] = peak_tr
         stats[Lo.R_PEAK_RAIL] = peak_rail
