@@ -15,6 +15,11 @@ trumpet mouth*:
   omega_1, on the hanger and the carrier mass) and the entries would compare
   different arrivals instead of different vehicles and speeds.
 
+The carrier-mass variants keep the reference carrier's radius of gyration
+(0.92 m: 340 kg m^2 at 400 kg), so their roll inertia scales with the mass
+(85 kg m^2 at 100 kg, 595 kg m^2 at 700 kg); with the 400 kg inertia kept a
+100 kg carrier would have a 1.84 m radius of gyration, wider than a cabin.
+
 ``PHASE_AT_MOUTH`` = 2 pi/3: as the sheave enters, the carrier is at half its
 amplitude (cos 2pi/3 = -1/2) and still swinging outward (toward -y), the swing
 the trumpet exists to arrest; it reaches its extreme inside the trumpet. On
@@ -30,14 +35,23 @@ from terminal_entry.envs.physics.params import load_scenario, parameter_set
 
 SWING_AMPLITUDE = 0.2                    # rad, of the carrier
 PHASE_AT_MOUTH = 2.0 * math.pi / 3.0   # rad, lowest mode, when the sheave reaches the mouth
+CARRIER = "vehicle.bodies.1.masses.0"  # the reference set's carrier
+
+
+def carrier_variant(mass: float) -> dict:
+    """Overrides of a carrier of ``mass`` with the reference carrier's radius
+    of gyration (inertia scaled with the mass)."""
+    ref = parameter_set("reference")["vehicle"]["bodies"][1]["masses"][0]
+    return {f"{CARRIER}.mass": mass, f"{CARRIER}.inertia": ref["inertia"] * mass / ref["mass"]}
+
 
 # name -> (title, overrides of the reference set)
 STUDY_ENTRIES = {
     "reference": ("Reference entry: articulated hanger, 400 kg carrier, 3 m/s", {}),
     "speed_6": ("Elevated speed: 6 m/s", {"speed": 6.0}),
     "speed_1": ("Reduced speed: 1 m/s", {"speed": 1.0}),
-    "carrier_100": ("Reduced carrier mass: 100 kg, 3 m/s", {"vehicle.bodies.1.masses.0.mass": 100.0}),
-    "carrier_700": ("Elevated carrier mass: 700 kg, 3 m/s", {"vehicle.bodies.1.masses.0.mass": 700.0}),
+    "carrier_100": ("Reduced carrier mass: 100 kg, 3 m/s", carrier_variant(100.0)),
+    "carrier_700": ("Elevated carrier mass: 700 kg, 3 m/s", carrier_variant(700.0)),
     "articulated": ("Articulated hanger, 3 m/s", {}),
     "rigid": ("Rigid hanger (joint locked), 3 m/s", "locked"),
 }

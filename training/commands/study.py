@@ -5,7 +5,8 @@ Writes into DIR, per entry, ENTRY.csv (time series, docs/model.md, section 9) an
 peak contact force on the trumpet and on the rail [N], impulse on the trumpet
 [N s], contact duration on the trumpet [s], number of trumpet contacts,
 largest trumpet deflection max |phi_T| [rad], energy transferred (vehicle
-energy in minus out, E_vehicle + E_contact) [J] and damper work [J].
+energy in minus out, E_vehicle + E_contact) [J], damper work [J] and the
+carrier's largest lateral and vertical accelerations [g].
 
 The default contact model is rigid, the event-driven reference; compliant is
 the fast fixed-step model. --set applies to every entry. The study is written
@@ -39,6 +40,8 @@ SUMMARY_COLUMNS = {
     "max_trumpet_angle": ("max abs(phi_T) [rad]", "{:.4f}"),
     "energy_transferred": ("energy transferred [J]", "{:.2f}"),
     "damper_work": ("damper work [J]", "{:.2f}"),
+    "max_lateral_acceleration_g": ("max abs(a_y) carrier [g]", "{:.2f}"),
+    "max_vertical_acceleration_g": ("max abs(a_z) carrier [g]", "{:.2f}"),
 }
 
 
