@@ -30,7 +30,7 @@ from __future__ import annotations
 
 import math
 
-from terminal_entry.envs.physics.chain import linear_modes, locked_hanger
+from terminal_entry.envs.physics.chain import locked_hanger, lowest_mode
 from terminal_entry.envs.physics.params import load_scenario, parameter_set
 
 SWING_AMPLITUDE = 0.2                    # rad, of the carrier
@@ -61,7 +61,7 @@ def phase_at_start(scenario, phase_at_mouth: float = PHASE_AT_MOUTH) -> float:
     """The swing phase at t = 0 that gives the lowest mode ``phase_at_mouth``
     when the sheave reaches the mouth (free linear swing)."""
     d = scenario.data
-    omega1 = linear_modes(d["vehicle"])[0][0]
+    omega1 = lowest_mode(d)[0]      # with a compliant rope, the coupled mode's
     return phase_at_mouth - omega1 * d["approach"] / d["speed"]
 
 
