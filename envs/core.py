@@ -228,7 +228,7 @@ def entry_step(p, aux, y, ctl, stats, work, last, cs, a, obs, terms):
     ctl[K_CMD] = dcmd
     ctl[K_STEP] += 1.0
     compliant_sample(p, t, y, cs)
-    e = vehicle_energy(p, y) + cs[Lo.C_ECON]
+    e = vehicle_energy(p, y, t) + cs[Lo.C_ECON]
     peak = stats[Lo.R_PEAK]
     de = ctl[K_E] - e
     dpeak = peak - ctl[K_PEAK]
@@ -243,7 +243,7 @@ def entry_step(p, aux, y, ctl, stats, work, last, cs, a, obs, terms):
         r_c = -aux[A_WC] * dacc / GRAVITY
         terms[T_REWARD] += r_c
     a4 = work[WORK_SIZE - 4:WORK_SIZE]
-    carrier_accelerations(p, y, cs, work, a4)
+    carrier_accelerations(p, t, y, cs, work, a4)
     terms[T_AY] = a4[0]
     terms[T_AZ] = a4[1]
     terms[T_COMFORT] = r_c
@@ -655,7 +655,7 @@ class EnvCore:
         """Episode summary (keys as run.summarize) and the designer's objective."""
         cs = np.zeros(Lo.C_SIZE)
         compliant_sample(p, ctl[K_T], y, cs)
-        ev = float(vehicle_energy(p, y))
+        ev = float(vehicle_energy(p, y, ctl[K_T]))
         ec = float(cs[Lo.C_ECON])
         e_end = ev + ec
         energy = float(ctl[K_E0] - e_end)

@@ -162,3 +162,41 @@ def test_environment_runs_with_the_rope():
     s = info["summary"]
     assert total == pytest.approx(s["objective"], rel=1e-9)
     assert env.scenario.data["rope"]["model"] == "compliant"
+
+
+GRIP = {**REALISTIC, "rope.stiffness_at": "grip", "rope.support_after": 4.74}
+
+
+def test_stiffness_following_the_grip_rises_toward_the_station():
+    """Supports fixed in space: k = T (1/(a + s) + 1/(b - s)) with the grip s
+    past the mouth; the rope is soft at the mouth and stiff at the rail's end,
+    so the entry is harder than with k held at its mouth value."""
+    from terminal_entry.envs.physics.chain import rope_k, rope_stiffness_range
+    s = load_scenario(None, GRIP)
+    p = pack(s)
+    rope = s.data["rope"]
+    t_mouth = s.data["approach"] / s.data["speed"]
+    k_mouth = rope_k(p, t_mouth)[0]
+    assert k_mouth == pytest.approx(rope_stiffness(rope), rel=1e-12)
+    k_end = rope_k(p, s.t_end)[0]
+    assert k_end == pytest.approx(2e5 * (1 / (30.0 + 4.24) + 1 / 0.5), rel=1e-12)
+    lo, hi = rope_stiffness_range(s.data)
+    assert lo <= k_mouth < hi == pytest.approx(k_end, rel=1e-12)
+    # dk/dt is the derivative of k along the run
+    h = 1e-6
+    kdot = rope_k(p, t_mouth)[1]
+    assert kdot == pytest.approx((rope_k(p, t_mouth + h)[0] - rope_k(p, t_mouth - h)[0]) / (2 * h), rel=1e-6)
+    held = simulate(None, {**GRIP, "rope.stiffness_at": "mouth"}).summary
+    moving = simulate(s)
+    assert moving.summary["peak_contact_force"] > held["peak_contact_force"]
+    # the ledger books the rope drive's work on the stiffening spring
+    assert moving.summary["max_balance_residual"] <= 2e-4 * moving.columns["E_vehicle"][0]
+
+
+def test_supports_fixed_in_space_must_enclose_the_run():
+    with pytest.raises(ScenarioError, match=r"^rope\.support_after: 4\.2 m: the station's rope sheave"):
+        load_scenario(None, {**GRIP, "rope.support_after": 4.2})
+    with pytest.raises(ScenarioError, match=r"^rope\.support_before: 0\.5 m: the tower"):
+        load_scenario(None, {**GRIP, "rope.support_before": 0.5})
+    with pytest.raises(ScenarioError, match=r"^rope\.stiffness_at: unknown value"):
+        load_scenario(None, {**GRIP, "rope.stiffness_at": "tower"})

@@ -18,7 +18,8 @@ from numba import njit
 from scipy.linalg import eigh
 
 from .layout import (P_B, P_C, P_CAR_A, P_GM, P_IDIAG, P_JC, P_JK, P_MTOT, P_NB, P_PAS_A,
-                     P_PAS_E, P_RLAT_C, P_RLAT_K, P_ROPE_C, P_ROPE_K, S_DPHI, S_DU, S_PHI, S_U)
+                     P_PAS_E, P_RLAT_CC, P_RLAT_K, P_RLAT_ON, P_RLAT_T, P_RLAT_XA, P_RLAT_XB,
+                     P_ROPE_C, P_ROPE_K, P_SPEED, P_X0, S_DPHI, S_DU, S_PHI, S_U)
 
 G = 9.81
 
@@ -156,11 +157,23 @@ def vehicle_mass(vehicle: dict) -> float:
     return float(sum(m["mass"] for b in vehicle["bodies"] for m in b["masses"]))
 
 
-def rope_lateral(data: dict, constants=None):
+def rope_follows_grip(rope: dict) -> bool:
+    return rope.get("stiffness_at", "mouth") == "grip"
+
+
+def rope_stiffness_at(rope: dict, shift: float) -> float:
+    """k with the grip ``shift`` metres past the mouth (along travel): the
+    supports are fixed in space, so a grows and b shrinks by the shift."""
+    return rope["tension"] * (1.0 / (rope["support_before"] + shift) + 1.0 / (rope["support_after"] - shift))
+
+
+def rope_lateral(data: dict, constants=None, shift=None):
     """(k, c, M_ext) of the lateral rope compliance, or None for the rigid
-    rod. c = 2 zeta sqrt(k m_grip) with m_grip = 1 / (M_ext^-1)_uu, the
-    vehicle's effective mass at the grip (what the rope carries in a quick
-    sideways push, the hanger pivoting beneath it)."""
+    rod; k at the mouth, or where rope.stiffness_at is ``grip`` at ``shift``
+    metres past the mouth (default: the run's start, -approach).
+    c = 2 zeta sqrt(k m_grip) with m_grip = 1 / (M_ext^-1)_uu, the vehicle's
+    effective mass at the grip (what the rope carries in a quick sideways
+    push, the hanger pivoting beneath it)."""
     if not rope_compliant(data):
         return None
     veh = data["vehicle"]
@@ -174,10 +187,28 @@ def rope_lateral(data: dict, constants=None):
     M[1:, 0] = B
     M[1:, 1:] = C + np.diag(I)
     rope = data["rope"]
-    k = rope_stiffness(rope)
+    if rope_follows_grip(rope):
+        k = rope_stiffness_at(rope, -data["approach"] if shift is None else shift)
+    else:
+        k = rope_stiffness(rope)
     m_grip = 1.0 / np.linalg.inv(M)[0, 0]
     c = 2.0 * rope["damping_ratio"] * math.sqrt(k * m_grip)
     return k, c, M
+
+
+def rope_stiffness_range(data: dict) -> tuple[float, float]:
+    """(lowest, highest) k over the run (k is convex in the grip's position:
+    its extremes over an interval are at the ends or at its minimum)."""
+    rope = data["rope"]
+    if not rope_follows_grip(rope):
+        k = rope_stiffness(rope)
+        return k, k
+    length = data["trumpet"]["profile"]["stations"][-1]
+    lo_s, hi_s = -data["approach"], length + data["trumpet"]["rail_length"]
+    a, b = rope["support_before"], rope["support_after"]
+    s_min = min(max((b - a) / 2.0, lo_s), hi_s)     # equal distances: the softest point
+    ks = [rope_stiffness_at(rope, x) for x in (lo_s, hi_s, s_min)]
+    return min(ks), max(ks)
 
 
 def rope_modes(data: dict):
@@ -208,16 +239,24 @@ def lowest_mode(data: dict):
     return float(omega[0]), U[:, 0], 0.0
 
 
-def pack_rope(p: np.ndarray, data: dict, constants=None) -> None:
-    """The rope's lateral stiffness, damping and the u-rows of the mass
-    matrix; left 0 (the rigid rod) unless rope.model is compliant."""
+def pack_rope(p: np.ndarray, data: dict, mouth_x: float, constants=None) -> None:
+    """The rope's lateral stiffness (or its tension and supports), damping and
+    the u-rows of the mass matrix; left 0 (the rigid rod) unless rope.model is
+    compliant. ``mouth_x``: the grip's x at the trumpet mouth."""
     r = rope_lateral(data, constants)
     if r is None:
         return
     k, c, M = r
     nb = M.shape[0] - 1
-    p[P_RLAT_K] = k
-    p[P_RLAT_C] = c
+    rope = data["rope"]
+    p[P_RLAT_ON] = 1.0
+    p[P_RLAT_CC] = c / math.sqrt(k)
+    if rope_follows_grip(rope):
+        p[P_RLAT_T] = rope["tension"]
+        p[P_RLAT_XA] = mouth_x - rope["support_before"]
+        p[P_RLAT_XB] = mouth_x + rope["support_after"]
+    else:
+        p[P_RLAT_K] = k
     p[P_MTOT] = M[0, 0]
     p[P_B:P_B + nb] = M[0, 1:]
 
@@ -309,7 +348,24 @@ def solve_small(nb, M, b, x):
 
 
 @njit(cache=True, error_model="numpy")
-def accelerations(p, y, q1, fy, M, Q, acc):
+def rope_k(p, t):
+    """(k, dk/dt, c) of the compliant rope at time t: constant, or where the
+    supports are fixed in space k = T (1/(X - x_a) + 1/(x_b - X)) at the
+    grip's X, stiffening toward the station's sheave."""
+    T = p[P_RLAT_T]
+    if T == 0.0:
+        k = p[P_RLAT_K]
+        return k, 0.0, p[P_RLAT_CC] * math.sqrt(k)
+    X = p[P_X0] + p[P_SPEED] * t
+    da = X - p[P_RLAT_XA]
+    db = p[P_RLAT_XB] - X
+    k = T * (1.0 / da + 1.0 / db)
+    kdot = T * p[P_SPEED] * (1.0 / (db * db) - 1.0 / (da * da))
+    return k, kdot, p[P_RLAT_CC] * math.sqrt(k)
+
+
+@njit(cache=True, error_model="numpy")
+def accelerations(p, t, y, q1, fy, M, Q, acc):
     """The chain's accelerations into acc[0:nb] under the generalized contact
     force q1 on phi_1 and, with a compliant rope, the lateral contact force fy
     on the grip. Returns (joint and rope damper power, u'').
@@ -321,12 +377,12 @@ def accelerations(p, y, q1, fy, M, Q, acc):
     nb = int(p[P_NB])
     loss = mass_and_forces(p, y, M, Q)
     Q[0] += q1
-    k = p[P_RLAT_K]
-    if k == 0.0:                # the rigid rod: exactly the chain of old
+    if p[P_RLAT_ON] == 0.0:     # the rigid rod: exactly the chain of old
         solve_small(nb, M, Q, acc)
         return loss, 0.0
+    k, _, c = rope_k(p, t)
     q0, qa, qb = Q[0], Q[1], Q[2]
-    qu = fy - k * y[S_U] - p[P_RLAT_C] * y[S_DU]
+    qu = fy - k * y[S_U] - c * y[S_DU]
     for i in range(nb):
         bi = p[P_B + i]
         qu += bi * math.sin(y[S_PHI + i]) * y[S_DPHI + i] ** 2
@@ -350,7 +406,7 @@ def accelerations(p, y, q1, fy, M, Q, acc):
         acc[1] -= z1 * udd
     if nb >= 3:
         acc[2] -= z2 * udd
-    return loss + p[P_RLAT_C] * y[S_DU] ** 2, udd
+    return loss + c * y[S_DU] ** 2, udd
 
 
 @njit(cache=True, error_model="numpy")
@@ -386,9 +442,10 @@ def point_accelerations(p, y, acc, udd, out):
 
 
 @njit(cache=True, error_model="numpy")
-def vehicle_energy(p, y):
+def vehicle_energy(p, y, t=0.0):
     """Transverse kinetic + gravity (from the hanging rest) + joint and rope springs
-    (torsion, and the rope's lateral give where it is compliant)."""
+    (torsion, and the rope's lateral give where it is compliant: t matters
+    only where its stiffness follows the grip)."""
     nb = int(p[P_NB])
     T = 0.0
     V = 0.0
@@ -400,10 +457,10 @@ def vehicle_energy(p, y):
     for j in range(nb - 1):
         V += 0.5 * p[P_JK + j] * (y[S_PHI + j + 1] - y[S_PHI + j]) ** 2
     V += 0.5 * p[P_ROPE_K] * y[S_PHI] ** 2
-    if p[P_RLAT_K] != 0.0:
+    if p[P_RLAT_ON] != 0.0:
         du = y[S_DU]
         T += 0.5 * p[P_MTOT] * du * du
         for i in range(nb):
             T += du * p[P_B + i] * math.cos(y[S_PHI + i]) * y[S_DPHI + i]
-        V += 0.5 * p[P_RLAT_K] * y[S_U] ** 2
+        V += 0.5 * rope_k(p, t)[0] * y[S_U] ** 2
     return T + V

@@ -14,7 +14,7 @@ from numba import njit
 
 from .layout import (C_ECON, C_FL, C_FN, C_FRAIL, C_FX, C_FY, C_GAPL, C_GDOTL,
                      C_PLOSS, C_QPHI1, C_QT, C_SIG, C_TRUMPET, P_CC, P_COEF, P_COEF_SIDE,
-                     P_K, P_RLAT_K, P_SHAPE, P_SHEAVE_A, P_SHEAVE_R, P_SPEED, P_WMIN, P_X0,
+                     P_K, P_RLAT_ON, P_SHAPE, P_SHEAVE_A, P_SHEAVE_R, P_SPEED, P_WMIN, P_X0,
                      S_DPHI, S_DPHIT, S_DU, S_PHI, S_PHIT, S_U, SHAPE_SPLINE)
 from .profile import segment_of, side_contact
 
@@ -26,7 +26,7 @@ def sheave_centre(p, t, y):
     rigid mode's state has no u slots)."""
     a = p[P_SHEAVE_A]
     X = p[P_X0] + p[P_SPEED] * t
-    if p[P_RLAT_K] != 0.0:
+    if p[P_RLAT_ON] != 0.0:
         return X, y[S_U] + a * math.sin(y[S_PHI]), y[S_DU] + a * math.cos(y[S_PHI]) * y[S_DPHI]
     return X, a * math.sin(y[S_PHI]), a * math.cos(y[S_PHI]) * y[S_DPHI]
 
@@ -103,7 +103,7 @@ def compliant_sample(p, t, y, out, cull=False):
         else:
             jT = -(nx * (qxi * sT + qeta * cT) + ny * (qxi * cT - qeta * sT))
         gdot = speed * nx + j1 * y[S_DPHI] + jT * y[S_DPHIT]
-        if p[P_RLAT_K] != 0.0:      # the grip's own sideways motion
+        if p[P_RLAT_ON] != 0.0:     # the grip's own sideways motion
             gdot += ny * y[S_DU]
         out[C_GDOTL + side] = gdot
         delta = -gap

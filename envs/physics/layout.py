@@ -54,10 +54,14 @@ P_CAR_A = P_H_FREE + 7      # the carrier's centre of mass (3)
 P_PAS_A = P_CAR_A + 3       # the passenger point (3): along the bodies
 P_PAS_E = P_PAS_A + 3       # the passenger point's offset across the last body (+y at rest)
 # lateral rope compliance (the grip's displacement u on the rope); all 0 = the rigid rod
-P_RLAT_K = P_PAS_E + 1      # the rope's lateral stiffness at the grip, T (1/a + 1/b) [N/m]
-P_RLAT_C = P_RLAT_K + 1     # its damping [N s/m]
-P_MTOT = P_RLAT_K + 2       # the vehicle's total mass (the u-u entry of the mass matrix)
-P_B = P_RLAT_K + 3          # sum(m a_i) per coordinate (3): the u-phi_i coupling, times cos(phi_i)
+P_RLAT_ON = P_PAS_E + 1     # 1: the rope is compliant
+P_RLAT_K = P_RLAT_ON + 1    # k = T (1/a + 1/b) held at the mouth's value [N/m] (0: k follows the grip)
+P_RLAT_CC = P_RLAT_ON + 2   # damping per sqrt(k): c = CC sqrt(k), CC = 2 zeta sqrt(m_grip)
+P_RLAT_T = P_RLAT_ON + 3    # tension T where k follows the grip (else 0)
+P_RLAT_XA = P_RLAT_ON + 4   # x of the support behind the grip (the last tower)
+P_RLAT_XB = P_RLAT_ON + 5   # x of the support ahead of it (the station's first rope sheave)
+P_MTOT = P_RLAT_ON + 6      # the vehicle's total mass (the u-u entry of the mass matrix)
+P_B = P_RLAT_ON + 7         # sum(m a_i) per coordinate (3): the u-phi_i coupling, times cos(phi_i)
 P_SIZE = P_B + 3
 
 SHAPE_POLYLINE = 0

@@ -20,7 +20,7 @@ import math
 import numpy as np
 from numba import njit
 
-from .chain import chain_constants, rope_lateral, stiffness_matrix
+from .chain import chain_constants, rope_lateral, rope_stiffness_range, stiffness_matrix
 
 TYRE_LIMIT = 1.0        # h * omega of the trumpet's contact mode
 TYRE_DAMPING_LIMIT = 1.0  # h * c / m of the tyre damping against the trumpet
@@ -83,7 +83,11 @@ def step_bounds(data: dict, constants=None) -> dict:
     ``constants``: chain_constants of the vehicle, if already at hand."""
     num = data["numerics"]
     c = data["contact"]
-    rate, minv11 = chain_rates(data["vehicle"], constants, rope_lateral(data, constants))
+    rope = rope_lateral(data, constants)
+    if rope is not None:        # the stiffest the rope gets over the run sets the rate
+        k_hi = rope_stiffness_range(data)[1]
+        rope = (k_hi, rope[1] * math.sqrt(k_hi / rope[0]), rope[2])
+    rate, minv11 = chain_rates(data["vehicle"], constants, rope)
     m_tr, m_veh = contact_masses(data, minv11)
     m_c = 1.0 / (1.0 / m_tr + 1.0 / m_veh)
     out = {"numerics.max_step": (num["max_step"], "free"),

@@ -16,7 +16,7 @@ def pack(s: Scenario) -> np.ndarray:
     p = np.zeros(Lo.P_SIZE)
     pack_chain(p, d["vehicle"])
     pack_points(p, d["vehicle"])
-    pack_rope(p, d)
+    pack_rope(p, d, -s.length)
     sh = d["vehicle"]["sheave"]
     p[Lo.P_SHEAVE_A] = sh["distance"]
     p[Lo.P_SHEAVE_R] = sh["radius"]

@@ -29,6 +29,7 @@ HANGERS = {"rigid": 1, "articulated": 2, "double_articulated": 3}
 PROFILE_SHAPES = ("polyline", "spline")
 CONTACT_MODELS = ("compliant", "rigid")
 ROPE_MODELS = ("rigid", "compliant")
+ROPE_STIFFNESS_AT = ("mouth", "grip")     # k held at its mouth value, or following the grip
 MAX_LIST = 64                 # values of one list key (stations are bounded tighter by layout)
 MAX_OUTPUT_ROWS = 1_000_000   # rows of one run's output (t_end / output.dt)
 # input files: a scenario is ~1 kB and a few levels deep; these only stop abuse
@@ -214,6 +215,7 @@ SCHEMA = {
     },
     "rope": {
         "model": _choice(ROPE_MODELS),
+        "stiffness_at": _choice(ROPE_STIFFNESS_AT),
         "tension": _between(1e3, 1e7, "N"),
         "support_before": _between(0.1, 5000.0, "m"),
         "support_after": _between(0.1, 5000.0, "m"),
@@ -331,6 +333,17 @@ def _validate(s):
             if c["model"] == "rigid":
                 raise ScenarioError("rope.model", "the rigid contact model holds the rope rigid; "
                                     "a compliant rope needs contact.model: compliant")
+            if rope.get("stiffness_at", "mouth") == "grip":
+                # the supports are fixed in space: the run must stay between them
+                length = t["profile"]["stations"][-1]
+                if not rope["support_before"] > s["approach"] + 0.1:
+                    raise ScenarioError("rope.support_before",
+                                        f"{rope['support_before']:g} m: the tower must stand more than 0.1 m "
+                                        f"behind the run's start (approach {s['approach']:g} m before the mouth)")
+                if not rope["support_after"] > length + t["rail_length"] + 0.1:
+                    raise ScenarioError("rope.support_after",
+                                        f"{rope['support_after']:g} m: the station's rope sheave must stand more "
+                                        f"than 0.1 m past the run's end ({length + t['rail_length']:g} m past the mouth)")
     _require(s["output"], ("dt",), "output")
     _validate_run_size(s)
     num = {**NUMERICS_DEFAULTS, **s.get("numerics", {})}

@@ -167,7 +167,7 @@ def sample_row(p, t, y, d, e0, cs, row: dict, work=None) -> None:
     row["F_x"] = cs[Lo.C_FX]
     row["F_y"] = cs[Lo.C_FY]
     row["d"] = d
-    ev = vehicle_energy(p, y)
+    ev = vehicle_energy(p, y, t)
     et = trumpet_energy(p, y)
     row["E_vehicle"] = ev
     row["E_trumpet"] = et
@@ -185,7 +185,7 @@ def sample_row(p, t, y, d, e0, cs, row: dict, work=None) -> None:
     row["balance_residual"] = (ev + et + cs[Lo.C_ECON] + y[Lo.S_WD] + y[Lo.S_WJ] + y[Lo.S_WC]
                                - y[Lo.S_WR]) - e0
     a4 = np.zeros(4)
-    carrier_accelerations(p, y, cs, new_work() if work is None else work, a4)
+    carrier_accelerations(p, t, y, cs, new_work() if work is None else work, a4)
     row["a_y"], row["a_z"], row["a_y_passenger"], row["a_z_passenger"] = a4
     row["u_grip"] = y[Lo.S_U]
     row["du_grip"] = y[Lo.S_DU]

@@ -37,7 +37,7 @@ import numpy as np
 from numba import njit
 
 from . import layout as Lo
-from .chain import accelerations, point_accelerations
+from .chain import accelerations, point_accelerations, rope_k
 from .contact import compliant_sample, sheave_centre
 from .profile import wall_eval
 
@@ -70,7 +70,7 @@ def rhs(p, t, y, dy, d, coupled, M, Q, acc, cs, sample=True):
     nb = int(p[Lo.P_NB])
     if sample:
         compliant_sample(p, t, y, cs, True)
-    joint_loss, udd = accelerations(p, y, cs[Lo.C_QPHI1], cs[Lo.C_FY], M, Q, acc)
+    joint_loss, udd = accelerations(p, t, y, cs[Lo.C_QPHI1], cs[Lo.C_FY], M, Q, acc)
     for i in range(3):
         dy[Lo.S_PHI + i] = y[Lo.S_DPHI + i] if i < nb else 0.0
         dy[Lo.S_DPHI + i] = acc[i] if i < nb else 0.0
@@ -89,6 +89,10 @@ def rhs(p, t, y, dy, d, coupled, M, Q, acc, cs, sample=True):
     dy[Lo.S_WJ] = joint_loss
     dy[Lo.S_WC] = cs[Lo.C_PLOSS]
     dy[Lo.S_WR] = -cs[Lo.C_FX] * p[Lo.P_SPEED]
+    if p[Lo.P_RLAT_ON] != 0.0 and p[Lo.P_RLAT_T] != 0.0:
+        # carried toward the station's sheave the rope stiffens under the
+        # displaced grip: the rope drive's work 1/2 k' u^2 (rheonomic spring)
+        dy[Lo.S_WR] += 0.5 * rope_k(p, t)[1] * y[Lo.S_U] ** 2
     dy[Lo.S_IMPT] = cs[Lo.C_FN] - cs[Lo.C_FRAIL]
     dy[Lo.S_IMPR] = cs[Lo.C_FRAIL]
 
@@ -220,13 +224,13 @@ def mouth_check(p, t, y):
 
 
 @njit(cache=True, error_model="numpy")
-def carrier_accelerations(p, y, cs, work, out):
+def carrier_accelerations(p, t, y, cs, work, out):
     """(a_y, a_z) of the carrier's centre and of the passenger point into
     out[0:4] at state y with the contact sample cs (work: scratch)."""
     M = work[0:9].reshape((3, 3))
     Q = work[9:12]
     acc = work[12:15]
-    _, udd = accelerations(p, y, cs[Lo.C_QPHI1], cs[Lo.C_FY], M, Q, acc)
+    _, udd = accelerations(p, t, y, cs[Lo.C_QPHI1], cs[Lo.C_FY], M, Q, acc)
     point_accelerations(p, y, acc, udd, out)
 
 
@@ -264,7 +268,7 @@ def record(p, t, y, cs, stats, h, work):
         stats[Lo.R_PHIT_AT_MAX] = y[Lo.S_PHIT]
     # the carrier's accelerations, peaks over every step as the force's
     a4 = work[_O_ACC:_O_ACC + 4]
-    carrier_accelerations(p, y, cs, work, a4)
+    carrier_accelerations(p, t, y, cs, work, a4)
     stats[Lo.R_MAX_AY] = max(stats[Lo.R_MAX_AY], abs(a4[0]))
     stats[Lo.R_MAX_AZ] = max(stats[Lo.R_MAX_AZ], abs(a4[1]))
     stats[Lo.R_MAX_AY_P] = max(stats[Lo.R_MAX_AY_P], abs(a4[2]))
@@ -303,7 +307,7 @@ def _step_rules(p, t, y, cs, d0, d_cmd):
     vx = p[Lo.P_SPEED] * (1.0 if X < -p[Lo.P_LEN] + p[Lo.P_SHEAVE_R] else p[Lo.P_SLOPE])
     v = (abs(a * math.cos(y[Lo.S_PHI]) * y[Lo.S_DPHI]) + vx
          + abs(y[Lo.S_DPHIT]) * (p[Lo.P_LEN] + 1.0) + V_MARGIN)
-    if p[Lo.P_RLAT_K] != 0.0:
+    if p[Lo.P_RLAT_ON] != 0.0:
         v += abs(y[Lo.S_DU])
     gap = 1e300                 # the nearer of the sides that do not touch
     for side in range(2):
