@@ -2,9 +2,11 @@
 (training/study.py: 0.2 rad lowest-mode swing, phase 2 pi/3 at the mouth,
 carrier variants with the reference radius of gyration).
 
-Three models: the rigid contact (the study's method), the compliant tyre,
-and the compliant tyre with the rope's lateral give (T = 200 kN between a
-tower 30 m behind the grip and a sheave 5 m ahead, 5 % damping). Forces,
+Four models: the rigid contact (the study's method), the compliant tyre,
+and the compliant tyre with the rope's lateral give (T = 200 kN, with the
+grip at the mouth a tower 30 m behind it and the station's first rope sheave
+4.74 m ahead, 0.5 m past the rail's end; 5 % damping), k held at its mouth
+value and k following the grip. Forces,
 impulses and contact times are the trumpet's (the study had no rail).
 Prints the measures of each finding as a Markdown table (docs/model.md,
 section 6 quotes it).
@@ -22,9 +24,10 @@ from terminal_entry.training.study import phase_at_start, study_scenario
 
 ENTRIES = ("reference", "speed_6", "speed_1", "carrier_100", "carrier_700", "rigid")
 ROPE = {"rope.model": "compliant", "rope.tension": 2.0e5, "rope.support_before": 30.0,
-        "rope.support_after": 5.0, "rope.damping_ratio": 0.05}
+        "rope.support_after": 4.74, "rope.damping_ratio": 0.05}
 MODELS = {"rigid contact": ("rigid", None), "compliant": ("compliant", None),
-          "compliant + rope": ("compliant", ROPE)}
+          "compliant + rope (k at mouth)": ("compliant", {**ROPE, "rope.stiffness_at": "mouth"}),
+          "compliant + rope (k follows grip)": ("compliant", {**ROPE, "rope.stiffness_at": "grip"})}
 
 
 def scenario(name, contact, rope):
