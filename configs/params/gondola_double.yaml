@@ -1,21 +1,21 @@
 # 10-seat detachable gondola cabin, fully loaded, double articulated hanger
 # (grip link, hanger link, cabin). Merged over reference.yaml; lists replace.
-# Sources and assumptions: docs/model.md, "Parameter sets". T1 = 4.17 s.
+# Tags as in reference.yaml; sources and ranges: docs/model.md, section 6. T1 = 4.17 s.
 vehicle:
   hanger: double_articulated
   bodies:
-    - length: 1.5                                         # rope axis to the upper joint
+    - length: 1.5                                         # [assumed] rope axis to the upper joint (arm 3 m split 1.5 + 1.5)
       masses:
-        - {mass: 200.0, distance: 0.1, inertia: 8.0}      # detachable grip (150-250 kg)
-        - {mass: 60.0, distance: 0.75, inertia: 11.0}     # upper hanger link, 1.5 m: m L^2/12
-    - length: 1.5                                         # upper joint to the roof joint
+        - {mass: 200.0, distance: 0.1, inertia: 8.0}      # [assumed 150-250 kg] detachable grip
+        - {mass: 60.0, distance: 0.75, inertia: 11.0}     # [assumed] upper hanger link, 1.5 m; [derived] m L^2/12
+    - length: 1.5                                         # [assumed] upper joint to the roof joint
       masses:
-        - {mass: 60.0, distance: 0.75, inertia: 11.0}     # lower hanger link
+        - {mass: 60.0, distance: 0.75, inertia: 11.0}     # [assumed] lower hanger link; [derived] m L^2/12
     - masses:
-        - {mass: 1550.0, distance: 1.2, inertia: 1200.0}  # cabin ~750 kg empty + 10 x 80 kg (as gondola.yaml)
+        - {mass: 1550.0, distance: 1.2, inertia: 1200.0}  # as gondola.yaml
   joints:
-    - {stiffness: 8000.0, damping: 5000.0}                # upper joint rubber spring-damper (assumed)
-    - {stiffness: 12000.0, damping: 10000.0}              # roof joint (as gondola.yaml)
+    - {stiffness: 8000.0, damping: 5000.0}                # [assumed] upper joint rubber spring-damper
+    - {stiffness: 12000.0, damping: 10000.0}              # [assumed] roof joint (as gondola.yaml)
   rope_torsion: {stiffness: 0.0, damping: 0.0}
   sheave: {distance: 0.35, radius: 0.0}
 speed: 6.0

@@ -1,36 +1,46 @@
 # Reference terminal entry (the study's reference case): a gondola cabin on a
 # simply articulated hanger, 400 kg carrier, 3 m/s line speed, entering with a
 # 0.2 rad transverse swing (the design envelope of station guidance).
-# The default under every scenario (docs/model.md, section 10). Calibrated so that the
-# study's findings hold with margin (tests/test_findings.py); sources and
-# assumptions of every value: docs/model.md, "Parameter sets".
-# Lowest transverse mode: T1 = 4.11 s.
+# The default under every scenario (docs/model.md, section 10).
+# Each value is tagged with where it comes from (docs/model.md, section 6,
+# "Where each value comes from"): [study] the source study, [standard] a
+# cableway standard, [derived] a formula from other values, [assumed] an
+# industry-typical value (range given), [calibrated] chosen inside its range
+# so that the study's findings hold (tests/test_findings.py): a fit, not a source.
+# Lowest transverse mode: T1 = 4.11 s. The rope is the study's rigid rod (no
+# `rope` key; rope.model: compliant gives the grip its lateral give).
 vehicle:
-  hanger: articulated
+  hanger: articulated                                   # [study] articulated reference
   bodies:
-    - length: 3.0                                       # rope axis to hanger joint (hanger arm length; study geometry)
+    - length: 3.0                                       # [assumed 2.5-4 m] rope axis to hanger joint
       masses:
-        - {mass: 150.0, distance: 0.1, inertia: 5.0}     # detachable grip, ~150-250 kg, CG just below the rope
-        - {mass: 100.0, distance: 1.5, inertia: 75.0}    # hanger arm: tube ~3 m, m L^2/12 = 75 kg m^2
+        - {mass: 150.0, distance: 0.1, inertia: 5.0}     # [assumed 150-250 kg] detachable grip, CG just below the rope
+        - {mass: 100.0, distance: 1.5, inertia: 75.0}    # [assumed 60-150 kg] hanger arm, 3 m tube; inertia [derived] m L^2/12
     - masses:
-        - {mass: 400.0, distance: 1.2, inertia: 340.0}   # carrier (the study's 400 kg); radius of gyration 0.92 m
+        - {mass: 400.0, distance: 1.2, inertia: 340.0}   # mass [study] 400 kg; CG [assumed 1.0-1.5 m]; inertia [assumed]:
+                                                         # radius of gyration 0.92 m (0.8-1.0 m for a 2 m cabin)
   joints:
-    - {stiffness: 3200.0, damping: 3000.0}              # hanger/cabin joint rubber spring-damper (assumed; calibrated)
-  rope_torsion: {stiffness: 0.0, damping: 0.0}          # rigid rope rod, free twist (study)
-  sheave: {distance: 0.35, radius: 0.0}                 # guide sheave 0.35 m below the rope axis; point contact (study)
+    - {stiffness: 3200.0, damping: 3000.0}              # [calibrated] rubber spring-damper (1e3-1e5 N m/rad)
+  rope_torsion: {stiffness: 0.0, damping: 0.0}          # [study] rigid rope rod, free twist
+  sheave: {distance: 0.35, radius: 0.0}                 # distance [assumed 0.2-0.5 m]; point contact [study]
 trumpet:
-  inertia: 275.0                                        # hinged guide of ~3.2 m, ~80 kg steel: m L^2/3 = 275 kg m^2
-  spring: {stiffness: 9000.0, lever: 4.5}               # restoring moment c x_c^2 = 182 kN m/rad
-  damper: {coefficient: 2200.0, lever: 4.5, min: 500.0, max: 80000.0}   # hydraulic damper; range as the example of docs/model.md, section 10
+  inertia: 275.0                                        # [derived] ~80 kg guide [assumed 50-150 kg] of 3.24 m: m L^2/3
+  spring: {stiffness: 9000.0, lever: 4.5}               # [calibrated] c x_c^2 = 182 kN m/rad (2e3-4e4 N/m); the lever lies
+                                                        # 1.26 m past the mouth: docs/model.md proposes 3.0 m, same moment
+  damper: {coefficient: 2200.0, lever: 4.5, min: 500.0, max: 80000.0}   # coefficient [calibrated]; range [assumed]
+                                                        # hydraulic dampers 0.5-80 kN s/m; lever as the spring's
   profile:
-    shape: polyline                                     # straight segments, as in the study
-    stations:   [0.0, 1.08, 2.16, 3.24]                 # 3.24 m guide (typical 3-6 m)
-    half_width: [0.012, 0.03, 0.06, 0.107]              # flared; 12 mm rail clearance; mouth 0.107 m > sheave excursion 0.07 m at 0.2 rad
-  rail_length: 1.0
-contact: {model: compliant, stiffness: 6.5e6, damping: 6000.0, restitution: 0.0}  # polyurethane-tyred guide roller
-speed: 3.0
-approach: 0.5
-swing: {amplitude: 0.2, phase: 1.8397}   # the study convention: phase 2 pi/3 at the mouth (training/study.py)
+    shape: polyline                                     # [study] straight segments
+    stations:   [0.0, 1.08, 2.16, 3.24]                 # [assumed] 3.24 m guide (3-6 m)
+    half_width: [0.012, 0.03, 0.06, 0.107]              # [calibrated] flare; 12 mm rail clearance [assumed 5-20 mm];
+                                                        # mouth > sheave excursion 0.07 m at 0.2 rad [derived]
+  rail_length: 1.0                                      # [assumed] the fixed rail a run covers
+contact: {model: compliant, stiffness: 6.5e6, damping: 6000.0, restitution: 0.0}  # tyre [assumed 1e6-1e7 N/m,
+                                                        # polyurethane]; damping [calibrated]; e [study: plastic]
+speed: 3.0                                              # [study]
+approach: 0.5                                           # [derived] free swing before the mouth (study convention)
+swing: {amplitude: 0.2, phase: 1.8397}   # amplitude [standard] the 0.20 rad transverse swing EN 12929-1 checks clearances
+                                         # against; phase [derived] 2 pi/3 at the mouth (training/study.py)
 output: {dt: 0.001}
 numerics:
   max_step: 1.0e-2      # compliant mode: largest step while the trumpet is untouched [s]
