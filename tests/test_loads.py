@@ -1,5 +1,5 @@
 """Passenger loads: the carrier's and the passenger point's accelerations
-(docs/model.md, sections 3 and 9), against the closed form of a free
+(docs/model.md, sections 2 and 9), against the closed form of a free
 pendulum, in both contact models; the CSV contract; the comfort term."""
 from __future__ import annotations
 
