@@ -13,8 +13,9 @@ def trumpet_energy(p, y):
 
 
 @njit(cache=True, error_model="numpy")
-def balance(p, y, e_contact):
+def balance(p, y, e_contact, t=0.0):
     """E_vehicle + E_trumpet + E_contact + W_damper + W_joints + W_contact - W_rope:
-    constant along an exact trajectory."""
-    return (vehicle_energy(p, y) + trumpet_energy(p, y) + e_contact + y[Lo.S_WD]
+    constant along an exact trajectory (t: only a rope whose stiffness
+    follows the grip needs it)."""
+    return (vehicle_energy(p, y, t) + trumpet_energy(p, y) + e_contact + y[Lo.S_WD]
             + y[Lo.S_WJ] + y[Lo.S_WC] - y[Lo.S_WR])

@@ -41,10 +41,11 @@ def _chain_rates(M, D, K):
 
 def chain_rates(vehicle: dict, constants=None, rope=None):
     """(fastest linearized rate of the hanger chain [1/s], (M^-1)_11 at rest).
-    ``rope``: rope_lateral's (k, c, M_ext) of a compliant rope; the grip's
+    ``rope``: (k, c, M_ext) of a compliant rope (rope_lateral's); the grip's
     displacement then joins the chain (its mode is usually the fastest), and
-    the second figure is the sheave's inverse mass J M^-1 J^T / a^2 with
-    J = (1, a) on (u, phi_1), so that contact_masses reads it alike."""
+    the second figure is the sheave's inverse mass J M_ext^-1 J^T with
+    J = (1, a) on (u, phi_1), not divided by a^2 (the sheave moves with the
+    grip even at a = 0)."""
     C, I, Gm = chain_constants(vehicle) if constants is None else constants
     nb = len(I)
     D = np.zeros((nb, nb))
@@ -61,19 +62,19 @@ def chain_rates(vehicle: dict, constants=None, rope=None):
     De[0, 0], Ke[0, 0] = c, k
     De[1:, 1:], Ke[1:, 1:] = D, K
     rd, rk, _ = _chain_rates(M, De, Ke)
-    a = vehicle["sheave"]["distance"]
-    Mi = np.linalg.inv(M)
     J = np.zeros(nb + 1)
-    J[0], J[1] = 1.0, a
-    w = float(J @ Mi @ J)
-    return max(rd, rk), (w / (a * a) if a != 0.0 else Mi[1, 1])
+    J[0], J[1] = 1.0, vehicle["sheave"]["distance"]
+    return max(rd, rk), float(J @ np.linalg.inv(M) @ J)
 
 
 def contact_masses(data: dict, minv11: float) -> tuple[float, float]:
-    """(m_trumpet at the mouth, m_vehicle at the sheave) [kg]."""
+    """(m_trumpet at the mouth, m_vehicle at the sheave) [kg]; ``minv11`` as
+    chain_rates gives it (with a compliant rope, the sheave's inverse mass)."""
     a = data["vehicle"]["sheave"]["distance"]
     t = data["trumpet"]
     m_trumpet = t["inertia"] / t["profile"]["stations"][-1] ** 2
+    if data.get("rope", {}).get("model") == "compliant":
+        return m_trumpet, 1.0 / minv11
     m_vehicle = 1.0 / (a * a * minv11) if a != 0.0 else math.inf
     return m_trumpet, m_vehicle
 
