@@ -23,6 +23,7 @@ from gymnasium import spaces
 from numba import njit, prange
 
 from .physics import layout as Lo
+from .physics.chain import G as GRAVITY
 from .physics.chain import (carrier_free_constants, initial_swing, linear_modes, modal_swing,
                             pack_chain, rope_compliant, vehicle_energy, with_carrier)
 from .physics.contact import compliant_sample
@@ -31,7 +32,6 @@ from .physics.params import HANGERS, Scenario, ScenarioError, load_scenario
 from .physics.run import run_summary
 from .physics.numerics import step_limits
 from .physics.step import WORK_SIZE, advance, carrier_accelerations
-from .physics.chain import G as GRAVITY
 
 # --------------------------------------------------------------------------
 # constants of the environment
