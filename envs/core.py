@@ -31,7 +31,7 @@ from .physics.pack import initial_state, pack
 from .physics.params import HANGERS, Scenario, ScenarioError, load_scenario
 from .physics.run import run_summary
 from .physics.numerics import step_limits
-from .physics.step import WORK_SIZE, advance, carrier_accelerations
+from .physics.step import WORK_SIZE, advance
 
 # --------------------------------------------------------------------------
 # constants of the environment
@@ -242,8 +242,7 @@ def entry_step(p, aux, y, ctl, stats, work, last, cs, a, obs, terms):
     if aux[A_WC] != 0.0:        # added only when weighted: today's rewards bit for bit
         r_c = -aux[A_WC] * dacc / GRAVITY
         terms[T_REWARD] += r_c
-    a4 = work[WORK_SIZE - 4:WORK_SIZE]
-    carrier_accelerations(p, t, y, cs, work, a4)
+    a4 = work[WORK_SIZE - 4:WORK_SIZE]     # advance leaves its end state's accelerations here
     terms[T_AY] = a4[0]
     terms[T_AZ] = a4[1]
     terms[T_COMFORT] = r_c

@@ -24,7 +24,7 @@ from .contact import compliant_sample, sheave_centre
 from .ledger import trumpet_energy
 from .pack import initial_state, pack
 from .params import Scenario, load_scenario
-from .step import advance, carrier_accelerations, new_work
+from .step import advance, carrier_accelerations, new_work, rows_accelerations
 
 COLUMNS = ("t", "x", "phi_1", "dphi_1", "phi_2", "dphi_2", "phi_3", "dphi_3", "phi_T", "dphi_T",
            "F_N", "F_x", "F_y", "d", "E_vehicle", "E_trumpet", "E_contact", "W_damper",
@@ -184,11 +184,33 @@ def sample_row(p, t, y, d, e0, cs, row: dict, work=None) -> None:
     row["y_S"] = Y
     row["balance_residual"] = (ev + et + cs[Lo.C_ECON] + y[Lo.S_WD] + y[Lo.S_WJ] + y[Lo.S_WC]
                                - y[Lo.S_WR]) - e0
-    a4 = np.zeros(4)
-    carrier_accelerations(p, t, y, cs, new_work() if work is None else work, a4)
-    row["a_y"], row["a_z"], row["a_y_passenger"], row["a_z_passenger"] = a4
     row["u_grip"] = y[Lo.S_U]
     row["du_grip"] = y[Lo.S_DU]
+    if work is not None:            # one row alone; a run fills its rows at once (load_columns)
+        a4 = np.zeros(4)
+        carrier_accelerations(p, t, y, cs, work, a4)
+        row["a_y"], row["a_z"], row["a_y_passenger"], row["a_z_passenger"] = a4
+
+
+ACCELERATION_COLUMNS = LOAD_COLUMNS[:4]
+
+
+def load_columns(p, out: dict) -> None:
+    """The acceleration columns of a compliant run's rows from its state
+    columns (one compiled call for all rows)."""
+    n = len(out["t"])
+    Y = np.zeros((n, Lo.S_SIZE))
+    for i in range(3):
+        Y[:, Lo.S_PHI + i] = out[f"phi_{i + 1}"]
+        Y[:, Lo.S_DPHI + i] = out[f"dphi_{i + 1}"]
+    Y[:, Lo.S_PHIT] = out["phi_T"]
+    Y[:, Lo.S_DPHIT] = out["dphi_T"]
+    Y[:, Lo.S_U] = out["u_grip"]
+    Y[:, Lo.S_DU] = out["du_grip"]
+    A = np.zeros((n, 4))
+    rows_accelerations(p, np.ascontiguousarray(out["t"]), Y, A)
+    for j, name in enumerate(ACCELERATION_COLUMNS):
+        out[name] = A[:, j]
 
 
 def state_text(t, y, nb) -> str:
@@ -276,6 +298,7 @@ def simulate_compliant(s: Scenario, d_schedule=None) -> RunResult:
     cs = np.zeros(Lo.C_SIZE)
     times = output_times(s)
     names = COLUMNS + EXTRA_COLUMNS + LOAD_COLUMNS
+    row_names = [n for n in names if n not in ACCELERATION_COLUMNS]
     out = {n: np.empty(len(times)) for n in names}
     row = {}
     compliant_sample(p, 0.0, y, cs)
@@ -288,9 +311,10 @@ def simulate_compliant(s: Scenario, d_schedule=None) -> RunResult:
                 raise_status(status, t if status == Lo.MOUTH_OUTSIDE else last[Lo.S_SIZE],
                              y, s)
             t = tr  # advance lands on tr up to rounding
-        sample_row(p, t, y, d, e0, cs, row, work)
-        for n in names:
+        sample_row(p, t, y, d, e0, cs, row)
+        for n in row_names:
             out[n][r] = row[n]
+    load_columns(p, out)
     res = RunResult(s, out)
     res.summary = summarize(s, out, stats)
     return res

@@ -37,7 +37,7 @@ import numpy as np
 from numba import njit
 
 from . import layout as Lo
-from .chain import accelerations, point_accelerations, rope_k
+from .chain import accelerations, mass_and_forces, point_accelerations, rope_k, solve_small
 from .contact import compliant_sample, sheave_centre
 from .profile import wall_eval
 
@@ -70,7 +70,13 @@ def rhs(p, t, y, dy, d, coupled, M, Q, acc, cs, sample=True):
     nb = int(p[Lo.P_NB])
     if sample:
         compliant_sample(p, t, y, cs, True)
-    joint_loss, udd = accelerations(p, t, y, cs[Lo.C_QPHI1], cs[Lo.C_FY], M, Q, acc)
+    if p[Lo.P_RLAT_ON] == 0.0:      # the rigid rod, written out: the chain's path as fast as before
+        joint_loss = mass_and_forces(p, y, M, Q)
+        Q[0] += cs[Lo.C_QPHI1]
+        solve_small(nb, M, Q, acc)
+        udd = 0.0
+    else:
+        joint_loss, udd = accelerations(p, t, y, cs[Lo.C_QPHI1], cs[Lo.C_FY], M, Q, acc)
     for i in range(3):
         dy[Lo.S_PHI + i] = y[Lo.S_DPHI + i] if i < nb else 0.0
         dy[Lo.S_DPHI + i] = acc[i] if i < nb else 0.0
@@ -167,6 +173,10 @@ def step(p, t, y, d0, d_cmd, tau, s0, h, coupled, work, sampled=False):
         p1, w1 = trumpet_free(p, pm, wm, d0, d_cmd, tau, s0 + 0.5 * h, 0.5 * h)
     dm = lagged(d0, d_cmd, tau, s0 + 0.5 * h)
     rhs(p, t, y, k1, lagged(d0, d_cmd, tau, s0), coupled, M, Q, acc, cs, not sampled)
+    # the carrier's accelerations at the step's start, from the stage just
+    # evaluated there (each step's start is the last one's end: advance folds
+    # them into the peaks, so they cost no second solve)
+    point_accelerations(p, y, acc, k1[Lo.S_DU], work[_O_ACC:_O_ACC + 4])
     sig = cs[Lo.C_SIG]
     changed = False
     for i in range(n):
@@ -230,12 +240,39 @@ def carrier_accelerations(p, t, y, cs, work, out):
     M = work[0:9].reshape((3, 3))
     Q = work[9:12]
     acc = work[12:15]
-    _, udd = accelerations(p, t, y, cs[Lo.C_QPHI1], cs[Lo.C_FY], M, Q, acc)
+    udd = 0.0
+    if p[Lo.P_RLAT_ON] == 0.0:
+        mass_and_forces(p, y, M, Q)
+        Q[0] += cs[Lo.C_QPHI1]
+        solve_small(int(p[Lo.P_NB]), M, Q, acc)
+    else:
+        udd = accelerations(p, t, y, cs[Lo.C_QPHI1], cs[Lo.C_FY], M, Q, acc)[1]
     point_accelerations(p, y, acc, udd, out)
 
 
 @njit(cache=True, error_model="numpy")
-def record(p, t, y, cs, stats, h, work):
+def rows_accelerations(p, T, Y, out):
+    """carrier_accelerations at the states Y[k] (times T[k]) into out[k, 0:4]:
+    the output rows' in one compiled call."""
+    work = np.zeros(WORK_SIZE)
+    cs = np.zeros(Lo.C_SIZE)
+    for k in range(T.shape[0]):
+        compliant_sample(p, T[k], Y[k], cs)
+        carrier_accelerations(p, T[k], Y[k], cs, work, out[k])
+
+
+@njit(cache=True, error_model="numpy")
+def fold_accelerations(stats, a4):
+    """The running maxima of the carrier's and the passenger point's accelerations."""
+    stats[Lo.R_MAX_AY] = max(stats[Lo.R_MAX_AY], abs(a4[0]))
+    stats[Lo.R_MAX_AZ] = max(stats[Lo.R_MAX_AZ], abs(a4[1]))
+    stats[Lo.R_MAX_AY_P] = max(stats[Lo.R_MAX_AY_P], abs(a4[2]))
+    stats[Lo.R_MAX_AZ_P] = max(stats[Lo.R_MAX_AZ_P], abs(a4[3]))
+    stats[Lo.R_MAX_A_P] = max(stats[Lo.R_MAX_A_P], math.sqrt(a4[2] * a4[2] + a4[3] * a4[3]))
+
+
+@njit(cache=True, error_model="numpy")
+def record(p, t, y, cs, stats, h):
     """Update the running statistics with the contact sample at the end of a step."""
     F = cs[Lo.C_FN]
     Frail = cs[Lo.C_FRAIL]
@@ -266,14 +303,6 @@ def record(p, t, y, cs, stats, h, work):
         stats[Lo.R_MAX_PHIT] = a
         stats[Lo.R_T_MAX_PHIT] = t
         stats[Lo.R_PHIT_AT_MAX] = y[Lo.S_PHIT]
-    # the carrier's accelerations, peaks over every step as the force's
-    a4 = work[_O_ACC:_O_ACC + 4]
-    carrier_accelerations(p, t, y, cs, work, a4)
-    stats[Lo.R_MAX_AY] = max(stats[Lo.R_MAX_AY], abs(a4[0]))
-    stats[Lo.R_MAX_AZ] = max(stats[Lo.R_MAX_AZ], abs(a4[1]))
-    stats[Lo.R_MAX_AY_P] = max(stats[Lo.R_MAX_AY_P], abs(a4[2]))
-    stats[Lo.R_MAX_AZ_P] = max(stats[Lo.R_MAX_AZ_P], abs(a4[3]))
-    stats[Lo.R_MAX_A_P] = max(stats[Lo.R_MAX_A_P], math.sqrt(a4[2] * a4[2] + a4[3] * a4[3]))
 
 
 @njit(cache=True, error_model="numpy")
@@ -356,7 +385,9 @@ def advance(p, t, y, d0, d_cmd, tau, t_stop, stats, work, last):
         s0 = t - t0
         for i in range(N_STATE):
             y0[i] = y[i]
-        if step(p, t, y, d0, d_cmd, tau, s0, h, coupled, work, True) and h > tol:
+        changed = step(p, t, y, d0, d_cmd, tau, s0, h, coupled, work, True)
+        fold_accelerations(stats, work[_O_ACC:_O_ACC + 4])     # at (t, y0)
+        if changed and h > tol:
             # a non-smooth point inside: the longest smooth step [0, lo] ...
             stats[Lo.R_EVENTS] += 1.0
             lo = 0.0
@@ -375,22 +406,35 @@ def advance(p, t, y, d0, d_cmd, tau, t_stop, stats, work, last):
                 y[i] = y0[i]
             if lo > 0.0:
                 step(p, t, y, d0, d_cmd, tau, s0, lo, coupled, work)
-                record(p, t + lo, y, cs, stats, lo, work)
+                record(p, t + lo, y, cs, stats, lo)
             # ... then across it in one short step with everything coupled
             step(p, t + lo, y, d0, d_cmd, tau, s0 + lo, hi - lo, True, work)
+            fold_accelerations(stats, work[_O_ACC:_O_ACC + 4])     # at t + lo
             if hi < h:
                 t_next = t + hi
             h = hi - lo
         t = t_next
-        record(p, t, y, cs, stats, h, work)
+        record(p, t, y, cs, stats, h)
         for i in range(N_STATE):
             if not math.isfinite(y[i]):
                 for j in range(N_STATE):
                     y[j] = last[j]
                 return Lo.NONFINITE, last[N_STATE], lagged(d0, d_cmd, tau, last[N_STATE] - t0)
         if t == t_mouth and mouth_check(p, t, y):
+            end_accelerations(p, t, y, cs, stats, work)
             return Lo.MOUTH_OUTSIDE, t, lagged(d0, d_cmd, tau, t - t0)
+    end_accelerations(p, t, y, cs, stats, work)
     return Lo.OK, t, lagged(d0, d_cmd, tau, t - t0)
+
+
+@njit(cache=True, error_model="numpy")
+def end_accelerations(p, t, y, cs, stats, work):
+    """Fold in the accelerations at the end state (no step starts there yet);
+    cs: the contact sample there, as the last step left it. They stay in
+    work[WORK_SIZE - 4:] (the environment's info reads them there)."""
+    a4 = work[_O_ACC:_O_ACC + 4]
+    carrier_accelerations(p, t, y, cs, work, a4)
+    fold_accelerations(stats, a4)
 
 
 def new_work(n=None):
