@@ -72,7 +72,8 @@ def run(args) -> int:
     print(f"wrote {out} ({len(result)} rows, {s.get('n_contacts', 0)} trumpet contact(s), "
           f"peak F_N trumpet {s.get('peak_contact_force_trumpet', float('nan')):.0f} N, "
           f"rail {s.get('peak_contact_force_rail', float('nan')):.0f} N, "
-          f"energy transferred {s.get('energy_transferred', float('nan')):.2f} J)")
+          f"energy transferred {s.get('energy_transferred', float('nan')):.2f} J, "
+          f"carrier max |a_y| {s.get('max_lateral_acceleration_g', float('nan')):.2f} g)")
     if plot is not None:
         print(f"wrote {plot}")
     return 0
