@@ -16,7 +16,6 @@ of the whole sweep against k at the mouth.
 from __future__ import annotations
 
 import argparse
-import math
 import sys
 
 import numpy as np

@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import sys
 
-import numpy as np
 
 from terminal_entry.envs.physics.run import simulate
 from terminal_entry.training.study import phase_at_start, study_scenario

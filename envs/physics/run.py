@@ -24,7 +24,7 @@ from .contact import compliant_sample, sheave_centre
 from .ledger import trumpet_energy
 from .pack import initial_state, pack
 from .params import Scenario, load_scenario
-from .step import advance, carrier_accelerations, new_work, rows_accelerations
+from .step import advance, new_work, rows_accelerations
 
 COLUMNS = ("t", "x", "phi_1", "dphi_1", "phi_2", "dphi_2", "phi_3", "dphi_3", "phi_T", "dphi_T",
            "F_N", "F_x", "F_y", "d", "E_vehicle", "E_trumpet", "E_contact", "W_damper",
@@ -151,9 +151,9 @@ def output_times(s: Scenario) -> np.ndarray:
     return t
 
 
-def sample_row(p, t, y, d, e0, cs, row: dict, work=None) -> None:
-    """One output row from (t, y): states, forces, energies, works, the
-    carrier's accelerations (``work``: the integrator's scratch)."""
+def sample_row(p, t, y, d, e0, cs, row: dict) -> None:
+    """One output row from (t, y): states, forces, energies, works (the
+    accelerations of all rows come after, from load_columns)."""
     compliant_sample(p, t, y, cs)
     X, Y, _ = sheave_centre(p, t, y)
     row["t"] = t
@@ -186,10 +186,6 @@ def sample_row(p, t, y, d, e0, cs, row: dict, work=None) -> None:
                                - y[Lo.S_WR]) - e0
     row["u_grip"] = y[Lo.S_U]
     row["du_grip"] = y[Lo.S_DU]
-    if work is not None:            # one row alone; a run fills its rows at once (load_columns)
-        a4 = np.zeros(4)
-        carrier_accelerations(p, t, y, cs, work, a4)
-        row["a_y"], row["a_z"], row["a_y_passenger"], row["a_z_passenger"] = a4
 
 
 ACCELERATION_COLUMNS = LOAD_COLUMNS[:4]
