@@ -36,7 +36,7 @@ trumpet:
                                                         # mouth > sheave excursion 0.07 m at 0.2 rad [derived]
   rail_length: 1.0                                      # [assumed] the fixed rail a run covers
 contact: {model: compliant, stiffness: 6.5e6, damping: 6000.0, restitution: 0.0}  # tyre [assumed 1e6-1e7 N/m,
-                                                        # polyurethane]; damping [calibrated]; e [study: plastic]
+                                                        # polyurethane]; damping [calibrated]; e = 0 [assumed: plastic]
 speed: 3.0                                              # [study]
 approach: 0.5                                           # [derived] free swing before the mouth (study convention)
 swing: {amplitude: 0.2, phase: 1.8397}   # amplitude [standard] the 0.20 rad transverse swing EN 12929-1 checks clearances
