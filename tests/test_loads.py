@@ -139,3 +139,22 @@ def test_a_zero_comfort_weight_is_todays_reward():
         C.EnvCore(reward_weights={"comfort": -1.0})
     with pytest.raises(ValueError, match="known: energy, peak, comfort"):
         C.EnvCore(reward_weights={"jerk": 1.0})
+
+
+def test_vector_env_carries_the_loads():
+    """The vector environment's step info has the same load keys, and its
+    comfort term is the single environment's, row for row."""
+    from terminal_entry.envs.terminal_entry import TerminalEntryEnv
+    from terminal_entry.envs.vector import TerminalEntryVectorEnv
+    w = {"comfort": 1.5}
+    venv = TerminalEntryVectorEnv(num_envs=2, distribution=None, reward_weights=w)
+    single = TerminalEntryEnv(distribution=None, reward_weights=w)
+    venv.reset(seed=0)
+    single.reset(seed=0)
+    for _ in range(120):
+        _, r, _, _, info = venv.step(np.zeros((2, 1)))
+        _, r1, _, _, i1 = single.step(np.zeros(1))
+        for key in ("reward_comfort", "acceleration_peak_rise", "carrier_acceleration_lateral",
+                    "carrier_acceleration_vertical"):
+            assert info[key][0] == i1[key] == info[key][1], key
+        assert r[0] == pytest.approx(r1, rel=1e-6)
