@@ -62,6 +62,71 @@ def test_cli_run_folder(ppo_run):
     assert not _no_temp_files(ppo_run)
 
 
+def test_train_on_a_named_distribution(tmp_path, capsys):
+    """--distribution envelope: training resets from the envelope, selection on
+    envelope/validation (recorded, so resume and --retrain keep it); held-out
+    suites are refused to training's evaluations."""
+    out = tmp_path / "env_run"
+    assert main(["train", "--algo", "ppo", "--timesteps", "300", "--seed", "1", "--out", str(out),
+                 "--distribution", "envelope", *SMALL]) == 0
+    args = json.loads((out / "args.json").read_text())
+    assert args["env_kwargs"] == {"distribution": "envelope"} and args["eval_suite"] == "envelope/validation"
+    assert T.eval_suite_of({}) == T.eval_suite_of({"distribution": "legacy"}) == "validation"
+    from stable_baselines3 import PPO
+    model = PPO.load(out / "model.zip", device="cpu")
+    for held in ("test", "envelope/test", "envelope"):
+        with pytest.raises(ValueError):
+            T.evaluate_policy_on_suite(model, None, held, 2)
+    capsys.readouterr()
+    assert "--distribution" in _one_line_exit2(["train", "--algo", "ppo", "--distribution", "wide",
+                                                "--out", str(tmp_path / "x")], capsys)
+    assert "--distribution" in _one_line_exit2(["train", "--resume", str(out), "--distribution", "legacy"], capsys)
+
+
+def test_train_a_discrete_policy_and_run_it_anywhere(tmp_path, capsys):
+    """--action discrete:3: PPO on Discrete(3); the saved model loads through
+    sb3:PATH (no unpickling) and acts through its levels' continuous values,
+    so on the default environment it gives the discrete environment's
+    episodes exactly."""
+    out = tmp_path / "disc"
+    assert main(["train", "--algo", "ppo", "--timesteps", "300", "--seed", "3", "--out", str(out),
+                 "--action", "discrete:3", *SMALL]) == 0
+    assert json.loads((out / "args.json").read_text())["env_kwargs"] == {"action": "discrete:3"}
+    from stable_baselines3 import PPO
+
+    from terminal_entry.agents import make_agent
+    from terminal_entry.agents.model_files import read_statistics
+    from terminal_entry.training import evaluate as E
+    sb3 = PPO.load(out / "model.zip", device="cpu")
+    assert sb3.action_space.n == 3
+    entries = E.suite_entries("validation", 4)
+    cont = E.Evaluator(1, progress=False).run(f"sb3:{out / 'model.zip'}", entries)
+    stats = read_statistics(out / "vecnormalize.json")
+    disc = T.evaluate_policy_on_suite(sb3, _StatsNorm(stats), "validation", 4, {"action": "discrete:3"})
+    assert [r["return"] for r in cont] == [r["return"] for r in disc]
+    agent = make_agent(f"sb3:{out / 'model.zip'}", E.make_env())
+    a, _ = agent.predict(np.zeros((5, 16), np.float32))
+    assert set(np.round(a.ravel(), 6).tolist()) <= {-1.0, 0.0, 1.0}
+    capsys.readouterr()
+    assert "--action" in _one_line_exit2(["train", "--algo", "sac", "--action", "discrete:3",
+                                          "--out", str(tmp_path / "x")], capsys)
+    assert "--action" in _one_line_exit2(["train", "--algo", "ppo", "--action", "discrete:1",
+                                          "--out", str(tmp_path / "y")], capsys)
+    assert "--init-action" in _one_line_exit2(["train", "--algo", "ppo", "--action", "discrete:2",
+                                               "--init-action", "best-passive", "--out", str(tmp_path / "z")],
+                                              capsys)
+
+
+class _StatsNorm:
+    """VecNormalize's normalize_obs over the project's statistics (for evaluate_policy_on_suite)."""
+
+    def __init__(self, stats):
+        self.stats, self.norm_obs = stats, stats.norm_obs
+
+    def normalize_obs(self, obs):
+        return self.stats.normalize(obs)
+
+
 def test_save_load_identical_actions(ppo_run):
     from stable_baselines3 import PPO
     from terminal_entry.agents import make_agent
@@ -409,6 +474,53 @@ def test_reward_baseline_is_a_per_scenario_constant_and_stateless():
     env2 = PassiveBaselineReward(VecMonitor(pickle.loads(snapshot[0])), a_bp)
     _, rew2, _, _ = env2.step(snapshot[1])
     assert np.array_equal(rew2, after)
+
+
+@pytest.mark.parametrize("gamma", [1.0, 0.999])
+def test_reward_baseline_is_potential_based_shaping(gamma):
+    """The baseline term is potential-based shaping (Ng et al. 1999), so the
+    optimum is unchanged: with Phi(s_t) the discounted return-to-go of the
+    constant-damper shadow run of the episode's scenario from step t
+    (Phi(s_T) = 0 at the end), every shaped reward is
+    ``r_t + gamma Phi(s_t+1) - Phi(s_t)``, and the discounted shaped return is
+    the unshaped one minus Phi(s_0), whatever the actions. gamma 0.999 is
+    configs/ppo_init.yml's."""
+    from stable_baselines3.common.vec_env import VecMonitor
+
+    from terminal_entry.envs.vector import SB3VecEnv
+    from terminal_entry.training.baseline_reward import PassiveBaselineReward, constant_action_rewards
+    a_bp = T.damper_action("best-passive")["action"]
+    n = 3
+    base = SB3VecEnv(n)
+    base.seed(4)
+    env = PassiveBaselineReward(VecMonitor(base), a_bp)
+    env.reset()
+    rng = np.random.default_rng(2)
+    scen = list(base.venv.scenarios)
+    true, shaped = [[] for _ in range(n)], [[] for _ in range(n)]
+    episodes, spread = 0, []
+    for _ in range(800):
+        _, rew, done, infos = env.step(rng.uniform(-1, 1, size=(n, 1)).astype(np.float32))
+        for r in range(n):
+            true[r].append(infos[r]["reward_energy"] + infos[r]["reward_peak"])    # the env's own reward
+            shaped[r].append(float(rew[r]))
+            if not done[r]:
+                continue
+            b = constant_action_rewards(base.venv.core, scen[r], a_bp)
+            T_ = len(b)
+            assert len(true[r]) == T_
+            disc = gamma ** np.arange(T_)
+            phi = np.array([np.sum(disc[: T_ - t] * b[t:]) for t in range(T_)] + [0.0])
+            f = np.array(shaped[r]) - np.array(true[r])
+            assert np.allclose(f, gamma * phi[1:] - phi[:-1], rtol=0, atol=2e-6)
+            g_true, g_shaped = np.sum(disc * true[r]), np.sum(disc * shaped[r])
+            assert g_shaped == pytest.approx(g_true - phi[0], abs=1e-4)
+            spread.append(np.ptp(phi))
+            true[r], shaped[r] = [], []
+            scen[r] = base.venv.scenarios[r]
+            episodes += 1
+    assert episodes >= 6
+    assert max(spread) > 0.05        # not vacuous: the potential does move within episodes
 
 
 def test_export_best_checkpoint(tmp_path, ppo_run):
