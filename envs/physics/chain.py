@@ -17,8 +17,9 @@ import numpy as np
 from numba import njit
 from scipy.linalg import eigh
 
-from .layout import (P_C, P_GM, P_IDIAG, P_JC, P_JK, P_NB, P_ROPE_C, P_ROPE_K,
-                     S_DPHI, S_PHI)
+from .layout import (P_B, P_C, P_CAR_A, P_GM, P_IDIAG, P_JC, P_JK, P_MTOT, P_NB, P_PAS_A,
+                     P_PAS_E, P_RLAT_CC, P_RLAT_K, P_RLAT_ON, P_RLAT_T, P_RLAT_XA, P_RLAT_XB,
+                     P_ROPE_C, P_ROPE_K, P_SPEED, P_X0, S_DPHI, S_DU, S_PHI, S_U)
 
 G = 9.81
 
@@ -116,7 +117,148 @@ def locked_hanger(vehicle: dict) -> dict:
             offset += body["length"]
     out = {key: v for key, v in vehicle.items() if key not in ("bodies", "joints", "hanger")}
     out.update(hanger="rigid", bodies=[{"masses": masses}], joints=[])
+    if "passenger" in vehicle:      # the same point, now measured from the rope axis
+        out["passenger"] = {**vehicle["passenger"], "distance": offset + vehicle["passenger"]["distance"]}
     return out
+
+
+def passenger_point(vehicle: dict) -> tuple[float, float]:
+    """(distance along the last body from its pivot, offset across it) of the
+    passenger point; without ``vehicle.passenger``, the carrier's centre."""
+    pas = vehicle.get("passenger")
+    if pas is None:
+        return float(vehicle["bodies"][-1]["masses"][-1]["distance"]), 0.0
+    return float(pas["distance"]), float(pas["offset"])
+
+
+def pack_points(p: np.ndarray, vehicle: dict) -> None:
+    """The levers of the carrier's centre and of the passenger point (a point
+    on the last body at the distance given), as _levers gives a mass's."""
+    bodies = vehicle["bodies"]
+    nb = len(bodies)
+    carrier = bodies[-1]["masses"][-1]
+    p[P_CAR_A:P_CAR_A + nb] = _levers(bodies, nb - 1, carrier)
+    dist, off = passenger_point(vehicle)
+    p[P_PAS_A:P_PAS_A + nb] = _levers(bodies, nb - 1, {"distance": dist})
+    p[P_PAS_E] = off
+
+
+def rope_stiffness(rope: dict) -> float:
+    """The rope's lateral stiffness at the grip, T (1/a + 1/b): a taut rope of
+    tension T between supports a behind and b ahead, pulled sideways at the grip."""
+    return rope["tension"] * (1.0 / rope["support_before"] + 1.0 / rope["support_after"])
+
+
+def rope_compliant(data: dict) -> bool:
+    return data.get("rope", {}).get("model", "rigid") == "compliant"
+
+
+def vehicle_mass(vehicle: dict) -> float:
+    return float(sum(m["mass"] for b in vehicle["bodies"] for m in b["masses"]))
+
+
+def rope_follows_grip(rope: dict) -> bool:
+    return rope.get("stiffness_at", "mouth") == "grip"
+
+
+def rope_stiffness_at(rope: dict, shift: float) -> float:
+    """k with the grip ``shift`` metres past the mouth (along travel): the
+    supports are fixed in space, so a grows and b shrinks by the shift."""
+    return rope["tension"] * (1.0 / (rope["support_before"] + shift) + 1.0 / (rope["support_after"] - shift))
+
+
+def rope_lateral(data: dict, constants=None, shift=None):
+    """(k, c, M_ext) of the lateral rope compliance, or None for the rigid
+    rod; k at the mouth, or where rope.stiffness_at is ``grip`` at ``shift``
+    metres past the mouth (default: the run's start, -approach).
+    c = 2 zeta sqrt(k m_grip) with m_grip = 1 / (M_ext^-1)_uu, the vehicle's
+    effective mass at the grip (what the rope carries in a quick sideways
+    push, the hanger pivoting beneath it)."""
+    if not rope_compliant(data):
+        return None
+    veh = data["vehicle"]
+    C, I, Gm = chain_constants(veh) if constants is None else constants
+    nb = len(I)
+    M = np.zeros((nb + 1, nb + 1))
+    B = np.array([sum(m["mass"] * _levers(veh["bodies"], k, m)[i]
+                      for k, b in enumerate(veh["bodies"]) for m in b["masses"]) for i in range(nb)])
+    M[0, 0] = vehicle_mass(veh)
+    M[0, 1:] = B
+    M[1:, 0] = B
+    M[1:, 1:] = C + np.diag(I)
+    rope = data["rope"]
+    if rope_follows_grip(rope):
+        k = rope_stiffness_at(rope, -data["approach"] if shift is None else shift)
+    else:
+        k = rope_stiffness(rope)
+    m_grip = 1.0 / np.linalg.inv(M)[0, 0]
+    c = 2.0 * rope["damping_ratio"] * math.sqrt(k * m_grip)
+    return k, c, M
+
+
+def rope_stiffness_range(data: dict) -> tuple[float, float]:
+    """(lowest, highest) k over the run (k is convex in the grip's position:
+    its extremes over an interval are at the ends or at its minimum)."""
+    rope = data["rope"]
+    if not rope_follows_grip(rope):
+        k = rope_stiffness(rope)
+        return k, k
+    length = data["trumpet"]["profile"]["stations"][-1]
+    lo_s, hi_s = -data["approach"], length + data["trumpet"]["rail_length"]
+    a, b = rope["support_before"], rope["support_after"]
+    s_min = min(max((b - a) / 2.0, lo_s), hi_s)     # equal distances: the softest point
+    ks = [rope_stiffness_at(rope, x) for x in (lo_s, hi_s, s_min)]
+    return min(ks), max(ks)
+
+
+def rope_modes(data: dict):
+    """Undamped modes about the hanging rest with the grip's displacement as
+    the first coordinate: (omega ascending, shapes as columns [u, phi_1..]),
+    each normalised so the last body's component is 1."""
+    veh = data["vehicle"]
+    k, _, M = rope_lateral(data)
+    C, I, Gm = chain_constants(veh)
+    K = np.zeros_like(M)
+    K[0, 0] = k
+    K[1:, 1:] = stiffness_matrix(veh, Gm)
+    w2, U = eigh(K, M)
+    for j in range(U.shape[1]):
+        last = U[-1, j]
+        U[:, j] /= last if abs(last) > 1e-12 * np.abs(U[:, j]).max() else U[np.abs(U[:, j]).argmax(), j]
+    return np.sqrt(np.maximum(w2, 0.0)), U
+
+
+def lowest_mode(data: dict):
+    """(omega_1, shape of phi, shape of u) of the swing a modal ``swing``
+    starts on: the chain's lowest mode, or with a compliant rope the coupled
+    one (its u entry is the grip's share of the swing)."""
+    if rope_compliant(data):
+        omega, U = rope_modes(data)
+        return float(omega[0]), U[1:, 0], float(U[0, 0])
+    omega, U = linear_modes(data["vehicle"])
+    return float(omega[0]), U[:, 0], 0.0
+
+
+def pack_rope(p: np.ndarray, data: dict, mouth_x: float, constants=None) -> None:
+    """The rope's lateral stiffness (or its tension and supports), damping and
+    the u-rows of the mass matrix; left 0 (the rigid rod) unless rope.model is
+    compliant. ``mouth_x``: the grip's x at the trumpet mouth."""
+    r = rope_lateral(data, constants)
+    if r is None:
+        return
+    k, c, M = r
+    nb = M.shape[0] - 1
+    rope = data["rope"]
+    p[P_RLAT_ON] = 1.0
+    p[P_RLAT_CC] = c / math.sqrt(k)
+    if rope_follows_grip(rope):
+        p[P_RLAT_T] = rope["tension"]
+        p[P_RLAT_XA] = mouth_x - rope["support_before"]
+        p[P_RLAT_XB] = mouth_x + rope["support_after"]
+    else:
+        p[P_RLAT_K] = k
+    p[P_MTOT] = M[0, 0]
+    p[P_B:P_B + nb] = M[0, 1:]
 
 
 def pack_chain(p: np.ndarray, vehicle: dict, constants=None) -> None:
@@ -206,8 +348,104 @@ def solve_small(nb, M, b, x):
 
 
 @njit(cache=True, error_model="numpy")
-def vehicle_energy(p, y):
-    """Transverse kinetic + gravity (from the hanging rest) + joint and rope springs."""
+def rope_k(p, t):
+    """(k, dk/dt, c) of the compliant rope at time t: constant, or where the
+    supports are fixed in space k = T (1/(X - x_a) + 1/(x_b - X)) at the
+    grip's X, stiffening toward the station's sheave."""
+    T = p[P_RLAT_T]
+    if T == 0.0:
+        k = p[P_RLAT_K]
+        return k, 0.0, p[P_RLAT_CC] * math.sqrt(k)
+    X = p[P_X0] + p[P_SPEED] * t
+    da = X - p[P_RLAT_XA]
+    db = p[P_RLAT_XB] - X
+    k = T * (1.0 / da + 1.0 / db)
+    kdot = T * p[P_SPEED] * (1.0 / (db * db) - 1.0 / (da * da))
+    return k, kdot, p[P_RLAT_CC] * math.sqrt(k)
+
+
+@njit(cache=True, error_model="numpy")
+def accelerations(p, t, y, q1, fy, M, Q, acc):
+    """The chain's accelerations into acc[0:nb] under the generalized contact
+    force q1 on phi_1 and, with a compliant rope, the lateral contact force fy
+    on the grip. Returns (joint and rope damper power, u'').
+
+    With the rope the grip's displacement u joins the coordinates:
+        m u'' + sum_i B_i cos(phi_i) phi_i'' = sum_i B_i sin(phi_i) phi_i'^2 - k u - c u' + fy
+        M phi'' + b u'' = Q,   b_i = B_i cos(phi_i)
+    solved by eliminating u'' (two solves with the chain's M, no 4x4 system)."""
+    nb = int(p[P_NB])
+    loss = mass_and_forces(p, y, M, Q)
+    Q[0] += q1
+    if p[P_RLAT_ON] == 0.0:     # the rigid rod: exactly the chain of old
+        solve_small(nb, M, Q, acc)
+        return loss, 0.0
+    k, _, c = rope_k(p, t)
+    q0, qa, qb = Q[0], Q[1], Q[2]
+    qu = fy - k * y[S_U] - c * y[S_DU]
+    for i in range(nb):
+        bi = p[P_B + i]
+        qu += bi * math.sin(y[S_PHI + i]) * y[S_DPHI + i] ** 2
+        Q[i] = bi * math.cos(y[S_PHI + i])
+    solve_small(nb, M, Q, acc)              # z = M^-1 b
+    z0, z1, z2 = acc[0], acc[1], acc[2]
+    bz = 0.0
+    for i in range(nb):
+        bz += Q[i] * acc[i]
+    b0, b1, b2 = Q[0], Q[1], Q[2]
+    Q[0], Q[1], Q[2] = q0, qa, qb
+    solve_small(nb, M, Q, acc)              # x = M^-1 Q
+    bx = b0 * acc[0]
+    if nb >= 2:
+        bx += b1 * acc[1]
+    if nb >= 3:
+        bx += b2 * acc[2]
+    udd = (qu - bx) / (p[P_MTOT] - bz)      # the Schur complement m - b^T M^-1 b > 0
+    acc[0] -= z0 * udd
+    if nb >= 2:
+        acc[1] -= z1 * udd
+    if nb >= 3:
+        acc[2] -= z2 * udd
+    return loss + c * y[S_DU] ** 2, udd
+
+
+@njit(cache=True, error_model="numpy")
+def point_accelerations(p, y, acc, udd, out):
+    """(a_y, a_z) of the carrier's centre into out[0:2] and of the passenger
+    point into out[2:4], in world axes [m/s^2], from the chain's accelerations
+    acc and the grip's u''. A point at levers l_i (and offset e across the last
+    body) is at y = u + sum l_i sin(phi_i) + e cos(phi_n),
+    z = -sum l_i cos(phi_i) + e sin(phi_n); these are its second derivatives."""
+    nb = int(p[P_NB])
+    ay = udd
+    az = 0.0
+    pay = udd
+    paz = 0.0
+    for i in range(nb):
+        c = math.cos(y[S_PHI + i])
+        s = math.sin(y[S_PHI + i])
+        w2 = y[S_DPHI + i] ** 2
+        tan_y = c * acc[i] - s * w2
+        tan_z = s * acc[i] + c * w2
+        ay += p[P_CAR_A + i] * tan_y
+        az += p[P_CAR_A + i] * tan_z
+        pay += p[P_PAS_A + i] * tan_y
+        paz += p[P_PAS_A + i] * tan_z
+        if i == nb - 1:
+            e = p[P_PAS_E]
+            pay -= e * (s * acc[i] + c * w2)
+            paz += e * (c * acc[i] - s * w2)
+    out[0] = ay
+    out[1] = az
+    out[2] = pay
+    out[3] = paz
+
+
+@njit(cache=True, error_model="numpy")
+def vehicle_energy(p, y, t=0.0):
+    """Transverse kinetic + gravity (from the hanging rest) + joint and rope springs
+    (torsion, and the rope's lateral give where it is compliant: t matters
+    only where its stiffness follows the grip)."""
     nb = int(p[P_NB])
     T = 0.0
     V = 0.0
@@ -219,4 +457,10 @@ def vehicle_energy(p, y):
     for j in range(nb - 1):
         V += 0.5 * p[P_JK + j] * (y[S_PHI + j + 1] - y[S_PHI + j]) ** 2
     V += 0.5 * p[P_ROPE_K] * y[S_PHI] ** 2
+    if p[P_RLAT_ON] != 0.0:
+        du = y[S_DU]
+        T += 0.5 * p[P_MTOT] * du * du
+        for i in range(nb):
+            T += du * p[P_B + i] * math.cos(y[S_PHI + i]) * y[S_DPHI + i]
+        V += 0.5 * rope_k(p, t)[0] * y[S_U] ** 2
     return T + V

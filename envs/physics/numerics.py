@@ -20,7 +20,7 @@ import math
 import numpy as np
 from numba import njit
 
-from .chain import chain_constants, stiffness_matrix
+from .chain import chain_constants, rope_lateral, rope_stiffness_range, stiffness_matrix
 
 TYRE_LIMIT = 1.0        # h * omega of the trumpet's contact mode
 TYRE_DAMPING_LIMIT = 1.0  # h * c / m of the tyre damping against the trumpet
@@ -39,23 +39,42 @@ def _chain_rates(M, D, K):
     return rd, math.sqrt(rk), (Li[:, 0] ** 2).sum()
 
 
-def chain_rates(vehicle: dict, constants=None):
-    """(fastest linearized rate of the hanger chain [1/s], (M^-1)_11 at rest)."""
+def chain_rates(vehicle: dict, constants=None, rope=None):
+    """(fastest linearized rate of the hanger chain [1/s], (M^-1)_11 at rest).
+    ``rope``: (k, c, M_ext) of a compliant rope (rope_lateral's); the grip's
+    displacement then joins the chain (its mode is usually the fastest), and
+    the second figure is the sheave's inverse mass J M_ext^-1 J^T with
+    J = (1, a) on (u, phi_1), not divided by a^2 (the sheave moves with the
+    grip even at a = 0)."""
     C, I, Gm = chain_constants(vehicle) if constants is None else constants
     nb = len(I)
     D = np.zeros((nb, nb))
     for j, jt in enumerate(vehicle["joints"]):
         D[j:j + 2, j:j + 2] += jt["damping"] * np.array([[1.0, -1.0], [-1.0, 1.0]])
     D[0, 0] += vehicle["rope_torsion"]["damping"]
-    rd, rk, minv11 = _chain_rates(C + np.diag(I), D, stiffness_matrix(vehicle, Gm))
-    return max(rd, rk), minv11
+    K = stiffness_matrix(vehicle, Gm)
+    if rope is None:
+        rd, rk, minv11 = _chain_rates(C + np.diag(I), D, K)
+        return max(rd, rk), minv11
+    k, c, M = rope
+    De = np.zeros_like(M)
+    Ke = np.zeros_like(M)
+    De[0, 0], Ke[0, 0] = c, k
+    De[1:, 1:], Ke[1:, 1:] = D, K
+    rd, rk, _ = _chain_rates(M, De, Ke)
+    J = np.zeros(nb + 1)
+    J[0], J[1] = 1.0, vehicle["sheave"]["distance"]
+    return max(rd, rk), float(J @ np.linalg.inv(M) @ J)
 
 
 def contact_masses(data: dict, minv11: float) -> tuple[float, float]:
-    """(m_trumpet at the mouth, m_vehicle at the sheave) [kg]."""
+    """(m_trumpet at the mouth, m_vehicle at the sheave) [kg]; ``minv11`` as
+    chain_rates gives it (with a compliant rope, the sheave's inverse mass)."""
     a = data["vehicle"]["sheave"]["distance"]
     t = data["trumpet"]
     m_trumpet = t["inertia"] / t["profile"]["stations"][-1] ** 2
+    if data.get("rope", {}).get("model") == "compliant":
+        return m_trumpet, 1.0 / minv11
     m_vehicle = 1.0 / (a * a * minv11) if a != 0.0 else math.inf
     return m_trumpet, m_vehicle
 
@@ -65,7 +84,11 @@ def step_bounds(data: dict, constants=None) -> dict:
     ``constants``: chain_constants of the vehicle, if already at hand."""
     num = data["numerics"]
     c = data["contact"]
-    rate, minv11 = chain_rates(data["vehicle"], constants)
+    rope = rope_lateral(data, constants)
+    if rope is not None:        # the stiffest the rope gets over the run sets the rate
+        k_hi = rope_stiffness_range(data)[1]
+        rope = (k_hi, rope[1] * math.sqrt(k_hi / rope[0]), rope[2])
+    rate, minv11 = chain_rates(data["vehicle"], constants, rope)
     m_tr, m_veh = contact_masses(data, minv11)
     m_c = 1.0 / (1.0 / m_tr + 1.0 / m_veh)
     out = {"numerics.max_step": (num["max_step"], "free"),

@@ -37,8 +37,8 @@ import numpy as np
 from numba import njit
 
 from . import layout as Lo
-from .chain import mass_and_forces, solve_small
-from .contact import compliant_sample
+from .chain import accelerations, mass_and_forces, point_accelerations, rope_k, solve_small
+from .contact import compliant_sample, sheave_centre
 from .profile import wall_eval
 
 INTEGRATOR_VERSION = 3  # results cached against the physics (the oracle's) key on this
@@ -70,12 +70,18 @@ def rhs(p, t, y, dy, d, coupled, M, Q, acc, cs, sample=True):
     nb = int(p[Lo.P_NB])
     if sample:
         compliant_sample(p, t, y, cs, True)
-    joint_loss = mass_and_forces(p, y, M, Q)
-    Q[0] += cs[Lo.C_QPHI1]
-    solve_small(nb, M, Q, acc)
+    if p[Lo.P_RLAT_ON] == 0.0:      # the rigid rod, written out: the chain's path as fast as before
+        joint_loss = mass_and_forces(p, y, M, Q)
+        Q[0] += cs[Lo.C_QPHI1]
+        solve_small(nb, M, Q, acc)
+        udd = 0.0
+    else:
+        joint_loss, udd = accelerations(p, t, y, cs[Lo.C_QPHI1], cs[Lo.C_FY], M, Q, acc)
     for i in range(3):
         dy[Lo.S_PHI + i] = y[Lo.S_DPHI + i] if i < nb else 0.0
         dy[Lo.S_DPHI + i] = acc[i] if i < nb else 0.0
+    dy[Lo.S_U] = y[Lo.S_DU]
+    dy[Lo.S_DU] = udd
     if coupled:
         cd = d * p[Lo.P_XD2]
         w = y[Lo.S_DPHIT]
@@ -89,6 +95,10 @@ def rhs(p, t, y, dy, d, coupled, M, Q, acc, cs, sample=True):
     dy[Lo.S_WJ] = joint_loss
     dy[Lo.S_WC] = cs[Lo.C_PLOSS]
     dy[Lo.S_WR] = -cs[Lo.C_FX] * p[Lo.P_SPEED]
+    if p[Lo.P_RLAT_ON] != 0.0 and p[Lo.P_RLAT_T] != 0.0:
+        # carried toward the station's sheave the rope stiffens under the
+        # displaced grip: the rope drive's work 1/2 k' u^2 (rheonomic spring)
+        dy[Lo.S_WR] += 0.5 * rope_k(p, t)[1] * y[Lo.S_U] ** 2
     dy[Lo.S_IMPT] = cs[Lo.C_FN] - cs[Lo.C_FRAIL]
     dy[Lo.S_IMPR] = cs[Lo.C_FRAIL]
 
@@ -163,6 +173,10 @@ def step(p, t, y, d0, d_cmd, tau, s0, h, coupled, work, sampled=False):
         p1, w1 = trumpet_free(p, pm, wm, d0, d_cmd, tau, s0 + 0.5 * h, 0.5 * h)
     dm = lagged(d0, d_cmd, tau, s0 + 0.5 * h)
     rhs(p, t, y, k1, lagged(d0, d_cmd, tau, s0), coupled, M, Q, acc, cs, not sampled)
+    # the carrier's accelerations at the step's start, from the stage just
+    # evaluated there (each step's start is the last one's end: advance folds
+    # them into the peaks, so they cost no second solve)
+    point_accelerations(p, y, acc, k1[Lo.S_DU], work[_O_ACC:_O_ACC + 4])
     sig = cs[Lo.C_SIG]
     changed = False
     for i in range(n):
@@ -201,16 +215,15 @@ def step(p, t, y, d0, d_cmd, tau, s0, h, coupled, work, sampled=False):
     return changed
 
 
-WORK_SIZE = 15 + Lo.C_SIZE + 5 * N_STATE + N_STATE   # stages, then the bisection's saved state
-_O_SAVE = 15 + Lo.C_SIZE + 5 * N_STATE
+WORK_SIZE = 15 + Lo.C_SIZE + 5 * N_STATE + N_STATE + 4   # stages, the bisection's saved state,
+_O_SAVE = 15 + Lo.C_SIZE + 5 * N_STATE                      # the carrier's accelerations
+_O_ACC = _O_SAVE + N_STATE
 
 
 @njit(cache=True, error_model="numpy")
 def mouth_check(p, t, y):
     """True if the sheave centre is behind a lip as it crosses the mouth line."""
-    a = p[Lo.P_SHEAVE_A]
-    X = p[Lo.P_X0] + p[Lo.P_SPEED] * t
-    Y = a * math.sin(y[Lo.S_PHI])
+    X, Y, _ = sheave_centre(p, t, y)
     cT = math.cos(y[Lo.S_PHIT])
     sT = math.sin(y[Lo.S_PHIT])
     eta = X * sT + Y * cT
@@ -218,6 +231,44 @@ def mouth_check(p, t, y):
     wl = wall_eval(p, 0, L)[0]
     wr = wall_eval(p, 1, L)[0]
     return eta > wl or eta < -wr
+
+
+@njit(cache=True, error_model="numpy")
+def carrier_accelerations(p, t, y, cs, work, out):
+    """(a_y, a_z) of the carrier's centre and of the passenger point into
+    out[0:4] at state y with the contact sample cs (work: scratch)."""
+    M = work[0:9].reshape((3, 3))
+    Q = work[9:12]
+    acc = work[12:15]
+    udd = 0.0
+    if p[Lo.P_RLAT_ON] == 0.0:
+        mass_and_forces(p, y, M, Q)
+        Q[0] += cs[Lo.C_QPHI1]
+        solve_small(int(p[Lo.P_NB]), M, Q, acc)
+    else:
+        udd = accelerations(p, t, y, cs[Lo.C_QPHI1], cs[Lo.C_FY], M, Q, acc)[1]
+    point_accelerations(p, y, acc, udd, out)
+
+
+@njit(cache=True, error_model="numpy")
+def rows_accelerations(p, T, Y, out):
+    """carrier_accelerations at the states Y[k] (times T[k]) into out[k, 0:4]:
+    the output rows' in one compiled call."""
+    work = np.zeros(WORK_SIZE)
+    cs = np.zeros(Lo.C_SIZE)
+    for k in range(T.shape[0]):
+        compliant_sample(p, T[k], Y[k], cs)
+        carrier_accelerations(p, T[k], Y[k], cs, work, out[k])
+
+
+@njit(cache=True, error_model="numpy")
+def fold_accelerations(stats, a4):
+    """The running maxima of the carrier's and the passenger point's accelerations."""
+    stats[Lo.R_MAX_AY] = max(stats[Lo.R_MAX_AY], abs(a4[0]))
+    stats[Lo.R_MAX_AZ] = max(stats[Lo.R_MAX_AZ], abs(a4[1]))
+    stats[Lo.R_MAX_AY_P] = max(stats[Lo.R_MAX_AY_P], abs(a4[2]))
+    stats[Lo.R_MAX_AZ_P] = max(stats[Lo.R_MAX_AZ_P], abs(a4[3]))
+    stats[Lo.R_MAX_A_P] = max(stats[Lo.R_MAX_A_P], math.sqrt(a4[2] * a4[2] + a4[3] * a4[3]))
 
 
 @njit(cache=True, error_model="numpy")
@@ -285,6 +336,8 @@ def _step_rules(p, t, y, cs, d0, d_cmd):
     vx = p[Lo.P_SPEED] * (1.0 if X < -p[Lo.P_LEN] + p[Lo.P_SHEAVE_R] else p[Lo.P_SLOPE])
     v = (abs(a * math.cos(y[Lo.S_PHI]) * y[Lo.S_DPHI]) + vx
          + abs(y[Lo.S_DPHIT]) * (p[Lo.P_LEN] + 1.0) + V_MARGIN)
+    if p[Lo.P_RLAT_ON] != 0.0:
+        v += abs(y[Lo.S_DU])
     gap = 1e300                 # the nearer of the sides that do not touch
     for side in range(2):
         g = cs[Lo.C_GAPL + side]
@@ -332,7 +385,9 @@ def advance(p, t, y, d0, d_cmd, tau, t_stop, stats, work, last):
         s0 = t - t0
         for i in range(N_STATE):
             y0[i] = y[i]
-        if step(p, t, y, d0, d_cmd, tau, s0, h, coupled, work, True) and h > tol:
+        changed = step(p, t, y, d0, d_cmd, tau, s0, h, coupled, work, True)
+        fold_accelerations(stats, work[_O_ACC:_O_ACC + 4])     # at (t, y0)
+        if changed and h > tol:
             # a non-smooth point inside: the longest smooth step [0, lo] ...
             stats[Lo.R_EVENTS] += 1.0
             lo = 0.0
@@ -354,6 +409,7 @@ def advance(p, t, y, d0, d_cmd, tau, t_stop, stats, work, last):
                 record(p, t + lo, y, cs, stats, lo)
             # ... then across it in one short step with everything coupled
             step(p, t + lo, y, d0, d_cmd, tau, s0 + lo, hi - lo, True, work)
+            fold_accelerations(stats, work[_O_ACC:_O_ACC + 4])     # at t + lo
             if hi < h:
                 t_next = t + hi
             h = hi - lo
@@ -365,8 +421,20 @@ def advance(p, t, y, d0, d_cmd, tau, t_stop, stats, work, last):
                     y[j] = last[j]
                 return Lo.NONFINITE, last[N_STATE], lagged(d0, d_cmd, tau, last[N_STATE] - t0)
         if t == t_mouth and mouth_check(p, t, y):
+            end_accelerations(p, t, y, cs, stats, work)
             return Lo.MOUTH_OUTSIDE, t, lagged(d0, d_cmd, tau, t - t0)
+    end_accelerations(p, t, y, cs, stats, work)
     return Lo.OK, t, lagged(d0, d_cmd, tau, t - t0)
+
+
+@njit(cache=True, error_model="numpy")
+def end_accelerations(p, t, y, cs, stats, work):
+    """Fold in the accelerations at the end state (no step starts there yet);
+    cs: the contact sample there, as the last step left it. They stay in
+    work[WORK_SIZE - 4:] (the environment's info reads them there)."""
+    a4 = work[_O_ACC:_O_ACC + 4]
+    carrier_accelerations(p, t, y, cs, work, a4)
+    fold_accelerations(stats, a4)
 
 
 def new_work(n=None):
