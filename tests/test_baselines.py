@@ -25,6 +25,7 @@ from conftest import cli
 
 ROOT = Path(__file__).resolve().parents[1]
 EPISODES = ROOT / "benchmarks" / "results" / "episodes"
+STRONG_EPISODES = ROOT / "benchmarks" / "results" / "strong" / "episodes"
 CHEAP_MPC = "mpc:replan=6,switches=5/20"
 
 
@@ -218,13 +219,31 @@ def _returns(path):
         return {int(r["suite_index"]): float(r["return"]) for r in csv.DictReader(f)}
 
 
-@pytest.mark.skipif(not (EPISODES / "oracle.csv").is_file(), reason="no stored benchmark episodes")
-def test_oracle_at_least_every_controller_on_every_stored_entry():
-    oracle = _returns(EPISODES / "oracle.csv")
-    for p in sorted(EPISODES.glob("*.csv")):
+@pytest.mark.parametrize("folder", [EPISODES, STRONG_EPISODES], ids=["benchmark", "strong"])
+def test_oracle_at_least_every_controller_on_every_stored_entry(folder):
+    """Over the committed episodes of the benchmark and of the strong baselines."""
+    if not (folder / "oracle.csv").is_file():
+        pytest.skip(f"no stored episodes in {folder}")
+    oracle = _returns(folder / "oracle.csv")
+    for p in sorted(folder.glob("*.csv")):
         r = _returns(p)
         worse = [i for i, v in r.items() if v > oracle[i] + 1e-9 * max(1.0, abs(v))]
         assert not worse, f"{p.name} beats the oracle on entries {worse[:10]}"
+
+
+def test_strong_baselines_meet_issue_11():
+    """The committed test-suite figures: scheduled-passive's paired interval
+    above 0 with no higher p95 peak; mpc at least half the oracle's headroom
+    and never worse than best-passive by more than its interval's width."""
+    path = ROOT / "benchmarks" / "results" / "strong" / "strong_baselines.json"
+    rep = json.loads(path.read_text())
+    assert rep["suite"] == "test" and rep["episodes"] == 250
+    c = rep["controllers"]
+    sp, mpc, bp = c["scheduled-passive"], c["mpc"], c["best-passive"]
+    assert sp["diff_best_passive"][1] > 0 and sp["peak_force_p95"] <= bp["peak_force_p95"]
+    assert mpc["headroom_share"][0] >= 0.5
+    assert -mpc["worst_entry_diff"] <= mpc["diff_ci_width"]
+    assert not any(rep["oracle_below"].values())
 
 
 # ---------------------------------------------------------------- breakdown
