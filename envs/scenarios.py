@@ -160,8 +160,8 @@ import numpy as np
 import yaml
 
 from .physics.chain import linear_modes
-from .physics.params import (MAX_DEPTH, MAX_FILE_BYTES, PARAMETER_SETS, PARAMS_DIR, Scenario,
-                             ScenarioError, check_nesting, load_scenario, profile_half_widths,
+from .physics.params import (MAX_DEPTH, PARAMETER_SETS, PARAMS_DIR, Scenario, ScenarioError,
+                             check_nesting, load_scenario, profile_half_widths, read_text_file,
                              short_repr, yaml_load)
 from .physics.profile import wall_samples
 
@@ -838,19 +838,7 @@ def read_entries(path) -> list[dict]:
     is not a string; the values are validated by :func:`check_entries`."""
     path = Path(path)
     name = path.name
-    if path.exists() and not path.is_file():   # a FIFO would block the open, /dev/zero never end
-        raise ScenarioError("", f"suite file {str(path)!r} is not a regular file")
-    try:
-        with open(path, "rb") as f:
-            raw = f.read(MAX_FILE_BYTES + 1)
-    except OSError as e:
-        raise ScenarioError("", f"cannot read suite file {str(path)!r}: {e.strerror}") from None
-    if len(raw) > MAX_FILE_BYTES:
-        raise ScenarioError("", f"{name}: larger than {MAX_FILE_BYTES} bytes")
-    try:
-        text = raw.decode("utf-8")
-    except UnicodeDecodeError as e:
-        raise ScenarioError("", f"{name}: not UTF-8 text (byte {e.start})") from None
+    text = read_text_file(path, "suite file", "")
     if path.suffix.lower() == ".json":
         try:
             data = json.loads(text, object_pairs_hook=_no_duplicate_pairs)

@@ -664,23 +664,31 @@ def _finish(data: dict) -> Scenario:
     return Scenario(data)
 
 
-def read_yaml(path) -> dict:
-    """A scenario file: at most MAX_FILE_BYTES of UTF-8 YAML, one mapping,
-    within the loader's alias and depth limits; every failure one line."""
+def read_text_file(path, what: str = "scenario file", hint: str = " (a scenario is a few kB)") -> str:
+    """The text of an input file: a regular file of at most MAX_FILE_BYTES of
+    UTF-8; every failure a ScenarioError on key ``""`` in one line naming
+    ``what`` it is (``hint`` follows the size limit)."""
     path = Path(path)
     if path.exists() and not path.is_file():   # a FIFO would block the open, /dev/zero never end
-        raise ScenarioError("", f"scenario file {str(path)!r} is not a regular file")
+        raise ScenarioError("", f"{what} {str(path)!r} is not a regular file")
     try:
         with open(path, "rb") as f:
             raw = f.read(MAX_FILE_BYTES + 1)
     except OSError as e:
-        raise ScenarioError("", f"cannot read scenario file {str(path)!r}: {e.strerror}") from None
+        raise ScenarioError("", f"cannot read {what} {str(path)!r}: {e.strerror}") from None
     if len(raw) > MAX_FILE_BYTES:
-        raise ScenarioError("", f"{path.name}: larger than {MAX_FILE_BYTES} bytes (a scenario is a few kB)")
+        raise ScenarioError("", f"{path.name}: larger than {MAX_FILE_BYTES} bytes{hint}")
     try:
-        text = raw.decode("utf-8")
+        return raw.decode("utf-8")
     except UnicodeDecodeError as e:
         raise ScenarioError("", f"{path.name}: not UTF-8 text (byte {e.start})") from None
+
+
+def read_yaml(path) -> dict:
+    """A scenario file: at most MAX_FILE_BYTES of UTF-8 YAML, one mapping,
+    within the loader's alias and depth limits; every failure one line."""
+    path = Path(path)
+    text = read_text_file(path)
     try:
         data = yaml_load(text)
     except yaml.YAMLError as e:
