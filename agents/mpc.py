@@ -484,3 +484,35 @@ class MPC(Controller):
             state[i, S_PREV_OBS:S_PLAN] = q.raw[i]
         self.stats["control_steps"] += q.n
         return a, state
+
+    # -- labelling (imitation learning: training/imitate.py) ------------------
+    def replans_at(self, q, i: int) -> bool:
+        """Whether row ``i`` of ``q`` lies in the window where this controller
+        plans (from ``lead`` control steps before the mouth until the hinge);
+        outside it the command is ``best-passive``'s, a replan would change nothing."""
+        to_mouth = -q.position[i] * self.plant.trumpet_length / max(q.speed[i] * self.core.control_dt, 1e-12)
+        return bool(q.position[i] < 1.0 and to_mouth <= self.settings["lead"])
+
+    def label(self, observation, steps) -> np.ndarray:
+        """The expert's action (n,) at each observed state, a fresh replan:
+        what :meth:`predict` applies when it replans from that state at
+        control step ``steps[i]`` with no plan in force (an episode's first
+        replan), so a label is a function of the state and the step alone
+        (no plan carried over; the DAgger relabelling of training/imitate.py).
+        Outside the planning window: ``best-passive``'s action, as predict.
+        Not with ``mass=auto`` (its estimate is a function of the history)."""
+        self._check_bound()
+        if self.auto:
+            raise ValueError("mpc: label needs a fixed model mass (mass=auto estimates it from the history)")
+        q = self.view(np.asarray(observation, dtype=np.float32).reshape(-1, self.view.obs_dim))
+        steps = np.broadcast_to(np.asarray(steps, dtype=np.int64), (q.n,))
+        if q.n and int(q.nbodies[0]) != self.nbodies:
+            raise ValueError(f"mpc: the observed hanger has {int(q.nbodies[0])} bodies, the model's parameter "
+                             f"set {self.nbodies}")
+        pl = self.plant
+        a = np.full(q.n, float(damper_actions(self.d_passive, pl.d_min, pl.d_max)))
+        for i in range(q.n):
+            if self.replans_at(q, i):
+                plan, _ = self.best_plan(q, i, int(steps[i]), None)
+                a[i] = plan[0]
+        return a.astype(np.float32)

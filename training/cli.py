@@ -20,6 +20,7 @@ COMMANDS = {
     "evaluate": "terminal_entry.training.commands.evaluate",
     "benchmark": "terminal_entry.training.commands.benchmark",
     "train": "terminal_entry.training.commands.train",
+    "imitate": "terminal_entry.training.commands.imitate",
     "tune": "terminal_entry.training.commands.tune",
     "design": "terminal_entry.training.commands.design",
     "export": "terminal_entry.training.commands.export",

@@ -1,0 +1,20 @@
+# DAgger with the mpc expert (terminal-entry imitate; training/imitate.py),
+# keyed by the environment id like the Zoo files. Every key and its default:
+# training/imitate.py, DEFAULTS; docs/training.md, "Imitating mpc".
+TerminalEntry-v0:
+  distribution: envelope        # train on envelope/train, score on envelope/validation
+  expert: mpc                   # its carrier range: the distribution's (400 to 1200 kg on envelope)
+  iterations: 3                 # 0: the expert's own rollouts; then the policy's, relabelled
+  episodes: 25                  # new envelope/train entries per iteration (cycling through the 200)
+  beta: 0.0                     # iteration i >= 1: the expert plays a step with probability beta ** i
+  passive_weight: 0.25          # loss weight outside the planning window (the command has ~no effect there)
+  action: continuous            # the policy's head: continuous (MSE on the mean) or discrete:K (cross entropy)
+  net_arch: [64, 64]
+  log_std_init: -2.0            # only for a later RL fine-tuning
+  init_action: best-passive     # the continuous head starts at this constant damper (null: the network's own init)
+  epochs: 60
+  batch_size: 256
+  learning_rate: !!float 1e-3
+  weight_decay: 0.0
+  validation_episodes: 30       # the first 30 of envelope/validation
+  block: 4                      # entries per collection batch (the unit of parallel work)

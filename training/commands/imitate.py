@@ -1,0 +1,65 @@
+"""Imitate the mpc expert with DAgger (training/imitate.py).
+
+Settings come from a YAML file keyed by the environment id (default
+configs/imitate.yml); --iterations, --episodes and --validation-episodes
+override its keys. Iteration 0 rolls out the expert on DIST/train entries;
+each later iteration rolls out the policy fitted so far (a beta-mixture with
+the expert), every visited state labelled with the expert's action there (a
+fresh replan, MPC.label); the policy (an SB3 PPO MlpPolicy, continuous or
+discrete:K head) is refitted on all the data and scored on the first N
+entries of DIST/validation beside best-passive and the expert. The run goes
+to runs/imitate/TerminalEntry-v0_SEED/ (or --out DIR): config.yml,
+args.json, iter_K/, model.zip + vecnormalize.json (the last iteration),
+best/ (the best on validation; sb3:RUN/best/model.zip), iterations.csv /
+.json, validation/, dataset.npz, status.json. --workers K spreads the label
+generation and the evaluations over K processes; the numbers do not depend
+on K.
+
+Exit status: 0 done; 2 bad input (an unknown or bad config key, named in one
+line; an existing run folder); 1 a run that stopped; 130 interrupted.
+"""
+from __future__ import annotations
+
+from terminal_entry.envs.physics.params import ScenarioError
+
+from . import check_output_dir, int_option
+
+HELP = "imitate the mpc expert (DAgger): a policy fitted to its relabelled actions, scored on validation"
+
+
+def add_arguments(p) -> None:
+    p.add_argument("--config", metavar="FILE", help="YAML keyed by TerminalEntry-v0 (default: configs/imitate.yml)")
+    p.add_argument("--seed", default="0", metavar="S", help="random seed (default 0)")
+    p.add_argument("--out", metavar="DIR", help="run folder (default: runs/imitate/TerminalEntry-v0_SEED/)")
+    p.add_argument("--workers", default="1", metavar="K", help="worker processes for labels and evaluations (default 1)")
+    p.add_argument("--iterations", metavar="N", help="DAgger iterations (overrides the config's)")
+    p.add_argument("--episodes", metavar="N", help="training entries per iteration (overrides the config's)")
+    p.add_argument("--validation-episodes", metavar="N", help="validation entries (0: none; overrides the config's)")
+    p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
+
+
+def run(args) -> int:
+    from .. import imitate as I
+    seed = int_option("--seed", 0)(args.seed)
+    workers = int_option("--workers", 1)(args.workers)
+    over = {"iterations": int_option("--iterations", 1)(args.iterations) if args.iterations else None,
+            "episodes": int_option("--episodes", 1)(args.episodes) if args.episodes else None,
+            "validation_episodes": (int_option("--validation-episodes", 0)(args.validation_episodes)
+                                    if args.validation_episodes is not None else None)}
+    cfg = I.resolve_config(I.load_config(args.config), over)
+    if cfg["validation_episodes"]:
+        from ..evaluate import suite_entries
+        try:
+            suite_entries(cfg["validation_suite"], cfg["validation_episodes"])
+        except ScenarioError as e:
+            raise ScenarioError("config.validation_episodes", e.reason) from None
+    run_dir = check_output_dir(args.out if args.out else I.default_run_dir(seed), "--out")
+    if (run_dir / "status.json").is_file():
+        raise ScenarioError("--out", f"{str(run_dir)!r} already holds a run; choose another --out / --seed")
+    st = I.imitate(cfg, run_dir, seed=seed, workers=workers, progress=not args.quiet,
+                   config_file=str(args.config or I.DEFAULT_CONFIG))
+    best = st["best_validation_mean_return"]
+    print(f"imitate: {st['iterations_done']} iterations, best iteration {st['best_iteration']}"
+          + (f" (validation mean return {best:.4f})" if best is not None else "")
+          + f", policy {1e6 * st['policy_step_s']:.0f} us per step, {st['wall_time_s']:.0f} s; wrote {run_dir}")
+    return 0
