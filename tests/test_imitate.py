@@ -169,3 +169,32 @@ def test_bad_config_keys_are_refused(tmp_path, capsys, key, value, words):
 def test_an_existing_run_is_not_overwritten(tiny_run, capsys):
     rc = main(["imitate", "--config", str(tiny_run.parent / "imitate.yml"), "--out", str(tiny_run), "--quiet"])
     assert rc == 2 and "--out" in capsys.readouterr().err
+
+
+def test_train_init_from_starts_at_the_imitation_policy(tiny_run, tmp_path, capsys):
+    """terminal-entry train --init-from: the PPO run starts from the fitted
+    weights (with a zero learning rate it ends there) and its statistics."""
+    from terminal_entry.agents.model_files import read_policy
+    cfg = {"n_envs": 1, "n_timesteps": 64, "policy": "MlpPolicy", "normalize": True, "n_steps": 64,
+           "batch_size": 64, "n_epochs": 1, "learning_rate": 0.0,
+           "policy_kwargs": "dict(net_arch=dict(pi=[64, 64], vf=[64, 64]))"}
+    conf = tmp_path / "ppo.yml"
+    conf.write_text(yaml.safe_dump({"TerminalEntry-v0": cfg}))
+    out = tmp_path / "ft"
+    bc = tiny_run / "model.zip"
+    assert main(["train", "--algo", "ppo", "--config", str(conf), "--init-from", str(bc), "--out", str(out),
+                 "--distribution", "envelope", "--eval-freq", "0", "--checkpoint-freq", "0",
+                 "--no-progress-bar"]) == 0
+    assert json.loads((out / "args.json").read_text())["init_from"] == str(bc.resolve())
+    a, b = read_policy(bc).policy.state_dict(), read_policy(out / "model.zip").policy.state_dict()
+    assert all(np.array_equal(a[k].numpy(), b[k].numpy()) for k in a)
+    stats = json.loads((out / "vecnormalize.json").read_text())
+    bc_stats = json.loads((tiny_run / "vecnormalize.json").read_text())
+    assert stats["obs_count"] == bc_stats["obs_count"] + 65     # continued from the fit's: + the reset and 64 steps
+    cfg["policy_kwargs"] = "dict(net_arch=dict(pi=[32], vf=[32]))"
+    conf.write_text(yaml.safe_dump({"TerminalEntry-v0": cfg}))
+    capsys.readouterr()
+    rc = main(["train", "--algo", "ppo", "--config", str(conf), "--init-from", str(bc), "--out", str(tmp_path / "x")])
+    err = capsys.readouterr().err.strip()
+    assert rc == 2 and "--init-from" in err and "net_arch" in err and len(err.splitlines()) == 1
+    assert not (tmp_path / "x").exists()

@@ -654,6 +654,62 @@ def set_initial_action(model, action: float) -> None:
         pol.actor_target.load_state_dict(pol.actor.state_dict())
 
 
+def _arch(net_arch):
+    """SB3's net_arch in one form, {"pi": [...], "vf": [...]} (the default 64x64)."""
+    if net_arch is None:
+        net_arch = [64, 64]
+    if isinstance(net_arch, dict):
+        return {"pi": list(net_arch.get("pi", [])), "vf": list(net_arch.get("vf", []))}
+    return {"pi": list(net_arch), "vf": list(net_arch)}
+
+
+def init_model_files(path, normalize: bool, policy_kwargs: Mapping | None = None):
+    """``--init-from``: the policy (read without unpickling) and statistics of
+    the model ``path`` (e.g. ``terminal-entry imitate``'s), checked for a run
+    whose config does or does not normalize; ScenarioError otherwise."""
+    from terminal_entry.agents.model_files import read_policy, read_statistics
+    from terminal_entry.agents.policy import _normalization_path
+    path = Path(path)
+    if not path.is_file():
+        raise ScenarioError("--init-from", f"{str(path)!r}: no such model file")
+    try:
+        pol = read_policy(path)
+        norm = _normalization_path(path)
+        stats = read_statistics(norm) if norm is not None else None
+    except (ValueError, OSError) as e:
+        raise ScenarioError("--init-from", f"{str(path)!r}: {e}") from None
+    if pol.algorithm != "PPO" and pol.algorithm != "A2C":
+        raise ScenarioError("--init-from", f"{str(path)!r} is a {pol.algorithm} policy; ppo and a2c start from it")
+    if policy_kwargs is not None:
+        want = _arch(policy_kwargs.get("net_arch"))
+        have = _arch(getattr(pol.policy, "net_arch", None))
+        if want != have:
+            raise ScenarioError("--init-from", f"{str(path)!r} has the network {have}, the config's policy_kwargs "
+                                               f"{want}; give a config with the same net_arch")
+    if stats is not None and stats.norm_obs and not normalize:
+        raise ScenarioError("--init-from", f"{str(path)!r} was fitted on normalized observations "
+                                           f"({norm.name}); the config must set normalize: true")
+    return pol, stats
+
+
+def init_from_model(model, env, path) -> None:
+    """Start ``model`` from the weights of the model ``path`` (actor, critic,
+    log std; the config's network must have the same shape) and its
+    observation statistics (so the policy sees what it was fitted on)."""
+    vecnorm = _vecnormalize_of(env)
+    pol, stats = init_model_files(path, vecnorm is not None)
+    try:
+        model.policy.load_state_dict(pol.policy.state_dict())
+    except RuntimeError as e:
+        first = str(e).splitlines()[0] if str(e) else ""
+        raise ScenarioError("--init-from", f"its network does not fit the config's policy_kwargs "
+                                           f"({first[:160]})") from None
+    if vecnorm is not None and stats is not None:
+        vecnorm.obs_rms.mean = stats.mean.copy()
+        vecnorm.obs_rms.var = stats.var.copy()
+        vecnorm.obs_rms.count = float(stats.extra.get("obs_count", 1e4))
+
+
 def eval_suite_of(env_kwargs: Mapping | None) -> str:
     """The validation suite of a run: that of the distribution it trains on
     (``envelope/validation`` for ``distribution="envelope"``), so that a run
@@ -730,6 +786,8 @@ def train_run(run_dir, resume: bool = False, total_timesteps: int | None = None,
                     tensorboard_log=tb, verbose=verbose, **algorithm_kwargs(algo, cfg))
         if args.get("init_action"):
             set_initial_action(model, args["init_action"]["action"])
+        if args.get("init_from"):
+            init_from_model(model, env, args["init_from"])
     cb = RunCallback(run_dir, args["eval_freq"], args.get("eval_episodes"), args["checkpoint_freq"],
                      env_kwargs=env_kwargs, state=state["callback"] if state else None, on_eval=on_eval,
                      eval_suite=args.get("eval_suite", "validation"),
@@ -811,7 +869,8 @@ def retrain_model(model_dir, run_dir, progress_bar: bool = False) -> Path:
     run_dir = Path(run_dir)
     if is_run(run_dir):
         shutil.rmtree(run_dir)
-    extra = {k: args[k] for k in ("init_action", "reward_baseline", "config_file", "exported") if k in args}
+    extra = {k: args[k] for k in ("init_action", "init_from", "reward_baseline", "config_file", "exported")
+             if k in args}
     prepare_run(args["algo"], cfg, run_dir, int(args["seed"]), int(args["eval_freq"]), args.get("eval_episodes"),
                 int(args["checkpoint_freq"]), env_kwargs=args.get("env_kwargs"), extra=extra)
     train_run(run_dir, progress_bar=progress_bar)

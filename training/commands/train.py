@@ -47,6 +47,9 @@ def add_arguments(p) -> None:
     p.add_argument("--checkpoint-freq", metavar="N", help="timesteps between checkpoints (default 20000; 0: none)")
     p.add_argument("--init-action", metavar="SPEC", help="start the policy at a constant damper: best-passive "
                                                           "or passive:COEFFICIENT (default: the network's own init)")
+    p.add_argument("--init-from", metavar="MODEL.zip",
+                   help="start from this model's weights and observation statistics (e.g. terminal-entry "
+                        "imitate's model.zip; ppo / a2c, the config's network shape)")
     p.add_argument("--reward-baseline", metavar="SPEC",
                    help="train on the reward minus a constant damper's on the same scenario (best-passive or "
                         "passive:COEFFICIENT; a control variate, training.baseline_reward; evaluations unchanged)")
@@ -73,7 +76,7 @@ def run(args) -> int:
         if args.algo is not None and args.algo.lower() != targs["algo"]:
             raise ScenarioError("--algo", f"the run in {str(run_dir)!r} is {targs['algo']}, not {args.algo}")
         for opt in ("config", "n_envs", "out", "eval_freq", "eval_episodes", "checkpoint_freq", "init_action",
-                    "reward_baseline", "distribution", "action"):
+                    "init_from", "reward_baseline", "distribution", "action"):
             if getattr(args, opt) is not None:
                 raise ScenarioError("--" + opt.replace("_", "-"), "cannot change with --resume "
                                     "(the run's own settings are used)")
@@ -118,10 +121,20 @@ def run(args) -> int:
             raise ScenarioError("--out", f"{str(run_dir)!r} already holds a run; continue it with "
                                          "--resume, or choose another --out / --seed")
         init = T.damper_action(args.init_action)
+        init_from = None
+        if args.init_from is not None:
+            if algo not in ("ppo", "a2c"):
+                raise ScenarioError("--init-from", f"starts an on-policy actor-critic; not for {algo}")
+            if init:
+                raise ScenarioError("--init-from", "give --init-action or --init-from, not both")
+            T.init_model_files(args.init_from, T.normalize_kwargs(cfg.get("normalize")) is not None,
+                               T._eval_policy_kwargs(cfg.get("policy_kwargs", {})))
+            init_from = str(Path(args.init_from).resolve())
         baseline = T.damper_action(args.reward_baseline, option="--reward-baseline")
         T.prepare_run(algo, cfg, run_dir, seed, eval_freq, eval_episodes, ckpt_freq, env_kwargs=env_kwargs,
                       extra={"config_file": str(args.config or T.default_config_path(algo)),
                              **({"init_action": init} if init else {}),
+                             **({"init_from": init_from} if init_from else {}),
                              **({"reward_baseline": baseline} if baseline else {})})
         resume = False
         timesteps = None
