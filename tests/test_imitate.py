@@ -107,7 +107,7 @@ def test_tiny_run_writes_a_policy_the_agent_spec_loads(tiny_run):
 
 def _fit(tiny_run, seed, epochs=8, **over):
     data = np.load(tiny_run / "dataset.npz")
-    cfg = I.resolve_config({"epochs": epochs, "batch_size": 32, **over})
+    cfg = I.resolve_config({"epochs": epochs, "batch_size": 32, "action": "continuous", **over})
     stats = I.statistics_of(data["obs"])
     model = I.new_model(cfg, seed)
     losses = I.fit(model, data["obs"], data["label"], I.sample_weights(data["window"], cfg["passive_weight"]),
@@ -118,18 +118,18 @@ def _fit(tiny_run, seed, epochs=8, **over):
 def test_fit_reduces_the_training_loss(tiny_run):
     _, losses = _fit(tiny_run, 0, epochs=40, init_action=None)     # from the network's own init
     assert losses[-1] < 0.5 * losses[0] and losses[-1] == min(losses[-5:])
-    _, losses = _fit(tiny_run, 0, epochs=40)                       # from best-passive: closer already
+    _, losses = _fit(tiny_run, 0, epochs=40, init_action="best-passive")    # from best-passive: closer already
     assert losses[-1] < 0.97 * losses[0] and losses[0] < 0.5 * _fit(tiny_run, 0, 1, init_action=None)[1][0]
 
 
 def test_discrete_head_fits_levels(tiny_run):
-    data = np.load(tiny_run / "dataset.npz")
-    cfg = I.resolve_config({"epochs": 30, "batch_size": 32, "action": "discrete:6", "init_action": None})
-    stats = I.statistics_of(data["obs"])
-    model = I.new_model(cfg, 0)
-    losses = I.fit(model, data["obs"], data["label"], I.sample_weights(data["window"], 0.25), stats, cfg, 0)
-    assert losses[-1] < 0.7 * losses[0]
+    _, losses = _fit(tiny_run, 0, epochs=30, action="discrete:16")
+    assert losses[-1] < 0.5 * losses[0]
     assert I.targets(np.array([-1.0, 1.0, 0.2, 0.7]), "discrete:6").tolist() == [0, 5, 3, 4]
+    # discrete:16 holds mpc's six constant levels exactly and best-passive's 0.728 within 0.006
+    from terminal_entry.envs.core import action_levels
+    lv = action_levels("discrete:16")
+    assert all(np.isclose(lv[I.targets(np.array([a]), "discrete:16")[0]], a) for a in np.linspace(-1, 1, 6))
 
 
 def test_fit_is_deterministic_under_a_seed(tiny_run):
@@ -157,6 +157,7 @@ def test_collection_does_not_depend_on_workers_or_blocks():
     ("validation_suite", "envelope", "config.validation_suite: envelope is held out"),
     ("net_arch", [64, "x"], "config.net_arch:"),
     ("init_action", "skyhook", "config.init_action: expected best-passive or passive:COEFFICIENT"),
+    ("init_action", "best-passive", "config.init_action: starts a continuous head"),
 ])
 def test_bad_config_keys_are_refused(tmp_path, capsys, key, value, words):
     out = tmp_path / "run"
@@ -183,7 +184,7 @@ def test_train_init_from_starts_at_the_imitation_policy(tiny_run, tmp_path, caps
     out = tmp_path / "ft"
     bc = tiny_run / "model.zip"
     assert main(["train", "--algo", "ppo", "--config", str(conf), "--init-from", str(bc), "--out", str(out),
-                 "--distribution", "envelope", "--eval-freq", "0", "--checkpoint-freq", "0",
+                 "--distribution", "envelope", "--action", "discrete:16", "--eval-freq", "0", "--checkpoint-freq", "0",
                  "--no-progress-bar"]) == 0
     assert json.loads((out / "args.json").read_text())["init_from"] == str(bc.resolve())
     a, b = read_policy(bc).policy.state_dict(), read_policy(out / "model.zip").policy.state_dict()
@@ -198,3 +199,6 @@ def test_train_init_from_starts_at_the_imitation_policy(tiny_run, tmp_path, caps
     err = capsys.readouterr().err.strip()
     assert rc == 2 and "--init-from" in err and "net_arch" in err and len(err.splitlines()) == 1
     assert not (tmp_path / "x").exists()
+    rc = main(["train", "--algo", "ppo", "--init-from", str(bc), "--out", str(tmp_path / "y")])   # a Box run
+    err = capsys.readouterr().err.strip()
+    assert rc == 2 and "--action discrete:16" in err and not (tmp_path / "y").exists()

@@ -71,10 +71,10 @@ DEFAULTS = {
     "train_suite": None,          # default DIST/train; or a suite file
     "beta": 0.0,                  # iteration i >= 1 plays the expert with probability beta ** i per step
     "passive_weight": 0.25,       # loss weight of states outside the planning window
-    "action": "continuous",       # policy head: continuous (MSE) or discrete:K (cross entropy)
+    "action": "discrete:16",      # policy head: discrete:K (cross entropy) or continuous (MSE); see docs
     "net_arch": [64, 64],
     "log_std_init": -2.0,         # the Gaussian's std for a later RL fine-tuning (deterministic acting ignores it)
-    "init_action": "best-passive",  # continuous head: start the fit at this constant damper (train.set_initial_action); null: none
+    "init_action": None,          # continuous head: start its mean at this damper (best-passive); None: SB3's init
     "epochs": 60,
     "batch_size": 256,
     "learning_rate": 1e-3,
@@ -152,13 +152,13 @@ def resolve_config(config: Mapping, overrides: Mapping | None = None) -> dict:
             raise ScenarioError(f"config.{k}", f"{cfg[k]} is held out: never trained or selected on")
     if cfg["init_action"] is not None:
         from .train import damper_action
-        if cfg["action"] != "continuous":
-            raise ScenarioError("config.init_action", f"starts a continuous head at a coefficient; not for "
-                                                      f"action {cfg['action']} (set it to null)")
         try:
             damper_action(cfg["init_action"], option="config.init_action")
         except ScenarioError as e:
             raise ScenarioError("config.init_action", e.reason) from None
+        if cfg["action"] != "continuous":
+            raise ScenarioError("config.init_action", f"starts a continuous head at a coefficient; not for "
+                                                      f"action {cfg['action']} (set it to null)")
     cfg["expert"] = expert_spec(cfg["expert"], d)
     return cfg
 

@@ -663,7 +663,7 @@ def _arch(net_arch):
     return {"pi": list(net_arch), "vf": list(net_arch)}
 
 
-def init_model_files(path, normalize: bool, policy_kwargs: Mapping | None = None):
+def init_model_files(path, normalize: bool, policy_kwargs: Mapping | None = None, action: str | None = None):
     """``--init-from``: the policy (read without unpickling) and statistics of
     the model ``path`` (e.g. ``terminal-entry imitate``'s), checked for a run
     whose config does or does not normalize; ScenarioError otherwise."""
@@ -680,6 +680,11 @@ def init_model_files(path, normalize: bool, policy_kwargs: Mapping | None = None
         raise ScenarioError("--init-from", f"{str(path)!r}: {e}") from None
     if pol.algorithm != "PPO" and pol.algorithm != "A2C":
         raise ScenarioError("--init-from", f"{str(path)!r} is a {pol.algorithm} policy; ppo and a2c start from it")
+    n = getattr(pol.action_space, "n", None)
+    have_action = "continuous" if n is None else f"discrete:{int(n)}"
+    if action is not None and (action or "continuous") != have_action:
+        raise ScenarioError("--init-from", f"{str(path)!r} acts on {have_action}; train it with --action "
+                                           f"{have_action}")
     if policy_kwargs is not None:
         want = _arch(policy_kwargs.get("net_arch"))
         have = _arch(getattr(pol.policy, "net_arch", None))

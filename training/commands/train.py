@@ -128,7 +128,7 @@ def run(args) -> int:
             if init:
                 raise ScenarioError("--init-from", "give --init-action or --init-from, not both")
             T.init_model_files(args.init_from, T.normalize_kwargs(cfg.get("normalize")) is not None,
-                               T._eval_policy_kwargs(cfg.get("policy_kwargs", {})))
+                               T._eval_policy_kwargs(cfg.get("policy_kwargs", {})), env_kwargs.get("action", "continuous"))
             init_from = str(Path(args.init_from).resolve())
         baseline = T.damper_action(args.reward_baseline, option="--reward-baseline")
         T.prepare_run(algo, cfg, run_dir, seed, eval_freq, eval_episodes, ckpt_freq, env_kwargs=env_kwargs,
