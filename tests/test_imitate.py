@@ -195,7 +195,8 @@ def test_train_init_from_starts_at_the_imitation_policy(tiny_run, tmp_path, caps
     cfg["policy_kwargs"] = "dict(net_arch=dict(pi=[32], vf=[32]))"
     conf.write_text(yaml.safe_dump({"TerminalEntry-v0": cfg}))
     capsys.readouterr()
-    rc = main(["train", "--algo", "ppo", "--config", str(conf), "--init-from", str(bc), "--out", str(tmp_path / "x")])
+    rc = main(["train", "--algo", "ppo", "--config", str(conf), "--init-from", str(bc), "--action", "discrete:16",
+               "--out", str(tmp_path / "x")])
     err = capsys.readouterr().err.strip()
     assert rc == 2 and "--init-from" in err and "net_arch" in err and len(err.splitlines()) == 1
     assert not (tmp_path / "x").exists()
