@@ -79,6 +79,23 @@ def main(argv=None) -> int:
         for _ in range(2000):
             I._head(pol, x)
         fwd = (time.perf_counter() - t0) / 2000
+    # the same network in NumPy (SB3's MlpPolicy: Linear + Tanh layers, then the head): what a
+    # terminal's controller would run, without torch's per-call overhead
+    layers = [(m.weight.detach().numpy().astype(np.float64), m.bias.detach().numpy().astype(np.float64))
+              for m in pol.mlp_extractor.policy_net if isinstance(m, th.nn.Linear)]
+    head = (pol.action_net.weight.detach().numpy().astype(np.float64), pol.action_net.bias.detach().numpy())
+    xn = np.asarray(x.numpy()[0], dtype=np.float64)
+
+    def forward(v):
+        for w, b in layers:
+            v = np.tanh(w @ v + b)
+        return head[0] @ v + head[1]
+    with th.no_grad():
+        assert np.allclose(forward(xn), I._head(pol, x).numpy()[0], atol=1e-5)
+    t0 = time.perf_counter()
+    for _ in range(5000):
+        forward(xn)
+    fwd_np = (time.perf_counter() - t0) / 5000
     from terminal_entry.training.evaluate import suite_entries
     entries = suite_entries(cfg["validation_suite"], a.cost_entries)
     venv = make_vector_env(1)
@@ -90,7 +107,7 @@ def main(argv=None) -> int:
         wall += time.perf_counter() - t0
         steps += r[0]["episode_length"]
     print(f"  cost per control step: policy {1e6 * step_s:.0f} us (SB3Agent.predict, one observation; forward pass "
-          f"{1e6 * fwd:.0f} us); expert {1e3 * wall / steps:.1f} ms ({steps} steps of {len(entries)} validation entries"
+          f"{1e6 * fwd:.0f} us in torch, {1e6 * fwd_np:.1f} us in NumPy); expert {1e3 * wall / steps:.1f} ms ({steps} steps of {len(entries)} validation entries"
           f", {1e3 * mpc.stats['plan_seconds'] / max(1, mpc.stats['replans']):.1f} ms per replan); "
           f"ratio {wall / steps / step_s:.0f}x")
 
