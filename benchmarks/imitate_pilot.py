@@ -121,8 +121,9 @@ def main(argv=None) -> int:
                 c = I.resolve_config({**cfg, **{kk: _value(v) for kk, v in over.items()}})
                 stats = I.statistics_of(data["obs"])
                 model = I.new_model(c, a.seed)
-                losses = I.fit(model, data["obs"], data["label"], I.sample_weights(data["window"], c["passive_weight"]),
-                               stats, c, a.seed)
+                eps = I.episode_ids(data["entry"], data["iteration"]) if c["episode_balance"] else None
+                losses = I.fit(model, data["obs"], data["label"],
+                               I.sample_weights(data["window"], c["passive_weight"], eps), stats, c, a.seed)
                 path = I.save_policy(Path(tmp) / f"refit_{k}", model, stats)
                 pr = ev.run(f"sb3:{path}", val, env_kwargs={})
                 rep = I.validation_report(pr, bp, ex)

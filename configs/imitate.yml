@@ -8,6 +8,7 @@ TerminalEntry-v0:
   episodes: 25                  # new envelope/train entries per iteration (cycling through the 200)
   beta: 0.0                     # iteration i >= 1: the expert plays a step with probability beta ** i
   passive_weight: 0.25          # loss weight outside the planning window (the command has ~no effect there)
+  episode_balance: false        # true: every episode weighs the same (else every window step)
   action: discrete:16           # the policy's head: discrete:K (cross entropy; 16 holds mpc's six levels and best-passive) or continuous (MSE)
   net_arch: [64, 64]
   log_std_init: -2.0            # only for a later RL fine-tuning

@@ -132,6 +132,15 @@ def test_discrete_head_fits_levels(tiny_run):
     assert all(np.isclose(lv[I.targets(np.array([a]), "discrete:16")[0]], a) for a in np.linspace(-1, 1, 6))
 
 
+def test_episode_balance_weighs_every_episode_the_same():
+    window = np.array([1, 1, 1, 1, 0, 1, 0], dtype=bool)
+    eps = np.array([0, 0, 0, 0, 0, 7, 7])
+    w = I.sample_weights(window, 0.5, eps)
+    assert np.isclose(w[:4].sum(), w[5]) and np.isclose(w[window].mean(), 1.0)
+    assert np.isclose(w[4], 0.5 * w[0]) and np.isclose(w[6], 0.5 * w[5])
+    assert I.sample_weights(window, 0.5).tolist() == [1, 1, 1, 1, 0.5, 1, 0.5]
+
+
 def test_fit_is_deterministic_under_a_seed(tiny_run):
     (m1, l1), (m2, l2), (m3, l3) = _fit(tiny_run, 5), _fit(tiny_run, 5), _fit(tiny_run, 6)
     assert l1 == l2 and l1 != l3
@@ -158,6 +167,7 @@ def test_collection_does_not_depend_on_workers_or_blocks():
     ("net_arch", [64, "x"], "config.net_arch:"),
     ("init_action", "skyhook", "config.init_action: expected best-passive or passive:COEFFICIENT"),
     ("init_action", "best-passive", "config.init_action: starts a continuous head"),
+    ("episode_balance", "yes", "config.episode_balance: expected true or false"),
 ])
 def test_bad_config_keys_are_refused(tmp_path, capsys, key, value, words):
     out = tmp_path / "run"

@@ -71,6 +71,7 @@ DEFAULTS = {
     "train_suite": None,          # default DIST/train; or a suite file
     "beta": 0.0,                  # iteration i >= 1 plays the expert with probability beta ** i per step
     "passive_weight": 0.25,       # loss weight of states outside the planning window
+    "episode_balance": False,     # every episode weighs the same (else every window step)
     "action": "discrete:16",      # policy head: discrete:K (cross entropy) or continuous (MSE); see docs
     "net_arch": [64, 64],
     "log_std_init": -2.0,         # the Gaussian's std for a later RL fine-tuning (deterministic acting ignores it)
@@ -129,6 +130,8 @@ def resolve_config(config: Mapping, overrides: Mapping | None = None) -> dict:
     cfg["validation_episodes"] = _number("validation_episodes", cfg["validation_episodes"], 0, integer=True)
     cfg["beta"] = _number("beta", cfg["beta"], 0.0, 1.0)
     cfg["passive_weight"] = _number("passive_weight", cfg["passive_weight"], 0.0)
+    if not isinstance(cfg["episode_balance"], bool):
+        raise ScenarioError("config.episode_balance", f"expected true or false, got {cfg['episode_balance']!r}")
     cfg["learning_rate"] = _number("learning_rate", cfg["learning_rate"], 1e-8, 1.0)
     cfg["weight_decay"] = _number("weight_decay", cfg["weight_decay"], 0.0)
     cfg["log_std_init"] = _number("log_std_init", cfg["log_std_init"], -20.0, 2.0)
@@ -387,8 +390,23 @@ def save_policy(folder: Path, model, stats) -> Path:
     return folder / "model.zip"
 
 
-def sample_weights(window: np.ndarray, passive_weight: float) -> np.ndarray:
-    return np.where(window, 1.0, float(passive_weight)).astype(np.float32)
+def sample_weights(window: np.ndarray, passive_weight: float, episodes: np.ndarray | None = None) -> np.ndarray:
+    """Loss weights: 1 in the planning window, ``passive_weight`` outside.
+    ``episodes`` (an episode id per sample): each episode's samples scaled so
+    that every episode weighs the same in all (the mean window weight stays
+    1): a slow entry has five times the window steps of a fast one, where a
+    wrong command costs the most."""
+    window = np.asarray(window, dtype=bool)
+    w = np.where(window, 1.0, float(passive_weight))
+    if episodes is not None:
+        _, inv = np.unique(np.asarray(episodes), return_inverse=True)
+        per = np.bincount(inv, weights=window.astype(np.float64))
+        w = w / np.maximum(per[inv], 1.0) * (window.sum() / max(1, int((per > 0).sum())))
+    return w.astype(np.float32)
+
+
+def episode_ids(entry: np.ndarray, iteration: np.ndarray) -> np.ndarray:
+    return np.asarray(iteration, dtype=np.int64) * 1_000_000 + np.asarray(entry, dtype=np.int64)
 
 
 # --------------------------------------------------------------------------
@@ -501,7 +519,9 @@ def imitate(cfg: Mapping, run_dir, seed: int = 0, workers: int = 1, progress: bo
             t_fit = time.perf_counter()
             stats = statistics_of(obs)
             model = new_model(cfg, seed)
-            losses = fit(model, obs, labels, sample_weights(window, cfg["passive_weight"]), stats, cfg, seed)
+            eps = episode_ids(np.concatenate(data["entry"]), np.concatenate(data["iteration"])) \
+                if cfg["episode_balance"] else None
+            losses = fit(model, obs, labels, sample_weights(window, cfg["passive_weight"], eps), stats, cfg, seed)
             fit_s = time.perf_counter() - t_fit
             policy_path = str(save_policy(run_dir / f"iter_{it}", model, stats))
             row = {"iteration": it, "beta": beta, "episodes": len(idx), "samples": len(obs),
