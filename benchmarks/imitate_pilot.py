@@ -9,7 +9,7 @@ training/stats.py) and the share of the expert's gain; the wall time per
 control step of the best policy (the project's SB3Agent on one observation,
 and its bare forward pass) against the expert's (mpc on the first
 ``--cost-entries`` validation entries, in this process); and for each
-``--refit KEY=VALUE[,KEY=VALUE]`` a policy fitted with those settings on the
+``--refit KEY=VALUE[;KEY=VALUE]`` a policy fitted with those settings on the
 run's own aggregated data set and scored on the same validation entries (an
 offline comparison of fit choices on one data set: it does not re-run
 DAgger, so its policy's states were not relabelled)."""
@@ -34,7 +34,7 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("run")
     ap.add_argument("--cost-entries", type=int, default=3)
-    ap.add_argument("--refit", action="append", default=[], metavar="KEY=VALUE[,KEY=VALUE]")
+    ap.add_argument("--refit", action="append", default=[], metavar="KEY=VALUE[;KEY=VALUE]")
     ap.add_argument("--seed", type=int, default=0)
     a = ap.parse_args(argv)
     import torch as th
@@ -117,7 +117,7 @@ def main(argv=None) -> int:
         val = suite_entries(cfg["validation_suite"], n)
         with Evaluator(1, progress=False) as ev, tempfile.TemporaryDirectory() as tmp:
             for k, spec in enumerate(a.refit):
-                over = dict(p.split("=", 1) for p in spec.split(","))
+                over = dict(p.split("=", 1) for p in spec.split(";"))
                 c = I.resolve_config({**cfg, **{kk: _value(v) for kk, v in over.items()}})
                 stats = I.statistics_of(data["obs"])
                 model = I.new_model(c, a.seed)
