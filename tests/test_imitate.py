@@ -213,3 +213,27 @@ def test_train_init_from_starts_at_the_imitation_policy(tiny_run, tmp_path, caps
     rc = main(["train", "--algo", "ppo", "--init-from", str(bc), "--out", str(tmp_path / "y")])   # a Box run
     err = capsys.readouterr().err.strip()
     assert rc == 2 and "--action discrete:16" in err and not (tmp_path / "y").exists()
+
+
+def test_resume_goes_on_as_a_run_planned_that_long(tiny_run, tmp_path, capsys):
+    import shutil
+    from terminal_entry.agents.model_files import read_policy
+    run = tmp_path / "resumed"
+    shutil.copytree(tiny_run, run)
+    assert main(["imitate", "--resume", str(run), "--iterations", "2", "--quiet"]) == 0
+    whole = tmp_path / "whole"
+    conf = yaml.safe_load((tiny_run.parent / "imitate.yml").read_text())
+    conf["TerminalEntry-v0"]["iterations"] = 2
+    (tmp_path / "two.yml").write_text(yaml.safe_dump(conf))
+    assert main(["imitate", "--config", str(tmp_path / "two.yml"), "--out", str(whole), "--seed", "3",
+                 "--quiet"]) == 0
+    a = read_policy(run / "iter_1" / "model.zip").policy.state_dict()
+    b = read_policy(whole / "iter_1" / "model.zip").policy.state_dict()
+    assert all(np.array_equal(a[k].numpy(), b[k].numpy()) for k in a)
+    ra, rb = (json.loads((p / "iterations.json").read_text()) for p in (run, whole))
+    assert [r["val_mean_return"] for r in ra] == [r["val_mean_return"] for r in rb] and len(ra) == 2
+    capsys.readouterr()
+    assert main(["imitate", "--resume", str(run), "--iterations", "2"]) == 2
+    assert "--iterations" in capsys.readouterr().err
+    assert main(["imitate", "--resume", str(run), "--iterations", "3", "--episodes", "4"]) == 2
+    assert "--episodes: cannot change with --resume" in capsys.readouterr().err

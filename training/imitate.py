@@ -47,6 +47,7 @@ as ``sb3:RUN/model.zip`` (``agents.model_files``: nothing unpickled).
 """
 from __future__ import annotations
 
+import io
 import json
 import math
 import sys
@@ -381,7 +382,6 @@ def fit(model, obs, labels, weights, stats, cfg: Mapping, seed: int) -> list[flo
 
 def save_policy(folder: Path, model, stats) -> Path:
     """``folder/model.zip`` (an SB3 PPO archive) and ``folder/vecnormalize.json``."""
-    import io
     folder = Path(folder)
     atomic_write_text(folder / "vecnormalize.json", stats.to_json())
     buf = io.BytesIO()
@@ -471,11 +471,28 @@ ITER_COLUMNS = ("iteration", "beta", "episodes", "samples", "window_samples", "e
                 "val_expert_gain_captured", "label_s", "fit_s", "wall_s")
 
 
+def read_run(run_dir) -> tuple[dict, dict]:
+    """(resolved config, args) of an imitate run folder; ScenarioError if it is not one."""
+    p = Path(run_dir)
+    try:
+        cfg = yaml.safe_load((p / "config.yml").read_text())[ENV_ID]
+        args = json.loads((p / "args.json").read_text())
+        json.loads((p / "iterations.json").read_text())
+        if args.get("method") != "dagger" or not (p / "dataset.npz").is_file():
+            raise ValueError
+    except (OSError, ValueError, KeyError, TypeError, yaml.YAMLError):
+        raise ScenarioError("--resume", f"{str(p)!r} is not an imitate run folder with a finished iteration") from None
+    return resolve_config(cfg), args
+
+
 def imitate(cfg: Mapping, run_dir, seed: int = 0, workers: int = 1, progress: bool = True,
-            config_file: str | None = None) -> dict:
-    """Run DAgger with the resolved settings ``cfg`` into ``run_dir``; returns the status."""
+            config_file: str | None = None, resume: bool = False) -> dict:
+    """Run DAgger with the resolved settings ``cfg`` into ``run_dir``; returns
+    the status. ``resume``: go on from the run's last finished iteration to
+    ``cfg["iterations"]`` (its data set, references and policy read back: the
+    same numbers as a run planned that long)."""
     import torch as th
-    from .evaluate import Evaluator, episodes_csv
+    from .evaluate import Evaluator, episodes_csv, read_episodes_csv
     run_dir = Path(run_dir)
     train = entries_of(cfg["train_suite"], "train_suite")
     val = entries_of(cfg["validation_suite"], "validation_suite")[:cfg["validation_episodes"]] \
@@ -484,8 +501,9 @@ def imitate(cfg: Mapping, run_dir, seed: int = 0, workers: int = 1, progress: bo
         raise ScenarioError("config.validation_episodes", f"{cfg['validation_suite']} has {len(val)} entries")
     run_dir.mkdir(parents=True, exist_ok=True)
     atomic_write_text(run_dir / "config.yml", yaml.safe_dump({ENV_ID: dict(cfg)}, sort_keys=False))
-    atomic_write_text(run_dir / "args.json", _json({"method": "dagger", "env_id": ENV_ID, "seed": int(seed),
-                                                    "workers": int(workers), "config_file": config_file}))
+    if not resume:
+        atomic_write_text(run_dir / "args.json", _json({"method": "dagger", "env_id": ENV_ID, "seed": int(seed),
+                                                        "workers": int(workers), "config_file": config_file}))
     th.set_num_threads(1)
     say = (lambda s: print(s, file=sys.stderr, flush=True)) if progress else (lambda s: None)
     t_run = time.perf_counter()
@@ -494,17 +512,27 @@ def imitate(cfg: Mapping, run_dir, seed: int = 0, workers: int = 1, progress: bo
     ev = Evaluator(workers, progress=False)
     pool = ev._executor() if workers > 1 else None
     refs = None
-    try:
+    policy_path = None
+    if resume:
+        rows = json.loads((run_dir / "iterations.json").read_text())
+        with np.load(run_dir / "dataset.npz") as d:
+            data = {k: [d[k]] for k in data}
+        scores = [r["val_mean_return"] if val else -r["loss_end"] for r in rows]
+        best_it = int(np.argmax(scores))
+        best = scores[best_it]
+        policy_path = str(run_dir / f"iter_{len(rows) - 1}" / "model.zip")
         if val:
+            refs = {name: read_episodes_csv(run_dir / "validation" / f"{name}.csv") for name in ("best-passive", "expert")}
+    try:
+        if val and refs is None:
             t0 = time.perf_counter()
             refs = {name: ev.run(spec, val, env_kwargs={}) for name, spec in
                     (("best-passive", "best-passive"), ("expert", cfg["expert"]))}
             for name, r in refs.items():
                 atomic_write_text(run_dir / "validation" / f"{name}.csv", episodes_csv(r))
             say(f"imitate: references on {len(val)} validation entries in {time.perf_counter() - t0:.0f} s")
-        policy_path = None
         n_train = len(train)
-        for it in range(cfg["iterations"]):
+        for it in range(len(rows), cfg["iterations"]):
             t_it = time.perf_counter()
             idx = [(it * cfg["episodes"] + j) % n_train for j in range(cfg["episodes"])]
             beta = 1.0 if it == 0 else float(cfg["beta"]) ** it
@@ -551,13 +579,14 @@ def imitate(cfg: Mapping, run_dir, seed: int = 0, workers: int = 1, progress: bo
                 f"{losses[-1]:.4f}" + (f", validation {row['val_mean_return']:.4f} ({row['val_vs_best_passive']:+.4f}"
                                        f" vs best-passive, {row['val_vs_expert']:+.4f} vs the expert)" if val else "")
                 + f", {row['wall_s']:.0f} s")
+            # the data set after every iteration: what --resume goes on from
+            buf = io.BytesIO()
+            np.savez_compressed(buf, **{k: np.concatenate(v) for k, v in data.items()})
+            atomic_write_bytes(run_dir / "dataset.npz", buf.getvalue())
             _status(run_dir, rows, best_it, finished=False, wall=time.perf_counter() - t_run)
     finally:
         ev.close()
     save_policy(run_dir, model, stats)
-    buf = __import__("io").BytesIO()
-    np.savez_compressed(buf, **{k: np.concatenate(v) for k, v in data.items()})
-    atomic_write_bytes(run_dir / "dataset.npz", buf.getvalue())
     step_s = per_step_seconds(run_dir / "model.zip")
     refs_summary = None
     if refs is not None:

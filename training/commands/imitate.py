@@ -35,13 +35,32 @@ def add_arguments(p) -> None:
     p.add_argument("--iterations", metavar="N", help="DAgger iterations (overrides the config's)")
     p.add_argument("--episodes", metavar="N", help="training entries per iteration (overrides the config's)")
     p.add_argument("--validation-episodes", metavar="N", help="validation entries (0: none; overrides the config's)")
+    p.add_argument("--resume", metavar="RUN_DIR", help="go on from this run's last finished iteration to "
+                                                       "--iterations (its own settings otherwise)")
     p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
 
 
 def run(args) -> int:
+    from pathlib import Path
     from .. import imitate as I
-    seed = int_option("--seed", 0)(args.seed)
     workers = int_option("--workers", 1)(args.workers)
+    if args.resume:
+        for opt in ("config", "out", "episodes", "validation_episodes"):
+            if getattr(args, opt) is not None:
+                raise ScenarioError("--" + opt.replace("_", "-"), "cannot change with --resume (the run's own "
+                                                                  "settings are used)")
+        run_dir = Path(args.resume)
+        cfg, targs = I.read_run(run_dir)
+        if args.seed != "0" and int_option("--seed", 0)(args.seed) != targs["seed"]:
+            raise ScenarioError("--seed", "cannot change with --resume (the run's own settings are used)")
+        done = len(__import__("json").loads((run_dir / "iterations.json").read_text()))
+        if args.iterations:
+            cfg["iterations"] = int_option("--iterations", 1)(args.iterations)
+        if cfg["iterations"] <= done:
+            raise ScenarioError("--iterations", f"the run has done {done} iterations; give a larger total")
+        st = I.imitate(cfg, run_dir, seed=int(targs["seed"]), workers=workers, progress=not args.quiet, resume=True)
+        return _report(st, run_dir)
+    seed = int_option("--seed", 0)(args.seed)
     over = {"iterations": int_option("--iterations", 1)(args.iterations) if args.iterations else None,
             "episodes": int_option("--episodes", 1)(args.episodes) if args.episodes else None,
             "validation_episodes": (int_option("--validation-episodes", 0)(args.validation_episodes)
@@ -58,6 +77,10 @@ def run(args) -> int:
         raise ScenarioError("--out", f"{str(run_dir)!r} already holds a run; choose another --out / --seed")
     st = I.imitate(cfg, run_dir, seed=seed, workers=workers, progress=not args.quiet,
                    config_file=str(args.config or I.DEFAULT_CONFIG))
+    return _report(st, run_dir)
+
+
+def _report(st, run_dir) -> int:
     best = st["best_validation_mean_return"]
     print(f"imitate: {st['iterations_done']} iterations, best iteration {st['best_iteration']}"
           + (f" (validation mean return {best:.4f})" if best is not None else "")
