@@ -42,7 +42,8 @@ Run folder (default ``runs/imitate/TerminalEntry-v0_SEED/``): ``config.yml``
 (the best on validation), ``iterations.csv`` and ``iterations.json`` (per
 iteration: samples, loss, validation return, paired differences with 95 %
 intervals), ``validation/`` (per-episode rows of every validation run),
-``dataset.npz`` (the aggregated samples), ``status.json``. Every model loads
+``dataset.npz`` (the aggregated samples, after every iteration:
+``--resume`` goes on from it), ``status.json``. Every model loads
 as ``sb3:RUN/model.zip`` (``agents.model_files``: nothing unpickled).
 """
 from __future__ import annotations

@@ -13,7 +13,8 @@ args.json, iter_K/, model.zip + vecnormalize.json (the last iteration),
 best/ (the best on validation; sb3:RUN/best/model.zip), iterations.csv /
 .json, validation/, dataset.npz, status.json. --workers K spreads the label
 generation and the evaluations over K processes; the numbers do not depend
-on K.
+on K. --resume RUN_DIR --iterations N goes on from the run's last finished
+iteration to N (its own settings; the same numbers as a run planned that long).
 
 Exit status: 0 done; 2 bad input (an unknown or bad config key, named in one
 line; an existing run folder); 1 a run that stopped; 130 interrupted.
