@@ -62,6 +62,8 @@ import yaml
 from terminal_entry.envs.physics.params import ScenarioError
 from terminal_entry.envs.physics.run import atomic_write_bytes, atomic_write_text
 
+from .evaluate import _json_text
+
 ENV_ID = "TerminalEntry-v0"
 ROOT = Path(__file__).resolve().parents[1]
 DEFAULT_CONFIG = ROOT / "configs" / "imitate.yml"
@@ -452,20 +454,6 @@ def default_run_dir(seed: int, root="runs") -> Path:
     return Path(root) / "imitate" / f"{ENV_ID}_{seed}"
 
 
-def _json(obj) -> str:
-    def clean(o):
-        if isinstance(o, float) and not math.isfinite(o):
-            return None
-        if isinstance(o, dict):
-            return {k: clean(v) for k, v in o.items()}
-        if isinstance(o, (list, tuple)):
-            return [clean(v) for v in o]
-        if isinstance(o, np.generic):
-            return clean(o.item())
-        return o
-    return json.dumps(clean(obj), indent=2) + "\n"
-
-
 ITER_COLUMNS = ("iteration", "beta", "episodes", "samples", "window_samples", "expert_share", "rollout_mean_return",
                 "loss_start", "loss_end", "val_mean_return", "val_vs_best_passive", "val_vs_best_passive_low",
                 "val_vs_best_passive_high", "val_vs_expert", "val_vs_expert_low", "val_vs_expert_high",
@@ -503,7 +491,7 @@ def imitate(cfg: Mapping, run_dir, seed: int = 0, workers: int = 1, progress: bo
     run_dir.mkdir(parents=True, exist_ok=True)
     atomic_write_text(run_dir / "config.yml", yaml.safe_dump({ENV_ID: dict(cfg)}, sort_keys=False))
     if not resume:
-        atomic_write_text(run_dir / "args.json", _json({"method": "dagger", "env_id": ENV_ID, "seed": int(seed),
+        atomic_write_text(run_dir / "args.json", _json_text({"method": "dagger", "env_id": ENV_ID, "seed": int(seed),
                                                         "workers": int(workers), "config_file": config_file}))
     th.set_num_threads(1)
     say = (lambda s: print(s, file=sys.stderr, flush=True)) if progress else (lambda s: None)
@@ -600,14 +588,14 @@ def imitate(cfg: Mapping, run_dir, seed: int = 0, workers: int = 1, progress: bo
 def _write_iterations(run_dir: Path, rows) -> None:
     from .evaluate import csv_text
     atomic_write_text(run_dir / "iterations.csv", csv_text(rows, ITER_COLUMNS))
-    atomic_write_text(run_dir / "iterations.json", _json(rows))
+    atomic_write_text(run_dir / "iterations.json", _json_text(rows))
 
 
 def _status(run_dir: Path, rows, best_it, finished: bool, wall: float, **extra) -> dict:
     st = {"method": "dagger", "iterations_done": len(rows), "finished": finished, "best_iteration": best_it,
           "best_validation_mean_return": rows[best_it].get("val_mean_return") if best_it is not None else None,
           "wall_time_s": wall, **extra}
-    atomic_write_text(run_dir / "status.json", _json(st))
+    atomic_write_text(run_dir / "status.json", _json_text(st))
     return st
 
 
