@@ -274,16 +274,8 @@ class MPC(Controller):
         distribution's (a suite's: its entries' extremes), or the default
         distribution's when it draws none (replayed entries: the evaluator);
         the base's own carrier if nothing varies it."""
-        from terminal_entry.envs.scenarios import DEFAULT_DISTRIBUTION, carrier_key
-        kind, src = core._sampler if core._sampler is not None else (None, None)
-        r = None
-        if kind == "dist":
-            r = src.carrier_range(m0)
-        elif kind == "suite":
-            ck = carrier_key(core.base)
-            ms = [e[ck] for e in src if ck in e]
-            r = (min(ms), max(ms)) if ms and min(ms) < max(ms) else None
-        r = r or DEFAULT_DISTRIBUTION.carrier_range(m0)
+        from terminal_entry.envs.scenarios import DEFAULT_DISTRIBUTION
+        r = core.carrier_range() or DEFAULT_DISTRIBUTION.carrier_range(m0)
         return (float(r[0]), float(r[1])) if r is not None else (m0, m0 * (1 + 1e-9))
 
     def params(self):
@@ -345,7 +337,9 @@ class MPC(Controller):
     # -- candidates --------------------------------------------------------
     def candidates(self, H: int, tail: np.ndarray | None):
         """Candidate plans (B, H) in action units (module doc) and their prefix
-        tree for :func:`_plan_returns`: (A, PARENT, SLOT, START, SOFF, SNAP_STEP)."""
+        tree for :func:`_plan_returns`: (A, PARENT, SLOT, START, SOFF, SNAP_STEP).
+        Plan :attr:`passive_plan` (after the ``levels`` constants) holds
+        best-passive's coefficient."""
         s = self.settings
         plans, parent, start, keep = [], [], [], []       # keep[b]: steps plan b snapshots
 
@@ -359,7 +353,7 @@ class MPC(Controller):
         sw = [x for x in s["switches"] if x < H]
         levels = np.linspace(-1.0, 1.0, s["levels"])
         trunk = {float(a): add(np.full(H, a)) for a in levels}
-        self.passive_plan = add(np.full(H, float(damper_actions(self.d_passive, self.plant.d_min, self.plant.d_max))))
+        add(np.full(H, float(damper_actions(self.d_passive, self.plant.d_min, self.plant.d_max))))
         for a, b in ((-1.0, 1.0), (1.0, -1.0)):
             t = trunk[a]
             for s1 in sw:
@@ -386,6 +380,11 @@ class MPC(Controller):
         A = np.clip(np.stack(plans).astype(np.float32).astype(np.float64), -1.0, 1.0)
         return (A, np.array(parent, dtype=np.int64), slot, np.array(start, dtype=np.int64), soff,
                 np.array([k for ks in keep for k in ks], dtype=np.int64))
+
+    @property
+    def passive_plan(self) -> int:
+        """The index of best-passive's constant among :meth:`candidates`' plans."""
+        return self.settings["levels"]
 
     def best_plan(self, q, i: int, step: int, tail, mass: float | None = None):
         """The best candidate plan for row ``i`` at ``step`` and its model return."""
@@ -456,14 +455,17 @@ class MPC(Controller):
             return self.model_mass
         return self.mass_grid[int(np.argmin(err))]
 
-    def predict_actions(self, q, state):
-        pl = self.plant
-        if int(q.nbodies[0]) != self.nbodies:
+    def _passive_actions(self, q) -> np.ndarray:
+        """best-passive's action for every row of ``q`` (the command outside the
+        planning window), after checking the observed hanger is the model's."""
+        if q.n and int(q.nbodies[0]) != self.nbodies:
             raise ValueError(f"mpc: the observed hanger has {int(q.nbodies[0])} bodies, the model's parameter "
                              f"set {self.nbodies}")
-        a = np.full(q.n, float(damper_actions(self.d_passive, pl.d_min, pl.d_max)))
-        dt = self.core.control_dt
-        L = pl.trumpet_length
+        pl = self.plant
+        return np.full(q.n, float(damper_actions(self.d_passive, pl.d_min, pl.d_max)))
+
+    def predict_actions(self, q, state):
+        a = self._passive_actions(q)
         for i in range(q.n):
             pos = q.position[i]
             if pos < state[i, S_POS] - 1e-9:        # the sheave went back: a new episode (autoreset)
@@ -471,9 +473,8 @@ class MPC(Controller):
             state[i, S_POS] = pos
             k = int(state[i, S_STEP])
             k0 = int(state[i, S_PLAN0])
-            to_mouth = -pos * L / max(q.speed[i] * dt, 1e-12)    # control steps until the mouth
             mass = self.estimate(q, i, state) if self.auto else None
-            if pos < 1.0 and to_mouth <= self.settings["lead"] and (k0 < 0 or k - k0 >= self.settings["replan"]):
+            if self.replans_at(q, i) and (k0 < 0 or k - k0 >= self.settings["replan"]):
                 since = k - k0
                 tail = state[i, S_PLAN + since:] if 0 <= k0 and since < MAX_PLAN else None
                 plan, _ = self.best_plan(q, i, k, tail, mass)
@@ -489,13 +490,13 @@ class MPC(Controller):
         self.stats["control_steps"] += q.n
         return a, state
 
-    # -- labelling (imitation learning: training/imitate.py) ------------------
+    # -- the planning window; labelling (imitation learning: training/imitate.py)
     def replans_at(self, q, i: int) -> bool:
         """Whether row ``i`` of ``q`` lies in the window where this controller
         plans (from ``lead`` control steps before the mouth until the hinge);
         outside it the command is ``best-passive``'s, a replan would change nothing."""
         to_mouth = -q.position[i] * self.plant.trumpet_length / max(q.speed[i] * self.core.control_dt, 1e-12)
-        return bool(q.position[i] < 1.0 and to_mouth <= self.settings["lead"])
+        return bool(q.position[i] < 1.0 and to_mouth <= self.settings["lead"])     # to_mouth: control steps
 
     def label(self, observation, steps) -> np.ndarray:
         """The expert's action (n,) at each observed state, a fresh replan:
@@ -510,11 +511,7 @@ class MPC(Controller):
             raise ValueError("mpc: label needs a fixed model mass (mass=auto estimates it from the history)")
         q = self.view(np.asarray(observation, dtype=np.float32).reshape(-1, self.view.obs_dim))
         steps = np.broadcast_to(np.asarray(steps, dtype=np.int64), (q.n,))
-        if q.n and int(q.nbodies[0]) != self.nbodies:
-            raise ValueError(f"mpc: the observed hanger has {int(q.nbodies[0])} bodies, the model's parameter "
-                             f"set {self.nbodies}")
-        pl = self.plant
-        a = np.full(q.n, float(damper_actions(self.d_passive, pl.d_min, pl.d_max)))
+        a = self._passive_actions(q)
         for i in range(q.n):
             if self.replans_at(q, i):
                 plan, _ = self.best_plan(q, i, int(steps[i]), None)

@@ -523,6 +523,20 @@ class EnvCore:
             cache[dist] = sampler
         return sampler
 
+    def carrier_range(self) -> tuple[float, float] | None:
+        """(low, high) carrier mass [kg] the resets draw: the distribution's on
+        the base set, a suite's entries' extremes; None if they keep the base's
+        carrier (or the environment only replays given entries)."""
+        from .scenarios import carrier_key, value_at
+        if self._sampler is None:
+            return None
+        kind, src = self._sampler
+        ck = carrier_key(self.base)
+        if kind == "dist":
+            return src.carrier_range(float(value_at(self.base.data, ck)))
+        ms = [e[ck] for e in src if ck in e]
+        return (float(min(ms)), float(max(ms))) if ms and min(ms) < max(ms) else None
+
     def scenario(self, drawn: Mapping, options: Mapping | None) -> Scenario:
         """The episode's scenario: the base (or the drawn ``params`` set), the
         drawn overrides, then the reset options (dotted keys, set exactly).

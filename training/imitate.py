@@ -97,16 +97,8 @@ _POSITIVE_INTS = ("iterations", "episodes", "epochs", "batch_size", "block")
 def load_config(path=None, env_id: str = ENV_ID) -> dict:
     """The settings of ``env_id`` in the YAML file ``path`` (default
     ``configs/imitate.yml``), as written."""
-    path = Path(path) if path is not None else DEFAULT_CONFIG
-    if not path.is_file():
-        raise ScenarioError("--config", f"{str(path)!r}: no such file")
-    try:
-        data = yaml.safe_load(path.read_text())
-    except (OSError, UnicodeDecodeError, yaml.YAMLError) as e:
-        raise ScenarioError("--config", f"{str(path)!r} is not valid YAML ({type(e).__name__})") from None
-    if not isinstance(data, dict) or not isinstance(data.get(env_id), dict):
-        raise ScenarioError("--config", f"{str(path)!r} has no mapping for {env_id!r} (keyed by env id)")
-    return dict(data[env_id])
+    from .train import config_section
+    return config_section(path if path is not None else DEFAULT_CONFIG, env_id)
 
 
 def _number(key, v, lo=None, hi=None, integer=False):

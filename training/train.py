@@ -122,19 +122,25 @@ def default_config_path(algo: str) -> Path:
     return CONFIG_DIR / f"{algo}.yml"
 
 
-def load_config(algo: str, path=None, env_id: str = ENV_ID) -> dict:
-    """The hyperparameters of ``env_id`` in the zoo file ``path`` (default
-    ``configs/ALGO.yml``), as written (strings unevaluated)."""
-    path = Path(path) if path is not None else default_config_path(algo)
+def config_section(path, env_id: str = ENV_ID) -> dict:
+    """The mapping of ``env_id`` in the YAML file ``path`` (zoo format: keyed
+    by env id), as written; every failure a ScenarioError on ``--config``."""
+    path = Path(path)
     if not path.is_file():
         raise ScenarioError("--config", f"{str(path)!r}: no such file")
     try:
         data = yaml.safe_load(path.read_text())
-    except (OSError, yaml.YAMLError) as e:
+    except (OSError, UnicodeDecodeError, yaml.YAMLError) as e:
         raise ScenarioError("--config", f"{str(path)!r} is not valid YAML ({type(e).__name__})") from None
     if not isinstance(data, dict) or not isinstance(data.get(env_id), dict):
         raise ScenarioError("--config", f"{str(path)!r} has no mapping for {env_id!r} (zoo format: keyed by env id)")
     return dict(data[env_id])
+
+
+def load_config(algo: str, path=None, env_id: str = ENV_ID) -> dict:
+    """The hyperparameters of ``env_id`` in the zoo file ``path`` (default
+    ``configs/ALGO.yml``), as written (strings unevaluated)."""
+    return config_section(path if path is not None else default_config_path(algo), env_id)
 
 
 def _eval_policy_kwargs(text):
