@@ -67,10 +67,10 @@ class Plant:
     values, not the per-episode draw)."""
 
     mode: str = "full"                 # observation mode
-    d_min: float = 500.0               # damper range [N s/m]
-    d_max: float = 80000.0
-    d_nominal: float = 2200.0          # the scenario's passive coefficient (actuator start)
-    damper_lever: float = 4.5          # x_d [m]: damper force = d * x_d * dphi_T
+    d_min: float = 1125.0              # damper range [N s/m] (the reference set's)
+    d_max: float = 180000.0
+    d_nominal: float = 4950.0          # the scenario's passive coefficient (actuator start)
+    damper_lever: float = 3.0          # x_d [m]: damper force = d * x_d * dphi_T
     spring_moment: float = 182250.0    # c x_c^2 [N m/rad]: spring moment per rad of phi_T
     trumpet_inertia: float = 275.0     # I_T [kg m^2]
     sheave_distance: float = 0.35      # a [m]: sheave below the rope axis (y_S = a sin phi_1)

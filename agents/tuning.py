@@ -68,10 +68,10 @@ OUT_DIR = TUNED_PATH.parent
 # optimum is, so the law starts from best-passive's behaviour while deflecting)
 LAW_BOUNDS = {
     "balance": (("gain", 1e-2, 1e2, 1.0),                  # x the spring moment (1: Rakheja & Sankar)
-                ("d_off", 500.0, 80000.0, "best-passive")),  # N s/m; clipped to the damper range
+                ("d_off", 1125.0, 180000.0, "best-passive")),  # N s/m; clipped to the damper range
     "force-limit": (("force_limit", 1e2, 1e6, None),),       # N at the damper
     "skyhook": (("c_sky", 1e2, 1e7, 1e5),                   # N s/m: damper force per m/s of sheave swing
-                ("d_off", 500.0, 80000.0, "best-passive")),
+                ("d_off", 1125.0, 180000.0, "best-passive")),
 }
 _CLASSES = {"balance": BalanceLogic, "force-limit": ForceLimit, "skyhook": Skyhook}
 COMMAND = "python -m terminal_entry.agents.tuning --n-scenarios {n} --seed {seed}"

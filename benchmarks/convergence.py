@@ -2,7 +2,8 @@
 
 Each entry (the first ``--train`` entries of the ``train`` suite, then the four
 parameter sets as they are) is run under each damper program: constant
-coefficients of 500, 2200, 20 000 and 80 000 N s/m (the passive coefficient
+coefficients of 1125, 4950, 45 000 and 180 000 N s/m (the reference set's
+range and passive setting at its 3.0 m lever; the passive coefficient
 set to the same value, so the damper is constant from t = 0), and
 ``--random`` seeded random command sequences (piecewise constant over the
 whole action range, held 1 to 20 control steps) through the environment's
@@ -39,7 +40,7 @@ from terminal_entry.envs.physics.contact import compliant_sample
 from terminal_entry.envs.physics.ledger import balance
 from terminal_entry.envs.physics.params import NUMERICS_DEFAULTS, load_scenario
 
-DAMPERS = (500.0, 2200.0, 20000.0, 80000.0)
+DAMPERS = (1125.0, 4950.0, 45000.0, 180000.0)
 REFINE = 16.0
 BOUNDS = {"peak": 5e-3, "phi_T": 1e-2, "energy": 5e-3, "ledger": 1e-4}
 

@@ -7,7 +7,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 OUT=${OUT:-benchmarks/results/design}
-VARY=(--vary trumpet.spring.stiffness=2000:40000:log --vary trumpet.damper.coefficient=500:80000:log)
+VARY=(--vary trumpet.spring.stiffness=2000:40000:log --vary trumpet.damper.coefficient=1125:180000:log)
 COMMON=(--suite train --episodes 64 --trials 120 --population 20 --seed 0 --no-progress)
 terminal-entry design "${VARY[@]}" "${COMMON[@]}" --map-points 9 --rigid-episodes 8 \
     --compare skyhook,balance,force-limit --tune-episodes 16 \

@@ -38,18 +38,19 @@ Named distributions
 
 * ``legacy`` (:data:`LEGACY_DISTRIBUTION`): line speed 2 to 6 m/s, carrier
   1 to 2 times the set's (400 to 800 kg on ``reference``), swing 0.05 to
-  0.2 rad, any phase: the distribution of every result up to issue 11.
+  0.2 rad, any phase: the default distribution of every result up to issue 11.
 * ``envelope`` (:data:`ENVELOPE_DISTRIBUTION`): the operating envelope a
   terminal is designed for (below).
 
 :data:`DEFAULT_DISTRIBUTION` is ``DISTRIBUTIONS[DEFAULT_DISTRIBUTION_NAME]``:
 what training resets and the ``train`` / ``validation`` / ``test`` suites
-draw from. It is still ``legacy``: switching it re-draws those three suites,
-and with them everything tuned, cached and benchmarked on them
-(``models/baselines``, ``models/oracle_cache``, ``benchmarks/results``), so
-the switch is the one line ``DEFAULT_DISTRIBUTION_NAME = "envelope"`` made
-together with that regeneration. Until then the envelope's suites are
-``envelope/train``, ``envelope/validation`` and ``envelope/test``.
+draw from. It is ``envelope`` (since issue 12; before it, ``legacy``).
+Switching it re-draws those three suites, and with them everything tuned,
+cached and benchmarked on them (``models/baselines``,
+``models/oracle_cache``, ``benchmarks/results``): the switch was made
+together with that regeneration. The results measured before it are on
+``legacy/train``, ``legacy/validation`` and ``legacy/test``, which stay
+exactly the suites they were.
 
 The envelope
 ------------
@@ -581,7 +582,7 @@ DISTRIBUTIONS = {"legacy": LEGACY_DISTRIBUTION, "envelope": ENVELOPE_DISTRIBUTIO
 # Changing it re-draws those suites and so invalidates everything tuned,
 # cached or benchmarked on them (models/baselines, models/oracle_cache,
 # benchmarks/results): one coordinated regeneration, not a silent edit.
-DEFAULT_DISTRIBUTION_NAME = "legacy"
+DEFAULT_DISTRIBUTION_NAME = "envelope"
 DEFAULT_DISTRIBUTION = DISTRIBUTIONS[DEFAULT_DISTRIBUTION_NAME]
 
 

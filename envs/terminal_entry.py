@@ -67,11 +67,11 @@ class TerminalEntryEnv(gym.Env):
     ``Box(-1, 1, (1,), float32)``: the damper command, mapped
     **logarithmically** onto the damper range,
     ``d_cmd = d_min * (d_max / d_min) ** ((a + 1) / 2)``
-    (reference set: -1 -> 500, 0 -> 6325, +1 -> 80000 N s/m). The range spans
+    (reference set: -1 -> 1125, 0 -> 14230, +1 -> 180000 N s/m). The range spans
     a factor 160 and the trumpet's response depends on ``d`` through its
     ratio to the other forces (its time constant ``I_T / (d x_d^2)``), so equal
     action steps should be equal *ratios* of ``d``; a linear map would squeeze
-    the whole lower decade (500 to 8000 N s/m, where the reference set's
+    the whole lower decade (1125 to 18000 N s/m, where the reference set's
     passive setting lies) into [-1, -0.8]. Actions outside [-1, 1] are
     clipped to it; a NaN or infinite action raises ``ValueError``. The
     actuator follows the command with time constant ``actuator_tau``
@@ -82,7 +82,7 @@ class TerminalEntryEnv(gym.Env):
     ``k`` commanding the continuous action ``-1 + 2k/(K-1)``, i.e. K
     coefficients equally spaced on the same logarithmic map, ``d_min`` at
     ``k = 0`` and ``d_max`` at ``k = K-1`` exactly (reference set, K = 5:
-    500, 1778, 6325, 22494, 80000 N s/m). ``discrete:2`` is bang-bang
+    1125, 4000, 14230, 50610, 180000 N s/m). ``discrete:2`` is bang-bang
     between the damper's limits, the form of the oracle's schedules. An
     action that is not an integer in ``[0, K)`` raises ``ValueError`` (no
     clipping: a wrong index is a bug). A level steps exactly as the
@@ -159,12 +159,12 @@ class TerminalEntryEnv(gym.Env):
     fraction of a design swing taken out. ``F_ref = 50 kN`` (argument
     ``reference_force``, the same for every scenario so that peaks compare
     across scenarios) is the order of the reference entry's passive peak
-    (51.5 kN at its passive 2200 N s/m), so the peak term is about 1 for an
+    (51.5 kN at its passive 4950 N s/m), so the peak term is about 1 for an
     entry as hard as the reference. The default weights ``w_E = w_F = 1``
     (argument ``reward_weights``) say: taking a whole design swing's energy
     out is worth one reference load. Both terms are then O(1) over the
-    default distribution (random actions: energy term -3 to +0.4, peak term
-    0 to -1.8), and over the damper range they mostly pull apart (more
+    default distribution (random actions, 200 episodes, 1st to 99th
+    percentile: energy term -3.3 to +0.8, peak term 0 to -2.5), and over the damper range they mostly pull apart (more
     damping lowers the peak of a hard entry but lets the rope drive pump
     more energy into the swing), so neither dominates. Energy removed can be
     negative: the rope drive does work through the sloped walls. The terms
@@ -178,11 +178,11 @@ class TerminalEntryEnv(gym.Env):
     ## Starting State
 
     ``reset`` draws a scenario from ``distribution`` with ``self.np_random``
-    (default ``envs.scenarios.DEFAULT_DISTRIBUTION``, now ``legacy``: line
-    speed 2 to 6 m/s, carrier mass 1 to 2 times the set's, swing amplitude
-    0.05 to 0.2 rad and any phase; ``"envelope"``: the operating envelope,
-    1 to 7 m/s, the empty carrier to 800 kg of payload, 0 to 0.25 rad, any
-    phase; see ``envs.scenarios``), then applies ``reset(options={...})``:
+    (default ``envs.scenarios.DEFAULT_DISTRIBUTION``, now ``envelope``: the
+    operating envelope, line speed 1 to 7 m/s, the empty carrier to 800 kg
+    of payload, swing amplitude 0 to 0.25 rad and any phase; ``"legacy"``:
+    the default up to issue 11, 2 to 6 m/s, carrier mass 1 to 2 times the
+    set's, 0.05 to 0.2 rad, any phase; see ``envs.scenarios``), then applies ``reset(options={...})``:
     dotted scenario keys as in the CLI's ``--set`` (``{"speed": 4.0,
     "vehicle.bodies.1.masses.0.mass": 600.0, "swing.phase": 1.0}``), set
     exactly; ``"params"`` selects a parameter set (then the draw is not used);
@@ -279,6 +279,13 @@ class TerminalEntryEnv(gym.Env):
       (so no new version): ``action="discrete:K"``; the named distributions
       (``"legacy"``, ``"envelope"``) and ``DIST/NAME`` suites for
       ``distribution``; the ``"distribution"`` reset option.
+    * v0, issue 12: the default distribution is ``envelope`` (it was
+      ``legacy``: ``distribution="legacy"`` gives the earlier resets bit for
+      bit), and the reference set's spring and damper act at 3.0 m instead
+      of 4.5 m with the coefficients scaled by 2.25 (the same moments, so the
+      same dynamics to rounding; the damper range in N s/m is 1125 to
+      180000). The id stays ``v0``: the mission names it, and the earlier
+      behaviour is one argument away.
     """
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 100}

@@ -172,9 +172,9 @@ def test_force_limit_and_skyhook_formulas(env):
     phi1 = 0.05
     dphi1 = v / (pl.sheave_distance * math.cos(phi1))
     obs = view.encode(phi_1=phi1, dphi_1=dphi1, dphi_T=w)
-    got = _dampers(Skyhook(c_sky=2e5, d_off=1000.0).bind(env), obs)
-    on = np.clip(2e5 * np.abs(v) / (pl.damper_lever * np.maximum(np.abs(w), 1e-300)), 1000.0, pl.d_max)
-    want = np.where(v * w > 0, on, 1000.0)
+    got = _dampers(Skyhook(c_sky=2e5, d_off=2000.0).bind(env), obs)
+    on = np.clip(2e5 * np.abs(v) / (pl.damper_lever * np.maximum(np.abs(w), 1e-300)), 2000.0, pl.d_max)
+    want = np.where(v * w > 0, on, 2000.0)
     np.testing.assert_allclose(got, want, rtol=2e-5)
 
 

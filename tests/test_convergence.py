@@ -32,7 +32,7 @@ def test_within_bound(result, figure):
 def test_covers_the_damper_range_and_every_set(result):
     rows = result["rows"]
     programs = {r["program"] for r in rows}
-    assert {"d=500", "d=80000", "random[0]"} <= programs
+    assert {"d=1125", "d=180000", "random[0]"} <= programs
     assert {"reference", "chair", "gondola", "gondola_double"} <= {r["entry"] for r in rows}
 
 

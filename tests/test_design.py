@@ -21,7 +21,7 @@ from terminal_entry.training.pareto import hypervolume, non_dominated, reference
 pytest.importorskip("optuna")
 
 STIFF = "trumpet.spring.stiffness=2000:40000:log"
-DAMP = "trumpet.damper.coefficient=500:80000:log"
+DAMP = "trumpet.damper.coefficient=1125:180000:log"
 
 
 # --------------------------------------------------------------------------

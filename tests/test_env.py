@@ -170,7 +170,8 @@ def test_pickle_mid_episode_continues_identically():
 @pytest.mark.parametrize("hanger", ["reference", "gondola_double"])
 def test_return_equals_objective(weights, hanger):
     env = TerminalEntryEnv(params=hanger_params(hanger), reward_weights=weights)
-    _, rewards, infos = run_episode(env, random_actions(80, seed=3), seed=11)
+    # a swing that reaches the wall (the envelope also draws calm entries that never touch it)
+    _, rewards, infos = run_episode(env, random_actions(80, seed=3), seed=11, options={"swing.amplitude": 0.15})
     s = infos[-1]["summary"]
     assert infos[-1]["status"] == "rail_end"
     w = {"energy": 1.0, "peak": 1.0, **(weights or {})}

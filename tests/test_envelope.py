@@ -18,7 +18,7 @@ from terminal_entry.envs.physics.params import ScenarioError, load_scenario
 from terminal_entry.envs.terminal_entry import TerminalEntryEnv
 from terminal_entry.envs.vector import SB3VecEnv, TerminalEntryVectorEnv
 
-from test_scenarios import FINGERPRINTS, PINNED_TRUMPET, PINNED_VEHICLE  # noqa: E402
+from test_scenarios import FINGERPRINTS, LEGACY_FINGERPRINTS, PINNED_TRUMPET, PINNED_VEHICLE  # noqa: E402
 
 # pinned as FINGERPRINTS are (test_scenarios): the draws across runs, machines and library versions
 ENVELOPE_FINGERPRINTS = {"envelope": "242ffd392fa86dcf", "envelope/train": "ad2aaf73bc5e69e7",
@@ -35,9 +35,8 @@ def pinned_base():
 
 def test_named_distributions_and_the_default():
     assert set(S.DISTRIBUTIONS) == {"legacy", "envelope"}
-    # not switched in this version: the committed baselines, caches and results are the legacy draws
-    # (the switch is this name and the regeneration together; this line changes with it)
-    assert S.DEFAULT_DISTRIBUTION_NAME == "legacy"
+    # switched with issue 12's regeneration: the committed baselines, caches and results are the envelope draws
+    assert S.DEFAULT_DISTRIBUTION_NAME == "envelope"
     assert S.DEFAULT_DISTRIBUTION is S.DISTRIBUTIONS[S.DEFAULT_DISTRIBUTION_NAME]
     assert S.LEGACY_DISTRIBUTION == S.ScenarioDistribution()
     assert S.distribution("default") is S.DEFAULT_DISTRIBUTION
@@ -112,7 +111,7 @@ def test_payload_validation_and_config_round_trip():
 
 def test_legacy_suites_unchanged(pinned_base):
     """legacy/NAME is the suite every committed result was measured on, whatever the default."""
-    for name, fp in FINGERPRINTS.items():
+    for name, fp in LEGACY_FINGERPRINTS.items():
         assert S.suite_fingerprint(f"legacy/{name}", pinned_base) == fp
         assert S.suite(name, pinned_base, distribution="legacy") == S.suite(f"legacy/{name}", pinned_base)
         assert S.suite(name, pinned_base) == S.suite(f"{S.DEFAULT_DISTRIBUTION_NAME}/{name}", pinned_base)
@@ -122,6 +121,7 @@ def test_suites_of_the_envelope(pinned_base):
     for name, fp in ENVELOPE_FINGERPRINTS.items():
         assert S.suite_fingerprint(name, pinned_base) == fp
     for name in S.DRAWN_SUITES:
+        assert FINGERPRINTS[name] == ENVELOPE_FINGERPRINTS[f"envelope/{name}"]     # the default's
         a = S.suite(f"envelope/{name}", pinned_base)
         assert a == S.suite(name, pinned_base, distribution="envelope")
         assert a == S.suite(name, pinned_base, distribution=S.ENVELOPE_DISTRIBUTION)
@@ -284,7 +284,7 @@ def test_discrete_equals_continuous_at_the_levels():
     assert np.array_equal(rd, rc) and np.array_equal(dd, dc) and sd == sc
     bb = TerminalEntryEnv(action="discrete:2")
     _, dcmd, _ = _episode(bb, lambda t: t % 2)
-    assert set(dcmd.tolist()) == {500.0, 80000.0}
+    assert set(dcmd.tolist()) == {1125.0, 180000.0}
 
 
 def test_discrete_action_checks():
@@ -323,7 +323,7 @@ def test_discrete_vector_env_equals_single_envs():
     assert sb.action_space == gym.spaces.Discrete(2)
     sb.reset()
     obs, rew, done, infos = sb.step(np.array([0, 1]))
-    assert obs.dtype == np.float32 and infos[0]["damper_command"] == 500.0 and infos[1]["damper_command"] == 80000.0
+    assert obs.dtype == np.float32 and infos[0]["damper_command"] == 1125.0 and infos[1]["damper_command"] == 180000.0
 
 
 def test_discrete_env_passes_the_gymnasium_checker():

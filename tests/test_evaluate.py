@@ -218,8 +218,8 @@ def test_benchmark_quick_writes_table_csv_and_plots(tmp_path, capsys):
     header, rows = read_csv(out / "benchmark.csv")
     names = [r[0] for r in rows]
     status = {r[0]: r[header.index("status")] for r in rows}
-    assert any(n.startswith("passive:500") for n in names)          # the damper's minimum
-    assert any(n.startswith("passive:8e+04") or n == "passive:80000" for n in names)  # and maximum
+    assert any(n == "passive:1125" for n in names)                  # the damper's minimum
+    assert any(n == "passive:180000" for n in names)                # and maximum
     assert "oracle (quick)" in names and status["oracle (quick)"] == "ok"
     assert status["mpc (quick)"] == "ok" and status["scheduled-passive"] == "ok"
     groups = (out / "groups.md").read_text()
@@ -251,8 +251,10 @@ def test_shipped_models_are_found_from_any_folder(tmp_path, monkeypatch, capsys)
     from terminal_entry.training.benchmark import controller_list
     monkeypatch.chdir(tmp_path)
     learned = [c for c in controller_list(oracle=False) if c.group == "learned"]
-    assert len(learned) == 12
-    assert {c.label.split("/")[1] for c in learned} == {"ppo", "ppo_cv", "sac", "td3"}
+    shipped = sorted((Path(__file__).resolve().parents[1] / "models").glob("*/*/model.zip"))
+    assert len(learned) == len(shipped) >= 18
+    assert {c.label.split("/")[1] for c in learned} == {p.parts[-3] for p in shipped} >= {
+        "ppo", "ppo_cv", "sac", "td3", "ppo_env", "sac_env"}
     assert all(c.label.startswith("models/") and Path(c.spec[4:]).is_file() for c in learned)
     assert E.shipped_model_spec("sb3:models/ppo/TerminalEntry-v0_0/model.zip") == \
         f"sb3:{learned[0].spec[4:]}"

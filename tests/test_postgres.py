@@ -61,7 +61,7 @@ def test_design_two_processes_share_one_postgres_study(tmp_path):
 
     def cmd(k):
         return [*CLI, "design", "--vary", "trumpet.spring.stiffness=2000:40000:log",
-                "--vary", "trumpet.damper.coefficient=500:80000:log", "--episodes", "2",
+                "--vary", "trumpet.damper.coefficient=1125:180000:log", "--episodes", "2",
                 "--trials", str(trials), "--population", "8", "--storage", DSN, "--study-name", name,
                 "--map-points", "0", "--rigid-episodes", "0", "--compare", "none", "--no-progress",
                 "--out", tmp_path / f"out{k}"]

@@ -31,8 +31,12 @@ PINNED_TRUMPET = {
                 "half_width": [0.012, 0.03, 0.06, 0.107]},
     "rail_length": 1.0,
 }
-FINGERPRINTS = {"train": "a9dcd52a33667e4a", "validation": "951f0580d9cf45c5",
-                "test": "98732234821d1e14"}
+# the default (envelope) draws; LEGACY_FINGERPRINTS: the same suites from ``legacy``, the
+# default up to issue 11, on which every result before the switch was measured
+FINGERPRINTS = {"train": "ad2aaf73bc5e69e7", "validation": "9e2fd29e3402cad1",
+                "test": "da8c05fd62396b51"}
+LEGACY_FINGERPRINTS = {"train": "a9dcd52a33667e4a", "validation": "951f0580d9cf45c5",
+                       "test": "98732234821d1e14"}
 
 
 @pytest.fixture(scope="module")

@@ -71,7 +71,8 @@ def test_train_on_a_named_distribution(tmp_path, capsys):
                  "--distribution", "envelope", *SMALL]) == 0
     args = json.loads((out / "args.json").read_text())
     assert args["env_kwargs"] == {"distribution": "envelope"} and args["eval_suite"] == "envelope/validation"
-    assert T.eval_suite_of({}) == T.eval_suite_of({"distribution": "legacy"}) == "validation"
+    assert T.eval_suite_of({}) == T.eval_suite_of({"distribution": "default"}) == "validation"
+    assert T.eval_suite_of({"distribution": "legacy"}) == "legacy/validation"
     from stable_baselines3 import PPO
     model = PPO.load(out / "model.zip", device="cpu")
     for held in ("test", "envelope/test", "envelope"):
@@ -408,7 +409,7 @@ def test_init_action_starts_the_policy_at_the_damper(tmp_path, algo):
                  "--n-envs", "2", "--eval-freq", "0", "--checkpoint-freq", "0", "--no-progress-bar"]) == 0
     init = json.loads((out / "args.json").read_text())["init_action"]
     d = tuned_params("best-passive")["coefficient"]
-    assert init["coefficient"] == d and init["action"] == pytest.approx(damper_to_action(d, 500.0, 80000.0))
+    assert init["coefficient"] == d and init["action"] == pytest.approx(damper_to_action(d, 1125.0, 180000.0))
     model = T.algo_class(algo).load(out / "model.zip", device="cpu")
     assert np.abs(model.predict(obs, deterministic=True)[0] - init["action"]).max() < 0.1
 

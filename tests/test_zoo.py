@@ -34,7 +34,7 @@ def zoo(*argv, cwd, timeout=300, module="rl_zoo3"):
 
 def test_export_zoo_layout_of_every_shipped_model(tmp_path, capsys):
     shipped = model_runs(MODELS_DIR)
-    assert len(shipped) == 12
+    assert len(shipped) >= 12
     rc, out, err = cli(capsys, "export", "--zoo", tmp_path)
     assert rc == 0, err
     lines = out.splitlines()
@@ -54,11 +54,14 @@ def test_export_zoo_layout_of_every_shipped_model(tmp_path, capsys):
         saved = yaml.load((run / ENV_ID / "config.yml").read_text(), Loader=yaml.UnsafeLoader)
         assert saved == cfg
         zargs = yaml.load((run / ENV_ID / "args.yml").read_text(), Loader=yaml.UnsafeLoader)
-        assert zargs["env_kwargs"] is None and zargs["seed"] == args["seed"]
-    assert per_algo == {"ppo": 6, "sac": 3, "td3": 3}
+        # the run's own environment arguments (the legacy models: their distribution)
+        assert zargs["env_kwargs"] == (args["env_kwargs"] or None) and zargs["seed"] == args["seed"]
+    assert per_algo == {a: sum(read_run(s)[0]["algo"] == a for s in shipped) for a in per_algo}
+    assert {"ppo", "sac", "td3"} <= set(per_algo)
     # a second export continues Zoo's run numbering, overwriting nothing
     rc, out, _ = cli(capsys, "export", "--zoo", tmp_path, shipped[-1])
-    assert rc == 0 and out.strip().endswith(str(tmp_path / "td3" / f"{ENV_ID}_4"))
+    last = read_run(shipped[-1])[0]["algo"]
+    assert rc == 0 and out.strip().endswith(str(tmp_path / last / f"{ENV_ID}_{per_algo[last] + 1}"))
 
 
 def test_export_bad_input_exits_2_writing_nothing(tmp_path, capsys):

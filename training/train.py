@@ -725,10 +725,10 @@ def eval_suite_of(env_kwargs: Mapping | None) -> str:
     """The validation suite of a run: that of the distribution it trains on
     (``envelope/validation`` for ``distribution="envelope"``), so that a run
     is selected on held-out draws of its own distribution."""
-    from terminal_entry.envs.scenarios import DEFAULT_DISTRIBUTION_NAME, DISTRIBUTIONS
+    from terminal_entry.envs.scenarios import DISTRIBUTIONS
     d = (env_kwargs or {}).get("distribution", "default")
-    if isinstance(d, str) and d in DISTRIBUTIONS and d != DEFAULT_DISTRIBUTION_NAME:
-        return f"{d}/validation"
+    if isinstance(d, str) and d in DISTRIBUTIONS:     # named even when it is the default: a run
+        return f"{d}/validation"                      # keeps its suite if the default changes
     return "validation"
 
 

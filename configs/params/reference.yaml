@@ -25,10 +25,10 @@ vehicle:
   sheave: {distance: 0.35, radius: 0.0}                 # distance [assumed 0.2-0.5 m]; point contact [study]
 trumpet:
   inertia: 275.0                                        # [derived] ~80 kg guide [assumed 50-150 kg] of 3.24 m: m L^2/3
-  spring: {stiffness: 9000.0, lever: 4.5}               # [calibrated] c x_c^2 = 182 kN m/rad (2e3-4e4 N/m); the lever lies
-                                                        # 1.26 m past the mouth: docs/model.md proposes 3.0 m, same moment
-  damper: {coefficient: 2200.0, lever: 4.5, min: 500.0, max: 80000.0}   # coefficient [calibrated]; range [assumed]
-                                                        # hydraulic dampers 0.5-80 kN s/m; lever as the spring's
+  spring: {stiffness: 20250.0, lever: 3.0}              # [calibrated] c x_c^2 = 182 kN m/rad (2e3-4e4 N/m); lever [assumed]
+                                                        # 0.24 m inside the mouth of the 3.24 m guide
+  damper: {coefficient: 4950.0, lever: 3.0, min: 1125.0, max: 180000.0}  # coefficient [calibrated]; range [assumed]
+                                                        # hydraulic dampers 1-180 kN s/m; lever as the spring's
   profile:
     shape: polyline                                     # [study] straight segments
     stations:   [0.0, 1.08, 2.16, 3.24]                 # [assumed] 3.24 m guide (3-6 m)
@@ -39,8 +39,9 @@ contact: {model: compliant, stiffness: 6.5e6, damping: 6000.0, restitution: 0.0}
                                                         # polyurethane]; damping [calibrated]; e = 0 [assumed: plastic]
 speed: 3.0                                              # [study]
 approach: 0.5                                           # [derived] free swing before the mouth (study convention)
-swing: {amplitude: 0.2, phase: 1.8397}   # amplitude [standard] the 0.20 rad transverse swing EN 12929-1 checks clearances
-                                         # against; phase [derived] 2 pi/3 at the mouth (training/study.py)
+swing: {amplitude: 0.2, phase: 1.8397}   # amplitude [standard] the 20 % (0.20 rad) transverse swing clearances are checked
+                                         # against (docs/model.md section 6: the clause read); phase [derived]
+                                         # 2 pi/3 at the mouth (training/study.py)
 output: {dt: 0.001}
 numerics:
   max_step: 1.0e-2      # compliant mode: largest step while the trumpet is untouched [s]
