@@ -83,8 +83,9 @@ them, the realized schedules of the baseline controllers (``WARM_SPECS``):
 their episode is run on the scenario and the actions they took (clipped to
 [-1, 1], i.e. the damper commands through the inverse action map) are
 replayed (``scheduled-passive`` and ``mpc`` among them: so the oracle is at
-least every causal controller of the benchmarks on every scenario, by
-construction; a benchmark that runs other variants, e.g. ``mpc:load=1``,
+least every baseline of the benchmarks on every scenario, by construction;
+trained policies are no warm start, so against them it is only as good as
+its search, which on the committed suites is within 1e-5; a benchmark that runs other variants, e.g. ``mpc:load=1``,
 adds them to ``warm_specs``). Then a global search over bang-bang schedules
 (:func:`global_search`: switching times between ``d_min`` and ``d_max``,
 up to ``global_switches`` of them in the window, differential evolution
