@@ -1,8 +1,8 @@
 """Learning curves of the committed models: validation mean return against
 timesteps, one panel per model folder (models/ppo, models/sac, ...), best-passive's
-validation return dashed.
+validation return dashed; one figure per validation suite.
 
-    python benchmarks/learning_curves.py [MODELS_DIR]     # -> MODELS_DIR/learning_curves.png
+    python benchmarks/learning_curves.py [MODELS_DIR]     # -> MODELS_DIR/learning_curves.png (+ _legacy.png)
 """
 from __future__ import annotations
 
@@ -16,8 +16,11 @@ from terminal_entry.training.plots import learning_curve_figure
 
 
 def main(models="models") -> int:
+    """One figure per validation suite the runs were evaluated on (the runs
+    before issue 12 on ``legacy/validation``: ``learning_curves_legacy.png``),
+    each with best-passive's return on that suite."""
     root = Path(models)
-    groups = {}
+    by_suite: dict[str, dict] = {}
     for folder in sorted(p for p in root.iterdir() if p.is_dir()):
         runs = {p.parent.name.replace("TerminalEntry-v0_", "seed "): p
                 for p in sorted(folder.glob("*/evaluations.csv"))}
@@ -25,15 +28,18 @@ def main(models="models") -> int:
             args = json.loads((next(iter(runs.values())).parent / "args.json").read_text())
             extras = [k.replace("_", "-") for k in ("init_action", "reward_baseline") if k in args]
             title = f"{folder.name}: {args['algo'].upper()}, {Path(args.get('config_file', '?')).name}"
+            groups = by_suite.setdefault(args.get("eval_suite", "validation"), {})
             groups[title + ("\n--" + ", --".join(extras) + " best-passive" if extras else "")] = runs
-    if not groups:
+    if not by_suite:
         print(f"no evaluations.csv under {root}/ALGO/*/", file=sys.stderr)
         return 1
-    rows = Evaluator(1, progress=False).run("best-passive", suite_entries("validation"))
-    ref = sum(r["return"] for r in rows) / len(rows)
-    save_figure(learning_curve_figure(groups, {f"best-passive ({ref:.4f})": ref}), root / "learning_curves.png")
-    print(f"wrote {root / 'learning_curves.png'} ({', '.join(f'{k}: {len(v)} runs' for k, v in groups.items())}); "
-          f"best-passive on validation {ref:.4f}")
+    for suite, groups in sorted(by_suite.items()):
+        rows = Evaluator(1, progress=False).run("best-passive", suite_entries(suite))
+        ref = sum(r["return"] for r in rows) / len(rows)
+        name = "learning_curves" + ("" if suite == "validation" else "_" + suite.split("/")[0]) + ".png"
+        save_figure(learning_curve_figure(groups, {f"best-passive on {suite} ({ref:.4f})": ref}), root / name)
+        print(f"wrote {root / name} ({', '.join(f'{k}: {len(v)} runs' for k, v in groups.items())}); "
+              f"best-passive on {suite} {ref:.4f}")
     return 0
 
 

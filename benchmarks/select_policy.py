@@ -1,13 +1,17 @@
-"""Choose the best trained policy on the validation suite, then compare it on
-the test suite with best-passive and every classical semi-active law (paired
-bootstrap 95 % intervals of the per-scenario return difference).
+"""Choose the shipped policy on the validation suite (and nothing else).
 
-    python benchmarks/select_policy.py [--models models] [--workers 2] [--out benchmarks/results]
+    python benchmarks/select_policy.py [--models models] [--workers 2] [--out benchmarks/results] [--write-learned]
 
-Every models/**/model.zip is evaluated on all 100 validation entries (the
-evaluator of training/evaluate.py, deterministic actions); the one with the
-highest mean return is the chosen policy. Only it meets the test suite here.
-Writes policy_selection.md and policy_selection.json.
+Every models/**/model.zip is run on all 100 entries of the default
+distribution's ``validation`` suite (the evaluator of training/evaluate.py,
+deterministic actions), beside best-passive on the same entries. The chosen
+policy is the one with the highest mean return among those whose
+95th-percentile peak contact force is no higher than best-passive's (a
+policy that buys return with load is not eligible; if none is, the highest
+mean return, flagged). ``--write-learned`` points ``models/learned.json`` at
+it. Writes policy_selection.md and policy_selection.json. The held-out
+suites are run afterwards, once, by ``benchmarks/final_policies.sh``, which
+calls this first.
 """
 from __future__ import annotations
 
@@ -19,15 +23,26 @@ from pathlib import Path
 import numpy as np
 
 from terminal_entry.envs.physics.run import atomic_write_text
+from terminal_entry.envs.scenarios import DEFAULT_DISTRIBUTION_NAME
 from terminal_entry.training.benchmark import model_files
 from terminal_entry.training.evaluate import Evaluator, suite_entries
-from terminal_entry.training.stats import bootstrap_ci, paired_difference_ci
+from terminal_entry.training.stats import paired_difference_ci
 
-LAWS = ("best-passive", "skyhook", "balance", "force-limit", "asymmetric-passive")
+REFERENCE = "best-passive"
+SUITE = "validation"
 
 
-def _returns(ev, spec, entries):
-    return np.array([r["return"] for r in ev.run(spec, entries)])
+def _run(ev, spec, entries):
+    rows = ev.run(spec, entries)
+    return (np.array([r["return"] for r in rows]), np.array([r["peak_contact_force"] for r in rows]))
+
+
+def choose(scores: dict, ref_p95: float) -> tuple[str, bool]:
+    """(label, eligible): the best mean return among the policies whose p95
+    peak is no higher than ``ref_p95``, else the best overall (not eligible)."""
+    ok = {k: v for k, v in scores.items() if v["peak_p95"] <= ref_p95}
+    pool = ok or scores
+    return max(pool, key=lambda k: pool[k]["mean_return"]), bool(ok)
 
 
 def main(argv=None) -> int:
@@ -35,43 +50,54 @@ def main(argv=None) -> int:
     ap.add_argument("--models", default=None, help="models folder (default: the shipped models)")
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--out", default="benchmarks/results")
+    ap.add_argument("--write-learned", action="store_true", help="point models/learned.json at the chosen policy")
     a = ap.parse_args(argv)
     files = model_files(a.models)
     if not files:
         print(f"no model.zip under {a.models or 'the shipped models'}", file=sys.stderr)
         return 1
-    val, test = suite_entries("validation"), suite_entries("test")
+    val = suite_entries(SUITE)
     with Evaluator(a.workers, progress=False) as ev:
-        val_bp = _returns(ev, "best-passive", val).mean()
-        paths = dict(files)
-        scores = {label: float(_returns(ev, f"sb3:{p}", val).mean()) for label, p in files}
-        chosen = max(scores, key=scores.get)
-        pol = _returns(ev, f"sb3:{paths[chosen]}", test)
-        rows = []
-        for law in LAWS:
-            ref = _returns(ev, law, test)
-            d, lo, hi = paired_difference_ci(pol, ref)
-            rows.append({"against": law, "mean_return": float(ref.mean()), "diff": d, "ci_low": lo, "ci_high": hi})
-    m, lo, hi = bootstrap_ci(pol)
-    res = {"validation_best_passive": float(val_bp), "validation": scores, "chosen": chosen,
-           "test_return": {"mean": m, "ci_low": lo, "ci_high": hi}, "test_comparisons": rows}
-    best_law = max((r for r in rows if r["against"] != "best-passive"), key=lambda r: r["mean_return"])
-    lines = ["# Policy selection: the best trained policy on validation, on the test suite", "",
-             "`python benchmarks/select_policy.py` (validation: 100 entries; test: 250; deterministic actions).", "",
-             f"best-passive on validation: {val_bp:.4f}.", "",
-             "| model | validation mean return | vs best-passive |", "|---|---:|---:|"]
-    for k, v in sorted(scores.items(), key=lambda kv: -kv[1]):
-        lines.append(f"| {k}{' (chosen)' if k == chosen else ''} | {v:.4f} | {v - val_bp:+.4f} |")
-    lines += ["", f"Chosen: `{chosen}`; test mean return {m:.4f} [{lo:.4f}, {hi:.4f}].", "",
-              "| against (test) | its mean return | policy - it [95 % CI] | interval above 0 |",
-              "|---|---:|---:|---|"]
-    for r in rows:
-        lines.append(f"| {r['against']} | {r['mean_return']:.4f} | {r['diff']:+.4f} [{r['ci_low']:+.4f}, "
-                     f"{r['ci_high']:+.4f}] | {'yes' if r['ci_low'] > 0 else 'no'} |")
-    lines += ["", f"Best classical law on test: {best_law['against']}."]
+        r_bp, p_bp = _run(ev, REFERENCE, val)
+        scores = {}
+        for label, p in files:
+            r, pk = _run(ev, f"sb3:{p}", val)
+            d, lo, hi = paired_difference_ci(r, r_bp)
+            scores[label] = {"mean_return": float(r.mean()), "diff": d, "ci_low": lo, "ci_high": hi,
+                             "peak_p95": float(np.percentile(pk, 95)), "path": str(p)}
+    ref_p95 = float(np.percentile(p_bp, 95))
+    chosen, eligible = choose(scores, ref_p95)
+    res = {"suite": SUITE, "distribution": DEFAULT_DISTRIBUTION_NAME, "entries": len(val),
+           "validation_best_passive": float(r_bp.mean()), "validation_best_passive_peak_p95": ref_p95,
+           "validation": {k: v["mean_return"] for k, v in scores.items()}, "scores": scores,
+           "chosen": chosen, "eligible": eligible,
+           "rule": "highest validation mean return among the policies whose p95 peak contact force is "
+                   "no higher than best-passive's"}
+    lines = ["# Policy selection: the shipped policy, chosen on validation", "",
+             f"`python benchmarks/select_policy.py` ({SUITE}: {len(val)} entries of the `{DEFAULT_DISTRIBUTION_NAME}` "
+             "distribution; deterministic actions; paired bootstrap 95 % intervals). Rule: " + res["rule"] + ".", "",
+             f"best-passive on validation: {r_bp.mean():.4f}, p95 peak contact force {ref_p95 / 1e3:.1f} kN.", "",
+             "| model | validation mean return | vs best-passive [95 % CI] | p95 peak F [kN] | eligible |",
+             "|---|---:|---:|---:|---|"]
+    for k, v in sorted(scores.items(), key=lambda kv: -kv[1]["mean_return"]):
+        lines.append(f"| {k}{' (**chosen**)' if k == chosen else ''} | {v['mean_return']:.4f} | {v['diff']:+.4f} "
+                     f"[{v['ci_low']:+.4f}, {v['ci_high']:+.4f}] | {v['peak_p95'] / 1e3:.1f} | "
+                     f"{'yes' if v['peak_p95'] <= ref_p95 else 'no'} |")
+    lines += ["", f"Chosen: `{chosen}`" + ("" if eligible else " (no policy met the peak rule: the best overall)")
+              + ". Its held-out figures: `benchmarks/results/benchmark.md` (test) and "
+              "`benchmarks/results/envelope/benchmark.md` (the envelope grid), from `benchmarks/final_policies.sh`."]
     out = Path(a.out)
     atomic_write_text(out / "policy_selection.md", "\n".join(lines) + "\n")
     atomic_write_text(out / "policy_selection.json", json.dumps(res, indent=2) + "\n")
+    if a.write_learned:
+        from terminal_entry.agents import LEARNED_PATH, MODELS_DIR
+        rel = Path(scores[chosen]["path"]).resolve().parent.relative_to(MODELS_DIR.resolve())
+        learned = {"model": rel.as_posix(), "chosen_on": SUITE,
+                   "chosen_by": "benchmarks/select_policy.py: " + res["rule"] + " on the "
+                                f"{len(val)} validation entries (benchmarks/results/policy_selection.json)",
+                   "validation_mean_return": scores[chosen]["mean_return"],
+                   "validation_best_passive": float(r_bp.mean()), "distribution": DEFAULT_DISTRIBUTION_NAME}
+        atomic_write_text(LEARNED_PATH, json.dumps(learned, indent=2) + "\n")
     print("\n".join(lines))
     return 0
 

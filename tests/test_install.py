@@ -34,7 +34,7 @@ env = gymnasium.make("TerminalEntry-v0")
 obs, info = env.reset(seed=0)
 obs, r, term, trunc, info = env.step(np.zeros(1, np.float32))
 assert np.isfinite(r)
-assert len(model_runs(MODELS_DIR)) == 12, MODELS_DIR       # models shipped as package data
+assert len(model_runs(MODELS_DIR)) == N_MODELS, MODELS_DIR  # models shipped as package data
 agent = make_agent("best-passive", env)                         # tuned.json from the package
 learned = make_agent("learned", env)                            # learned.json names a shipped model
 assert "site-packages" in learned.name, learned.name
@@ -81,7 +81,8 @@ def test_regular_install_beside_clashing_top_level_packages(tmp_path):
     # the dependencies: this interpreter's, after the fresh environment's own packages
     site = Path(_run([py, "-c", "import sysconfig; print(sysconfig.get_path('purelib'))"], tmp_path).strip())
     (site / "zz_outer.pth").write_text(sysconfig.get_path("purelib") + "\n")
-    out = _run([py, "-c", CHECK], tmp_path)
+    n_models = len(list((ROOT / "models").glob("*/*/model.zip")))       # the checkout's, all shipped
+    out = _run([py, "-c", CHECK.replace("N_MODELS", str(n_models))], tmp_path)
     assert out.startswith("ok ")
     version = _run([venv / "bin" / "terminal-entry", "--version"], tmp_path)
     assert version.split() == ["terminal-entry", out.split()[1]]

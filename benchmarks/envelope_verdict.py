@@ -1,0 +1,201 @@
+"""Issue 12's criteria for the chosen policy, from benchmark runs' episodes.
+
+Reads the per-episode CSVs a benchmark wrote (``DIR/episodes/<label>.csv``:
+every controller on the same entries) for each suite given, and checks, for
+``--policy`` (default ``learned``: the policy ``models/learned.json`` names):
+
+1. a paired 95 % interval above 0 against ``best-passive``, against
+   ``scheduled-passive`` and against the best classical law (of skyhook,
+   balance, force-limit and asymmetric-passive the one with the highest mean
+   return on that suite: the hardest of them to beat there);
+2. at least 50 % of the oracle's headroom, ``sum(R - R_bp) / sum(R_oracle -
+   R_bp)``, with its paired bootstrap interval;
+3. in no group (line-speed thirds x carrier-mass halves x amplitude halves of
+   the suite's range, ``training.groups``) a paired interval entirely below 0
+   against best-passive, and in every group a 95th-percentile peak contact
+   force no higher than best-passive's;
+
+and reports the 95th-percentile and worst peak contact force and the worst
+entry against best-passive beside them (a controller that lowers the mean
+while raising the worst loads is not better). ``mpc`` and
+``scheduled-passive`` are reported the same way for comparison.
+
+    python benchmarks/envelope_verdict.py --suite test=benchmarks/results \
+        --suite envelope=benchmarks/results/envelope --out benchmarks/results/verdict
+
+Writes ``verdict.md`` and ``verdict.json``; exit status 0 whether or not the
+criteria hold (the verdict is the report), 2 on a missing file.
+"""
+from __future__ import annotations
+
+import argparse
+import csv
+import itertools
+import json
+import math
+import os
+import sys
+from pathlib import Path
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+
+import numpy as np  # noqa: E402
+
+from terminal_entry.envs.physics.run import atomic_write_text  # noqa: E402
+from terminal_entry.training import groups as G  # noqa: E402
+from terminal_entry.training.evaluate import slug  # noqa: E402
+from terminal_entry.training.stats import paired_difference_ci  # noqa: E402
+
+from strong_baselines import headroom_ci  # noqa: E402
+
+LAWS = ("skyhook", "balance", "force-limit", "asymmetric-passive")
+REFERENCE, SCHEDULED, ORACLE = "best-passive", "scheduled-passive", "oracle"
+HEADROOM_TARGET = 0.5
+
+
+def read_episodes(folder: Path, label: str) -> list[dict]:
+    path = folder / "episodes" / f"{slug(label)}.csv"
+    if not path.is_file():
+        raise FileNotFoundError(f"{path}: no episodes of {label!r} (run the benchmark first)")
+    with open(path, newline="") as f:
+        rows = list(csv.DictReader(f))
+    return sorted(rows, key=lambda r: int(r["suite_index"]))
+
+
+def _col(rows, key):
+    return np.array([float(r[key]) for r in rows])
+
+
+def judge(rows: dict, label: str) -> dict:
+    """The criteria for controller ``label`` on one suite (``rows``: label -> episodes)."""
+    ref = rows[REFERENCE]
+    idx = [r["suite_index"] for r in ref]
+    for lab, rs in rows.items():
+        if [r["suite_index"] for r in rs] != idx:
+            raise ValueError(f"{lab}: not the same entries as {REFERENCE}")
+    r = _col(rows[label], "return")
+    r_bp = _col(ref, "return")
+    peak, peak_bp = _col(rows[label], "peak_contact_force"), _col(ref, "peak_contact_force")
+    best_law = max(LAWS, key=lambda k: _col(rows[k], "return").mean())
+    against = {}
+    for other in (REFERENCE, SCHEDULED, best_law):
+        d, lo, hi = paired_difference_ci(r, _col(rows[other], "return"))
+        against[other] = {"diff": d, "ci_low": lo, "ci_high": hi, "above_0": bool(lo > 0)}
+    share = headroom_ci(r, r_bp, _col(rows[ORACLE], "return"))
+    edges = G.group_edges(ref)
+    gi = G.group_index(ref, edges)
+    groups = []
+    for g in itertools.product(*(range(n) for _, _, n, _ in G.AXES)):
+        sel = np.array([x == g for x in gi])
+        if not sel.any():
+            continue
+        row = {f"{short}_range": f"{edges[key][b]:.3g}-{edges[key][b + 1]:.3g} {unit}"
+               for (key, short, _, unit), b in zip(G.AXES, g)}
+        if sel.sum() > 1:
+            d, lo, hi = paired_difference_ci(r[sel], r_bp[sel])
+        else:
+            d = lo = hi = float(r[sel][0] - r_bp[sel][0])
+        p95, p95_bp = float(np.percentile(peak[sel], 95)), float(np.percentile(peak_bp[sel], 95))
+        row.update(entries=int(sel.sum()), diff=d, ci_low=lo, ci_high=hi, peak_p95=p95, peak_p95_bp=p95_bp,
+                   not_below_0=bool(hi >= 0), peak_ok=bool(p95 <= p95_bp))
+        groups.append(row)
+    worst = int(np.argmin(r - r_bp))
+    out = {"controller": label, "entries": len(r), "mean_return": float(r.mean()),
+           "best_passive_mean_return": float(r_bp.mean()), "best_classical_law": best_law, "against": against,
+           "headroom_share": {"share": share[0], "ci_low": share[1], "ci_high": share[2]},
+           "peak_p95": float(np.percentile(peak, 95)), "peak_p95_bp": float(np.percentile(peak_bp, 95)),
+           "peak_max": float(peak.max()), "peak_max_bp": float(peak_bp.max()),
+           "worst_entry": {"suite_index": int(rows[label][worst]["suite_index"]), "diff": float((r - r_bp)[worst])},
+           "groups": groups}
+    out["criteria"] = {
+        "interval_above_0_vs_best_passive": against[REFERENCE]["above_0"],
+        "interval_above_0_vs_scheduled_passive": against[SCHEDULED]["above_0"],
+        "interval_above_0_vs_best_classical_law": against[best_law]["above_0"],
+        "headroom_at_least_50pct": bool(share[0] >= HEADROOM_TARGET),
+        "no_group_interval_below_0": all(x["not_below_0"] for x in groups),
+        "every_group_p95_peak_not_higher": all(x["peak_ok"] for x in groups),
+    }
+    out["all_met"] = all(out["criteria"].values())
+    return out
+
+
+def _f(v, fmt="{:+.4f}"):
+    return "n/a" if v is None or not math.isfinite(v) else fmt.format(v)
+
+
+def markdown(rep: dict) -> str:
+    lines = ["# Issue 12's criteria on the held-out suites", "",
+             f"`{rep['command']}`. Policy: `{rep['policy']}`"
+             + (f" (`models/learned.json`: `{rep['learned_model']}`)" if rep.get("learned_model") else "") + ".",
+             "Paired bootstrap 95 % intervals over the suite's entries (`training/stats.py`).", ""]
+    for suite, res in rep["suites"].items():
+        lines += [f"## `{suite}` ({next(iter(res.values()))['entries']} entries)", "",
+                  "| controller | vs best-passive | vs scheduled-passive | vs best law | headroom [95 % CI] | "
+                  "p95 / max peak F [kN] (best-passive) | worst entry vs best-passive | groups below 0 | "
+                  "groups with a higher p95 peak | all criteria |",
+                  "|---|---:|---:|---:|---:|---:|---:|---:|---:|---|"]
+        for lab, j in res.items():
+            a, h = j["against"], j["headroom_share"]
+            law = j["best_classical_law"]
+            cells = [f"{_f(a[k]['diff'])} [{_f(a[k]['ci_low'])}, {_f(a[k]['ci_high'])}]"
+                     if k in a else "" for k in (REFERENCE, SCHEDULED, law)]
+            if lab == SCHEDULED:
+                cells[1] = "n/a"
+            lines.append(
+                f"| {lab} | {cells[0]} | {cells[1]} | {cells[2]} ({law}) | {_f(100 * h['share'], '{:.0f}')} % "
+                f"[{_f(100 * h['ci_low'], '{:.0f}')}, {_f(100 * h['ci_high'], '{:.0f}')}] | "
+                f"{j['peak_p95'] / 1e3:.1f} / {j['peak_max'] / 1e3:.1f} ({j['peak_p95_bp'] / 1e3:.1f} / "
+                f"{j['peak_max_bp'] / 1e3:.1f}) | {j['worst_entry']['diff']:+.4f} | "
+                f"{sum(not g['not_below_0'] for g in j['groups'])} of {len(j['groups'])} | "
+                f"{sum(not g['peak_ok'] for g in j['groups'])} of {len(j['groups'])} | "
+                f"{'met' if j['all_met'] else 'not met'} |")
+        j = res[rep["policy"]]
+        lines += ["", f"`{rep['policy']}` criterion by criterion: "
+                  + "; ".join(f"{k.replace('_', ' ')}: {'yes' if v else 'no'}" for k, v in j["criteria"].items())
+                  + ".", "", f"`{rep['policy']}` by group against best-passive:", "",
+                  "| speed | carrier mass | amplitude | entries | diff. [95 % CI] | p95 peak F [kN] (best-passive) |",
+                  "|---|---|---|---:|---:|---:|"]
+        for g in j["groups"]:
+            lines.append(f"| {g['speed_range']} | {g['mass_range']} | {g['amplitude_range']} | {g['entries']} | "
+                         f"{_f(g['diff'])} [{_f(g['ci_low'])}, {_f(g['ci_high'])}] | {g['peak_p95'] / 1e3:.1f} "
+                         f"({g['peak_p95_bp'] / 1e3:.1f}) |")
+        lines.append("")
+    return "\n".join(lines)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--suite", action="append", required=True, metavar="NAME=DIR",
+                    help="a benchmark output folder and the suite it ran (repeatable)")
+    ap.add_argument("--policy", default="learned")
+    ap.add_argument("--compare", default="mpc,scheduled-passive", help="also judged (comma-separated labels)")
+    ap.add_argument("--out", default="benchmarks/results/verdict")
+    a = ap.parse_args(argv)
+    labels = [a.policy] + [x for x in a.compare.split(",") if x and x != a.policy]
+    rep = {"command": "python benchmarks/envelope_verdict.py " + " ".join(argv if argv is not None else sys.argv[1:]),
+           "policy": a.policy, "suites": {}}
+    learned = Path(__file__).resolve().parents[1] / "models" / "learned.json"
+    if a.policy == "learned" and learned.is_file():
+        rep["learned_model"] = json.loads(learned.read_text())["model"]
+    for item in a.suite:
+        name, sep, folder = item.partition("=")
+        if not sep:
+            print(f"--suite: expected NAME=DIR, got {item!r}", file=sys.stderr)
+            return 2
+        try:
+            rows = {lab: read_episodes(Path(folder), lab)
+                    for lab in {*labels, REFERENCE, SCHEDULED, ORACLE, *LAWS}}
+        except FileNotFoundError as e:
+            print(f"--suite {name}: {e}", file=sys.stderr)
+            return 2
+        rep["suites"][name] = {lab: judge(rows, lab) for lab in labels}
+    out = Path(a.out)
+    atomic_write_text(out / "verdict.json", json.dumps(rep, indent=1) + "\n")
+    text = markdown(rep)
+    atomic_write_text(out / "verdict.md", text)
+    print(text)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

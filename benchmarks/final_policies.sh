@@ -1,0 +1,26 @@
+#!/usr/bin/env bash
+# Issue 12's one run on the held-out suites, for the final models: the policy
+# is chosen on validation first (benchmarks/select_policy.py, which writes
+# models/learned.json), then every controller meets `test` and the envelope
+# grid once, then the issue's criteria are read off the episodes.
+#
+#   benchmarks/final_policies.sh            # about 30 min on the 2-core machine
+#
+# Outputs: benchmarks/results/{policy_selection,benchmark,groups}.*,
+# benchmarks/results/envelope/ (the grid's benchmark), benchmarks/results/verdict/.
+# The oracle's schedules for both suites are planned first if not cached
+# (benchmarks/oracle_suite.py), so the benchmarks replay them.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+PY=python; [[ -x .venv/bin/python ]] && PY=.venv/bin/python
+WORKERS="${WORKERS:-2}"
+"$PY" benchmarks/select_policy.py --workers "$WORKERS" --write-learned
+for s in test envelope; do
+    # exit status 1 is the oracle report's own criterion (benchmarks/oracle_suite.py), not a failure
+    rc=0; "$PY" benchmarks/oracle_suite.py --suite "$s" --workers "$WORKERS" --out benchmarks/results/oracle > /dev/null || rc=$?
+    [[ $rc -le 1 ]] || exit $rc
+done
+EPISODES=250 benchmarks/run_benchmark.sh
+SUITE=envelope EPISODES=102 OUT=benchmarks/results/envelope benchmarks/run_benchmark.sh
+"$PY" benchmarks/envelope_verdict.py --suite test=benchmarks/results \
+    --suite envelope=benchmarks/results/envelope --out benchmarks/results/verdict

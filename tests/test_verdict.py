@@ -1,0 +1,98 @@
+"""Issue 12's verdict (benchmarks/envelope_verdict.py) and the validation-only
+selection rule (benchmarks/select_policy.py), on synthetic episodes."""
+from __future__ import annotations
+
+import csv
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "benchmarks"))
+
+import envelope_verdict as V  # noqa: E402
+import select_policy as SP  # noqa: E402
+
+FIELDS = ("suite_index", "speed", "carrier_mass", "swing.amplitude", "return", "peak_contact_force")
+
+
+def _suite(n=96, seed=0):
+    rng = np.random.default_rng(seed)
+    return [{"suite_index": i, "speed": float(rng.uniform(1, 7)), "carrier_mass": float(rng.uniform(400, 1200)),
+             "swing.amplitude": float(rng.uniform(0, 0.25)), "return": float(rng.normal(-0.6, 0.3)),
+             "peak_contact_force": float(rng.uniform(1e4, 6e4))} for i in range(n)]
+
+
+def _write(folder: Path, label: str, rows):
+    (folder / "episodes").mkdir(parents=True, exist_ok=True)
+    with open(folder / "episodes" / f"{V.slug(label)}.csv", "w", newline="") as f:
+        w = csv.DictWriter(f, FIELDS)
+        w.writeheader()
+        w.writerows(rows)
+
+
+def _bench(folder: Path, policy_gain, policy_peak=1.0, seed=0):
+    """best-passive and the laws at the base; the oracle 0.1 above; the policy
+    ``policy_gain`` (per entry) above with peaks scaled by ``policy_peak``."""
+    base = _suite(seed=seed)
+    _write(folder, V.REFERENCE, base)
+    for law in V.LAWS + (V.SCHEDULED,):
+        _write(folder, law, [{**r, "return": r["return"] - 0.001} for r in base])
+    _write(folder, V.ORACLE, [{**r, "return": r["return"] + 0.1} for r in base])
+    gain = np.broadcast_to(policy_gain, (len(base),))
+    _write(folder, "learned", [{**r, "return": r["return"] + g, "peak_contact_force": r["peak_contact_force"]
+                                * policy_peak} for r, g in zip(base, gain)])
+    return folder
+
+
+def test_a_policy_that_meets_every_criterion(tmp_path):
+    _bench(tmp_path / "t", 0.06, policy_peak=0.99)
+    j = V.judge({lab: V.read_episodes(tmp_path / "t", lab)
+                 for lab in ("learned", V.REFERENCE, V.SCHEDULED, V.ORACLE, *V.LAWS)}, "learned")
+    assert j["all_met"], j["criteria"]
+    assert j["headroom_share"]["share"] == pytest.approx(0.6)
+    assert len(j["groups"]) == 12 and sum(g["entries"] for g in j["groups"]) == 96
+    assert j["best_classical_law"] in V.LAWS
+
+
+def test_each_criterion_can_fail(tmp_path):
+    # too little headroom: the intervals hold, the 50 % does not
+    _bench(tmp_path / "a", 0.02, policy_peak=0.99)
+    # a higher load: the mean is better, the p95 peak in the groups is not
+    _bench(tmp_path / "b", 0.06, policy_peak=1.05)
+    # better on average, clearly worse in the slow third of the envelope
+    rows = _suite()
+    gain = np.array([0.12 if r["speed"] > 3 else -0.05 for r in rows])
+    _bench(tmp_path / "c", gain, policy_peak=0.99)
+    res = {k: V.judge({lab: V.read_episodes(tmp_path / k, lab)
+                       for lab in ("learned", V.REFERENCE, V.SCHEDULED, V.ORACLE, *V.LAWS)}, "learned")
+           for k in "abc"}
+    assert not res["a"]["criteria"]["headroom_at_least_50pct"] and res["a"]["criteria"][
+        "interval_above_0_vs_best_passive"]
+    assert not res["b"]["criteria"]["every_group_p95_peak_not_higher"]
+    assert res["c"]["criteria"]["interval_above_0_vs_best_passive"]
+    assert not res["c"]["criteria"]["no_group_interval_below_0"]
+    assert not any(r["all_met"] for r in res.values())
+
+
+def test_the_script_writes_its_report_and_refuses_missing_runs(tmp_path, capsys):
+    _bench(tmp_path / "t", 0.06, policy_peak=0.99)
+    _bench(tmp_path / "e", 0.01, seed=1)
+    assert V.main(["--suite", f"test={tmp_path / 't'}", "--suite", f"envelope={tmp_path / 'e'}", "--compare", "",
+                   "--out", str(tmp_path / "v")]) == 0
+    rep = json.loads((tmp_path / "v" / "verdict.json").read_text())
+    assert rep["suites"]["test"]["learned"]["all_met"] and not rep["suites"]["envelope"]["learned"]["all_met"]
+    assert "## `envelope` (96 entries)" in (tmp_path / "v" / "verdict.md").read_text()
+    assert V.main(["--suite", f"test={tmp_path / 'nonesuch'}", "--out", str(tmp_path / "w")]) == 2
+    assert V.main(["--suite", "no-equals-sign", "--out", str(tmp_path / "w")]) == 2
+    capsys.readouterr()
+
+
+def test_selection_prefers_the_best_policy_that_does_not_raise_the_load():
+    scores = {"a": {"mean_return": -0.60, "peak_p95": 51e3}, "b": {"mean_return": -0.62, "peak_p95": 49e3},
+              "c": {"mean_return": -0.63, "peak_p95": 48e3}}
+    assert SP.choose(scores, 50e3) == ("b", True)
+    assert SP.choose(scores, 47e3) == ("a", False)        # none eligible: the best, flagged
