@@ -126,10 +126,16 @@ def test_discrete_head_fits_levels(tiny_run):
     _, losses = _fit(tiny_run, 0, epochs=30, action="discrete:16")
     assert losses[-1] < 0.5 * losses[0]
     assert I.targets(np.array([-1.0, 1.0, 0.2, 0.7]), "discrete:6").tolist() == [0, 5, 3, 4]
-    # discrete:16 holds mpc's six constant levels exactly and best-passive's 0.728 within 0.006
-    from terminal_entry.envs.core import action_levels
-    lv = action_levels("discrete:16")
-    assert all(np.isclose(lv[I.targets(np.array([a]), "discrete:16")[0]], a) for a in np.linspace(-1, 1, 6))
+    # discrete:21 (configs/imitate.yml) holds mpc's six constant levels exactly and the envelope's
+    # best-passive (action 0.908) within 0.01; discrete:16 holds the six levels too
+    from terminal_entry.agents import tuned_params
+    from terminal_entry.envs.core import action_levels, damper_to_action
+    for k in (16, 21):
+        lv = action_levels(f"discrete:{k}")
+        assert all(np.isclose(lv[I.targets(np.array([a]), f"discrete:{k}")[0]], a) for a in np.linspace(-1, 1, 6))
+    bp = damper_to_action(tuned_params("best-passive")["coefficient"], 1125.0, 180000.0)
+    lv = action_levels("discrete:21")
+    assert abs(lv[I.targets(np.array([bp]), "discrete:21")[0]] - bp) < 0.01
 
 
 def test_episode_balance_weighs_every_episode_the_same():
