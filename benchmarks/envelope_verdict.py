@@ -29,8 +29,6 @@ criteria hold (the verdict is the report), 2 on a missing file.
 from __future__ import annotations
 
 import argparse
-import csv
-import itertools
 import json
 import math
 import os
@@ -43,7 +41,8 @@ import numpy as np  # noqa: E402
 
 from terminal_entry.envs.physics.run import atomic_write_text  # noqa: E402
 from terminal_entry.training import groups as G  # noqa: E402
-from terminal_entry.training.evaluate import slug  # noqa: E402
+from terminal_entry.training.benchmark import Entry  # noqa: E402
+from terminal_entry.training.evaluate import column, read_episodes_csv, slug  # noqa: E402
 from terminal_entry.training.stats import paired_difference_ci  # noqa: E402
 
 from strong_baselines import headroom_ci  # noqa: E402
@@ -51,19 +50,34 @@ from strong_baselines import headroom_ci  # noqa: E402
 LAWS = ("skyhook", "balance", "force-limit", "asymmetric-passive")
 REFERENCE, SCHEDULED, ORACLE = "best-passive", "scheduled-passive", "oracle"
 HEADROOM_TARGET = 0.5
+RANGES = ("speed_range", "mass_range", "amplitude_range")      # a group's name in training.groups
 
 
 def read_episodes(folder: Path, label: str) -> list[dict]:
     path = folder / "episodes" / f"{slug(label)}.csv"
     if not path.is_file():
         raise FileNotFoundError(f"{path}: no episodes of {label!r} (run the benchmark first)")
-    with open(path, newline="") as f:
-        rows = list(csv.DictReader(f))
-    return sorted(rows, key=lambda r: int(r["suite_index"]))
+    return sorted(read_episodes_csv(path), key=lambda r: r["suite_index"])
 
 
-def _col(rows, key):
-    return np.array([float(r[key]) for r in rows])
+def _groups(rows: dict, label: str) -> list[dict]:
+    """The non-empty groups of ``training.groups.breakdown`` for ``label``
+    against best-passive, with best-passive's p95 peak beside the policy's; a
+    group of one entry has its difference as its interval."""
+    ref = Entry(REFERENCE, REFERENCE, "reference", rows=rows[REFERENCE])
+    by = G.breakdown([Entry(label, label, "policy", rows=rows[label]), ref], ref)
+    p95_bp = {tuple(x[k] for k in RANGES): x["peak_force_p95"] for x in by if x["controller"] == REFERENCE}
+    out = []
+    for x in by:
+        if x["controller"] != label or not x["entries"]:
+            continue
+        d = x["diff"]
+        lo, hi = (x["diff_ci_low"], x["diff_ci_high"]) if math.isfinite(x["diff_ci_high"]) else (d, d)
+        key = tuple(x[k] for k in RANGES)
+        out.append({**dict(zip(RANGES, key)), "entries": x["entries"], "diff": d, "ci_low": lo, "ci_high": hi,
+                    "peak_p95": x["peak_force_p95"], "peak_p95_bp": p95_bp[key], "not_below_0": bool(hi >= 0),
+                    "peak_ok": bool(x["peak_force_p95"] <= p95_bp[key])})
+    return out
 
 
 def judge(rows: dict, label: str) -> dict:
@@ -73,32 +87,16 @@ def judge(rows: dict, label: str) -> dict:
     for lab, rs in rows.items():
         if [r["suite_index"] for r in rs] != idx:
             raise ValueError(f"{lab}: not the same entries as {REFERENCE}")
-    r = _col(rows[label], "return")
-    r_bp = _col(ref, "return")
-    peak, peak_bp = _col(rows[label], "peak_contact_force"), _col(ref, "peak_contact_force")
-    best_law = max(LAWS, key=lambda k: _col(rows[k], "return").mean())
+    r = column(rows[label], "return")
+    r_bp = column(ref, "return")
+    peak, peak_bp = column(rows[label], "peak_contact_force"), column(ref, "peak_contact_force")
+    best_law = max(LAWS, key=lambda k: column(rows[k], "return").mean())
     against = {}
     for other in (REFERENCE, SCHEDULED, best_law):
-        d, lo, hi = paired_difference_ci(r, _col(rows[other], "return"))
+        d, lo, hi = paired_difference_ci(r, column(rows[other], "return"))
         against[other] = {"diff": d, "ci_low": lo, "ci_high": hi, "above_0": bool(lo > 0)}
-    share = headroom_ci(r, r_bp, _col(rows[ORACLE], "return"))
-    edges = G.group_edges(ref)
-    gi = G.group_index(ref, edges)
-    groups = []
-    for g in itertools.product(*(range(n) for _, _, n, _ in G.AXES)):
-        sel = np.array([x == g for x in gi])
-        if not sel.any():
-            continue
-        row = {f"{short}_range": f"{edges[key][b]:.3g}-{edges[key][b + 1]:.3g} {unit}"
-               for (key, short, _, unit), b in zip(G.AXES, g)}
-        if sel.sum() > 1:
-            d, lo, hi = paired_difference_ci(r[sel], r_bp[sel])
-        else:
-            d = lo = hi = float(r[sel][0] - r_bp[sel][0])
-        p95, p95_bp = float(np.percentile(peak[sel], 95)), float(np.percentile(peak_bp[sel], 95))
-        row.update(entries=int(sel.sum()), diff=d, ci_low=lo, ci_high=hi, peak_p95=p95, peak_p95_bp=p95_bp,
-                   not_below_0=bool(hi >= 0), peak_ok=bool(p95 <= p95_bp))
-        groups.append(row)
+    share = headroom_ci(r, r_bp, column(rows[ORACLE], "return"))
+    groups = _groups(rows, label)
     worst = int(np.argmin(r - r_bp))
     out = {"controller": label, "entries": len(r), "mean_return": float(r.mean()),
            "best_passive_mean_return": float(r_bp.mean()), "best_classical_law": best_law, "against": against,
