@@ -20,7 +20,7 @@ import math
 import numpy as np
 from numba import njit
 
-from .chain import chain_constants, rope_lateral, rope_stiffness_range, stiffness_matrix
+from .chain import chain_constants, rope_compliant, rope_lateral, rope_stiffness_range, stiffness_matrix
 
 TYRE_LIMIT = 1.0        # h * omega of the trumpet's contact mode
 TYRE_DAMPING_LIMIT = 1.0  # h * c / m of the tyre damping against the trumpet
@@ -73,7 +73,7 @@ def contact_masses(data: dict, minv11: float) -> tuple[float, float]:
     a = data["vehicle"]["sheave"]["distance"]
     t = data["trumpet"]
     m_trumpet = t["inertia"] / t["profile"]["stations"][-1] ** 2
-    if data.get("rope", {}).get("model") == "compliant":
+    if rope_compliant(data):
         return m_trumpet, 1.0 / minv11
     m_vehicle = 1.0 / (a * a * minv11) if a != 0.0 else math.inf
     return m_trumpet, m_vehicle

@@ -97,8 +97,8 @@ from .pack import initial_state, pack
 from .params import Scenario
 from .profile import (F_HINGE, F_LIP, F_RAIL_END, F_RAIL_START, F_SEGMENT,
                       F_VERTEX, segment_of, side_contact, wall_curvature)
-from .run import (COLUMNS, EXTRA_COLUMNS, LOAD_COLUMNS, RunResult, SimulationError,
-                  output_times, raise_status, state_text, summarize)
+from .run import (ACCELERATION_COLUMNS, COLUMNS, EXTRA_COLUMNS, LOAD_COLUMNS, RunResult,
+                  SimulationError, output_times, raise_status, state_text, summarize)
 from .step import mouth_check
 
 PROBE_DT = 1e-9
@@ -433,6 +433,14 @@ class _Event:
         return self.f(t, z)
 
 
+def fold_loads(stats, ay, az, ayp, azp) -> None:
+    """The running maxima of the carrier's and the passenger point's
+    accelerations over arrays of them (step.fold_accelerations, one sample)."""
+    for slot, v in ((Lo.R_MAX_AY, ay), (Lo.R_MAX_AZ, az), (Lo.R_MAX_AY_P, ayp), (Lo.R_MAX_AZ_P, azp)):
+        stats[slot] = max(stats[slot], float(np.abs(v).max()))
+    stats[Lo.R_MAX_A_P] = max(stats[Lo.R_MAX_A_P], float(np.hypot(ayp, azp).max()))
+
+
 class _Run:
     def __init__(self, s: Scenario):
         self.s = s
@@ -734,11 +742,7 @@ class _Run:
                 peak_rail = max(peak_rail, float(frl.max()))
                 min_force = min(min_force, float(K[use, K_FL].min()), float(K[use, K_FR].min()))
                 # accelerations between impacts (an impact itself is a velocity jump: its impulse)
-                for slot, col in ((Lo.R_MAX_AY, K_AY), (Lo.R_MAX_AZ, K_AZ), (Lo.R_MAX_AY_P, K_AYP),
-                                  (Lo.R_MAX_AZ_P, K_AZP)):
-                    stats[slot] = max(stats[slot], float(np.abs(K[use, col]).max()))
-                stats[Lo.R_MAX_A_P] = max(stats[Lo.R_MAX_A_P],
-                                          float(np.hypot(K[use, K_AYP], K[use, K_AZP]).max()))
+                fold_loads(stats, *(K[use, k] for k in (K_AY, K_AZ, K_AYP, K_AZP)))
             phit = np.abs(Z[Lo.S_PHIT])
             j = int(np.argmax(phit))
             if phit[j] > max_phit:
@@ -763,10 +767,7 @@ class _Run:
         if np.isnan(out["t"]).any():
             raise SimulationError("rigid contact: output rows not covered by the integration")
         # DOP853's points are sparse in a persistent contact: the rows count too
-        for slot, col in ((Lo.R_MAX_AY, "a_y"), (Lo.R_MAX_AZ, "a_z"), (Lo.R_MAX_AY_P, "a_y_passenger"),
-                          (Lo.R_MAX_AZ_P, "a_z_passenger")):
-            stats[slot] = max(stats[slot], float(np.abs(out[col]).max()))
-        stats[Lo.R_MAX_A_P] = max(stats[Lo.R_MAX_A_P], float(np.hypot(out["a_y_passenger"], out["a_z_passenger"]).max()))
+        fold_loads(stats, *(out[c] for c in ACCELERATION_COLUMNS))
         stats[Lo.R_PEAK] = peak_t
         stats[Lo.R_PEAK_TRUMPET] = peak_tr
         stats[Lo.R_PEAK_RAIL] = peak_rail
