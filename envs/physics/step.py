@@ -240,7 +240,13 @@ def carrier_accelerations(p, t, y, cs, work, out):
     M = work[0:9].reshape((3, 3))
     Q = work[9:12]
     acc = work[12:15]
-    udd = accelerations(p, t, y, cs[Lo.C_QPHI1], cs[Lo.C_FY], M, Q, acc)[1]
+    udd = 0.0
+    if p[Lo.P_RLAT_ON] == 0.0:      # written out as in rhs: through accelerations() simulate()'s
+        mass_and_forces(p, y, M, Q)  # rows cost 40 % more (26 against 18 ms for the reference entry)
+        Q[0] += cs[Lo.C_QPHI1]
+        solve_small(int(p[Lo.P_NB]), M, Q, acc)
+    else:
+        udd = accelerations(p, t, y, cs[Lo.C_QPHI1], cs[Lo.C_FY], M, Q, acc)[1]
     point_accelerations(p, y, acc, udd, out)
 
 
