@@ -173,6 +173,28 @@ def test_trumpet_gives_energy_back_at_low_speed(study_runs):
     assert energy_given_back(runs["speed_1"]) > 0.10
 
 
+def test_the_verdicts_of_the_study_table(study_runs):
+    """docs/model.md section 6's verdicts that are not calibration targets, on
+    the rigid rod (benchmarks/study_findings.py prints the table): F9 and F10's
+    g loads hold as predictions; F3b, F5's and F6's contact lengths and F7 are
+    contradicted. Each assertion is the verdict's direction with a margin."""
+    _, runs = study_runs
+    s = {n: r.summary for n, r in runs.items()}
+    F = {n: s[n]["peak_contact_force_trumpet"] for n in ENTRIES}
+    eff = {n: effective_contact_duration(runs[n]) for n in ENTRIES}
+    out_1 = s["speed_1"]["energy_transferred"] / float(runs["speed_1"].columns["E_vehicle"][0])
+    # F9, F10: the rigid hanger deflects the trumpet more and loads the carrier harder
+    assert s["rigid"]["max_trumpet_angle"] > 1.5 * s["reference"]["max_trumpet_angle"]
+    assert s["rigid"]["max_lateral_acceleration_g"] > 3.0 * s["reference"]["max_lateral_acceleration_g"]
+    # F3b contradicted: at 1 m/s the longest contact of the six, most of the swing's energy taken out
+    assert s["speed_1"]["contact_time"] == max(s[n]["contact_time"] for n in ENTRIES)
+    assert out_1 > 0.5
+    # F5, F6 contradicted: the 100 kg contact is longer, the 700 kg one shorter than the reference's
+    assert eff["carrier_100"] > 1.05 * eff["reference"] and eff["carrier_700"] < 0.9 * eff["reference"]
+    # F7 contradicted: 700 kg at 3 m/s is far below 400 kg at 6 m/s, not similar
+    assert F["carrier_700"] < 0.5 * F["speed_6"]
+
+
 @pytest.mark.parametrize("delta", [-0.25, 0.25])
 def test_findings_hold_at_neighbouring_phases(delta):
     runs = run_entries("compliant", PHASE_AT_MOUTH + delta)
