@@ -10,6 +10,7 @@ import json
 import sys
 from pathlib import Path
 
+from terminal_entry.envs.scenarios import DEFAULT_DISTRIBUTION_NAME
 from terminal_entry.training.design_report import save_figure
 from terminal_entry.training.evaluate import Evaluator, suite_entries
 from terminal_entry.training.plots import learning_curve_figure
@@ -28,8 +29,14 @@ def main(models="models") -> int:
             args = json.loads((next(iter(runs.values())).parent / "args.json").read_text())
             extras = [k.replace("_", "-") for k in ("init_action", "reward_baseline") if k in args]
             title = f"{folder.name}: {args['algo'].upper()}, {Path(args.get('config_file', '?')).name}"
-            groups = by_suite.setdefault(args.get("eval_suite", "validation"), {})
-            groups[title + ("\n--" + ", --".join(extras) + " best-passive" if extras else "")] = runs
+            suite = args.get("eval_suite", "validation")
+            if suite == f"{DEFAULT_DISTRIBUTION_NAME}/validation":    # the same entries as "validation"
+                suite = "validation"
+            groups = by_suite.setdefault(suite, {})
+            note = "\n--" + ", --".join(extras) + " best-passive" if extras else ""
+            if args["algo"] == "es":      # its timesteps are every candidate's entry steps
+                note = "\nx: every candidate's entry steps"
+            groups[title + note] = runs
     if not by_suite:
         print(f"no evaluations.csv under {root}/ALGO/*/", file=sys.stderr)
         return 1

@@ -321,6 +321,15 @@ class TerminalEntryVectorEnv(VectorEnv):
         return self.core.summary(self._P[r], self._AUX[r], self._Y[r],
                                  self._CTL[r], self._STATS[r], self._CODE[r])
 
+    def state_rows(self) -> np.ndarray:
+        """A float64 copy of every row's whole state (``envs.core``'s flat row
+        layout: parameters, physics state, controller state, observation).
+        ``envs.core.batch_step`` steps such a copy exactly as ``step`` steps
+        the rows (without sensor noise or delay, which live outside the row):
+        a suite's entries reset once and replayed many times without
+        rebuilding their scenarios (``training.es``)."""
+        return self._ROWS.copy()
+
     def row_state(self, r: int) -> np.ndarray:
         """(t, physics state vector) of row ``r``, float64 copy."""
         return np.concatenate([[self._CTL[r, C.K_T]], self._Y[r]])

@@ -42,8 +42,9 @@ def test_export_zoo_layout_of_every_shipped_model(tmp_path, capsys):
     per_algo = {}
     for src, line in zip(shipped, lines):
         args, cfg = read_run(src)
-        n = per_algo[args["algo"]] = per_algo.get(args["algo"], 0) + 1
-        run = tmp_path / args["algo"] / f"{ENV_ID}_{n}"
+        algo = args.get("archive", args["algo"])        # es models are PPO archives
+        n = per_algo[algo] = per_algo.get(algo, 0) + 1
+        run = tmp_path / algo / f"{ENV_ID}_{n}"
         assert line == f"{src} -> {run}"
         assert (run / f"{ENV_ID}.zip").read_bytes() == (src / "model.zip").read_bytes()
         # Zoo's pickle carries exactly the model's statistics (read back safely)
@@ -52,15 +53,16 @@ def test_export_zoo_layout_of_every_shipped_model(tmp_path, capsys):
         assert (ours.clip_obs, ours.epsilon, ours.norm_obs) == (zoo.clip_obs, zoo.epsilon, zoo.norm_obs)
         # read back as Zoo does
         saved = yaml.load((run / ENV_ID / "config.yml").read_text(), Loader=yaml.UnsafeLoader)
-        assert saved == cfg
+        assert saved == ({**cfg, "normalize": True} if args["algo"] == "es" else cfg)
         zargs = yaml.load((run / ENV_ID / "args.yml").read_text(), Loader=yaml.UnsafeLoader)
         # the run's own environment arguments (the legacy models: their distribution)
         assert zargs["env_kwargs"] == (args["env_kwargs"] or None) and zargs["seed"] == args["seed"]
-    assert per_algo == {a: sum(read_run(s)[0]["algo"] == a for s in shipped) for a in per_algo}
+    assert per_algo == {a: sum(read_run(s)[0].get("archive", read_run(s)[0]["algo"]) == a for s in shipped)
+                        for a in per_algo}
     assert {"ppo", "sac", "td3"} <= set(per_algo)
     # a second export continues Zoo's run numbering, overwriting nothing
     rc, out, _ = cli(capsys, "export", "--zoo", tmp_path, shipped[-1])
-    last = read_run(shipped[-1])[0]["algo"]
+    last = read_run(shipped[-1])[0].get("archive", read_run(shipped[-1])[0]["algo"])
     assert rc == 0 and out.strip().endswith(str(tmp_path / last / f"{ENV_ID}_{per_algo[last] + 1}"))
 
 
@@ -102,3 +104,19 @@ def test_zoo_enjoy_record_video_and_train(tmp_path, capsys):
     out = zoo("enjoy", "--algo", "ppo", "--env", ENV_ID, "-f", tmp_path / "logs", "--exp-id", 2,
               "--gym-packages", "terminal_entry", "--no-render", "-n", 300, cwd=tmp_path)
     assert "Mean reward" in out
+
+
+@pytest.mark.slow
+def test_zoo_enjoy_runs_an_es_model_with_its_statistics(tmp_path, capsys):
+    """An es model (a PPO archive on fixed statistics) goes to Zoo as a PPO
+    run whose config asks for normalization, so enjoy loads the statistics."""
+    es = MODELS_DIR / "es_env" / f"{ENV_ID}_0"
+    rc, out, err = cli(capsys, "export", "--zoo", tmp_path / "logs", es)
+    assert rc == 0, err
+    assert out.strip().endswith(str(tmp_path / "logs" / "ppo" / f"{ENV_ID}_1"))
+    saved = yaml.load((tmp_path / "logs" / "ppo" / f"{ENV_ID}_1" / ENV_ID / "config.yml").read_text(),
+                      Loader=yaml.UnsafeLoader)
+    assert saved["normalize"] is True
+    out = zoo("enjoy", "--algo", "ppo", "--env", ENV_ID, "-f", tmp_path / "logs", "--exp-id", 1,
+              "--gym-packages", "terminal_entry", "--no-render", "-n", 300, cwd=tmp_path)
+    assert "Loading running average" in out and "Mean reward" in out

@@ -21,6 +21,7 @@ COMMANDS = {
     "benchmark": "terminal_entry.training.commands.benchmark",
     "train": "terminal_entry.training.commands.train",
     "imitate": "terminal_entry.training.commands.imitate",
+    "es": "terminal_entry.training.commands.es",
     "tune": "terminal_entry.training.commands.tune",
     "design": "terminal_entry.training.commands.design",
     "export": "terminal_entry.training.commands.export",

@@ -111,16 +111,48 @@ def _number(key, v, lo=None, hi=None, integer=False):
     return v
 
 
+def merged_settings(defaults: Mapping, config: Mapping, overrides: Mapping | None) -> dict:
+    """``defaults`` updated by the file's ``config`` and then by the
+    ``overrides`` that are not None; an unknown key is refused by name."""
+    cfg = dict(defaults)
+    for k, v in {**dict(config), **{k: v for k, v in (overrides or {}).items() if v is not None}}.items():
+        if k not in defaults:
+            raise ScenarioError(f"config.{k}", f"unknown setting (known: {', '.join(defaults)})")
+        cfg[k] = v
+    return cfg
+
+
+def check_net_arch_and_distribution(cfg: Mapping, widest: int = 4096) -> None:
+    """``net_arch`` a list of layer widths, ``distribution`` a known one (ScenarioError naming the key)."""
+    from terminal_entry.envs.scenarios import DISTRIBUTIONS
+    arch = cfg["net_arch"]
+    if not isinstance(arch, list) or not arch or not all(type(n) is int and 1 <= n <= widest for n in arch):
+        raise ScenarioError("config.net_arch", f"expected a list of layer widths (integers 1 to {widest}), "
+                                               f"got {arch!r}")
+    if cfg["distribution"] not in DISTRIBUTIONS:
+        raise ScenarioError("config.distribution", f"unknown distribution {cfg['distribution']!r}; expected "
+                                                   f"one of {', '.join(DISTRIBUTIONS)}")
+
+
+def resolve_suites(cfg: dict) -> None:
+    """``train_suite`` / ``validation_suite``: default the distribution's; a
+    held-out suite is refused (never trained or selected on)."""
+    from terminal_entry.envs.scenarios import held_out, is_suite
+    d = cfg["distribution"]
+    cfg["train_suite"] = cfg["train_suite"] or f"{d}/train"
+    cfg["validation_suite"] = cfg["validation_suite"] or f"{d}/validation"
+    for k in ("train_suite", "validation_suite"):
+        if not isinstance(cfg[k], str):
+            raise ScenarioError(f"config.{k}", f"expected a suite name or file, got {cfg[k]!r}")
+        if is_suite(cfg[k]) and held_out(cfg[k]):
+            raise ScenarioError(f"config.{k}", f"{cfg[k]} is held out: never trained or selected on")
+
+
 def resolve_config(config: Mapping, overrides: Mapping | None = None) -> dict:
     """The validated settings (defaults filled in, overrides applied); a bad
     or unknown key raises ``ScenarioError`` naming it (exit 2)."""
     from terminal_entry.envs.core import action_levels
-    from terminal_entry.envs.scenarios import DISTRIBUTIONS, held_out, is_suite
-    cfg = dict(DEFAULTS)
-    for k, v in {**dict(config), **{k: v for k, v in (overrides or {}).items() if v is not None}}.items():
-        if k not in DEFAULTS:
-            raise ScenarioError(f"config.{k}", f"unknown setting (known: {', '.join(DEFAULTS)})")
-        cfg[k] = v
+    cfg = merged_settings(DEFAULTS, config, overrides)
     for k in _POSITIVE_INTS:
         cfg[k] = _number(k, cfg[k], 1, integer=True)
     cfg["validation_episodes"] = _number("validation_episodes", cfg["validation_episodes"], 0, integer=True)
@@ -131,24 +163,13 @@ def resolve_config(config: Mapping, overrides: Mapping | None = None) -> dict:
     cfg["learning_rate"] = _number("learning_rate", cfg["learning_rate"], 1e-8, 1.0)
     cfg["weight_decay"] = _number("weight_decay", cfg["weight_decay"], 0.0)
     cfg["log_std_init"] = _number("log_std_init", cfg["log_std_init"], -20.0, 2.0)
-    arch = cfg["net_arch"]
-    if not isinstance(arch, list) or not arch or not all(type(n) is int and 1 <= n <= 4096 for n in arch):
-        raise ScenarioError("config.net_arch", f"expected a list of layer widths (integers 1 to 4096), got {arch!r}")
-    if cfg["distribution"] not in DISTRIBUTIONS:
-        raise ScenarioError("config.distribution", f"unknown distribution {cfg['distribution']!r}; expected "
-                                                   f"one of {', '.join(DISTRIBUTIONS)}")
+    check_net_arch_and_distribution(cfg)
     try:
         action_levels(cfg["action"])
     except ValueError as e:
         raise ScenarioError("config.action", str(e).removeprefix("action: ")) from None
     d = cfg["distribution"]
-    cfg["train_suite"] = cfg["train_suite"] or f"{d}/train"
-    cfg["validation_suite"] = cfg["validation_suite"] or f"{d}/validation"
-    for k in ("train_suite", "validation_suite"):
-        if not isinstance(cfg[k], str):
-            raise ScenarioError(f"config.{k}", f"expected a suite name or file, got {cfg[k]!r}")
-        if is_suite(cfg[k]) and held_out(cfg[k]):
-            raise ScenarioError(f"config.{k}", f"{cfg[k]} is held out: never trained or selected on")
+    resolve_suites(cfg)
     if cfg["init_action"] is not None:
         from .train import damper_action
         try:

@@ -597,7 +597,7 @@ def read_run(run_dir) -> tuple[dict, dict]:
     try:
         args = json.loads((p / "args.json").read_text())
         cfg = yaml.safe_load((p / "config.yml").read_text())[ENV_ID]
-        algo_class(args["algo"])
+        algo_class(args.get("archive", args["algo"]))   # es runs: a PPO archive
     except (OSError, ValueError, KeyError, TypeError, yaml.YAMLError, ScenarioError) as e:
         raise ScenarioError("--resume", f"{str(p)!r} is not a readable run ({type(e).__name__})") from None
     return args, dict(cfg)
@@ -880,6 +880,11 @@ def retrain_model(model_dir, run_dir, progress_bar: bool = False) -> Path:
     run_dir = Path(run_dir)
     if is_run(run_dir):
         shutil.rmtree(run_dir)
+    if args["algo"] == "es":              # evolution strategies (training/es.py): its own loop
+        from .es import es, resolve_config
+        es(resolve_config(cfg), run_dir, seed=int(args["seed"]), progress=progress_bar,
+           config_file=args.get("config_file"))
+        return run_dir
     extra = {k: args[k] for k in ("init_action", "init_from", "reward_baseline", "config_file", "exported")
              if k in args}
     prepare_run(args["algo"], cfg, run_dir, int(args["seed"]), int(args["eval_freq"]), args.get("eval_episodes"),

@@ -44,7 +44,10 @@ def export_zoo(model_dir, dest) -> Path:
         raise ScenarioError("MODEL", f"{str(model_dir)!r} is not a model folder "
                                      "(model.zip with args.json and config.yml)")
     args, cfg = read_run(model_dir)
-    algo = args["algo"]
+    algo = args.get("archive", args["algo"])     # an es run's model is a PPO archive
+    if args["algo"] == "es":
+        # it acts on observations normalized by fixed statistics: Zoo loads them only under this key
+        cfg = {**cfg, "normalize": True}
     run = dest / algo / f"{ENV_ID}_{next_run_id(dest / algo)}"
     atomic_write_bytes(run / f"{ENV_ID}.zip", (model_dir / "model.zip").read_bytes())
     stats = run / ENV_ID
