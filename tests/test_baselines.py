@@ -96,7 +96,10 @@ def test_scheduled_passive_plays_its_table_constant():
     entries = suite("validation")[:4]
     got = rollout(make_agent("scheduled-passive"), entries).returns
     want = SP.table_returns(table, data["validation"][0][:4], data["validation"][1][:4], coefs)
-    np.testing.assert_array_equal(got, want)
+    # stored returns were computed on another machine: the compiled kernels may
+    # differ there in the last bits (1e-16 relative per step); another constant
+    # would differ by 1e-4 or more
+    np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-14)
     heavy = [{**e, carrier_key_of(e): 2 * e[carrier_key_of(e)]} for e in entries[:1]]
     r = rollout(make_agent("scheduled-passive"), heavy, record=True)
     assert np.unique(r.commands[0]).size == 1        # one coefficient for the entry

@@ -254,10 +254,10 @@ def test_shipped_models_are_found_from_any_folder(tmp_path, monkeypatch, capsys)
     shipped = sorted((Path(__file__).resolve().parents[1] / "models").glob("*/*/model.zip"))
     assert len(learned) == len(shipped) >= 18
     assert {c.label.split("/")[1] for c in learned} == {p.parts[-3] for p in shipped} >= {
-        "ppo", "ppo_cv", "sac", "td3", "ppo_env", "sac_env"}
+        "ppo", "ppo_cv", "sac", "td3", "ppo_env", "sac_env", "es_env"}
     assert all(c.label.startswith("models/") and Path(c.spec[4:]).is_file() for c in learned)
-    assert E.shipped_model_spec("sb3:models/ppo/TerminalEntry-v0_0/model.zip") == \
-        f"sb3:{learned[0].spec[4:]}"
+    ppo0 = next(c for c in learned if c.label == "models/ppo/TerminalEntry-v0_0")
+    assert E.shipped_model_spec("sb3:models/ppo/TerminalEntry-v0_0/model.zip") == f"sb3:{ppo0.spec[4:]}"
     assert E.shipped_model_spec("sb3:elsewhere/model.zip") == "sb3:elsewhere/model.zip"
     rc, stdout, err = cli(capsys, "evaluate", "sb3:models/ppo/TerminalEntry-v0_0/model.zip", "--episodes", 2,
                           "--workers", 1, "--out", tmp_path / "ev")

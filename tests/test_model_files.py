@@ -154,11 +154,11 @@ def test_vecnormalize_pickle_parsed_equals_the_real_one(tmp_path):
 
 
 def test_shipped_models_are_in_the_new_format_and_act_as_sb3_loads_them():
-    """Every shipped model (12 of the legacy draw, 6 of the envelope), statistics as JSON
+    """Every shipped model (12 of the legacy draw, 9 of the envelope), statistics as JSON
     (no pickle left); the safe loader's actions equal Stable-Baselines3's own load of the
     same (our own) archive."""
     from terminal_entry.training.train import algo_class
-    assert len(MODELS) == 18
+    assert len(MODELS) == 21
     assert not list((ROOT / "models").rglob("*.pkl"))
     env = make_env({})
     obs = [env.reset(seed=3)[0]]
@@ -168,8 +168,8 @@ def test_shipped_models_are_in_the_new_format_and_act_as_sb3_loads_them():
     for d in MODELS:
         agent = make_agent(f"sb3:{d / 'model.zip'}", env)
         assert agent.params()["statistics"] == str(d / "vecnormalize.json")
-        algo = json.loads((d / "args.json").read_text())["algo"]
-        model = algo_class(algo).load(d / "model.zip", device="cpu")
+        args = json.loads((d / "args.json").read_text())
+        model = algo_class(args.get("archive", args["algo"])).load(d / "model.zip", device="cpu")
         want, _ = model.predict(read_statistics(d / "vecnormalize.json").normalize(obs), deterministic=True)
         np.testing.assert_array_equal(agent.predict(obs)[0], np.clip(want, -1, 1).astype(np.float32))
 
