@@ -489,6 +489,15 @@ class ScenarioDistribution:
         u = rng.random(self.ndims).tolist()     # Python floats: entries hold plain floats
         return self._entry(u, self._choose(u[0]), base, split)
 
+    def at(self, u, base=None, split: str = "train") -> dict:
+        """The draw ``sample`` makes of the uniforms ``u`` (``ndims`` values in
+        [0, 1]): for draws that are not i.i.d. uniform, such as training's
+        entries pushed to the envelope's faces (``training.es``)."""
+        u = [float(x) for x in u]
+        if len(u) != self.ndims or not all(0.0 <= x <= 1.0 for x in u):
+            raise ValueError(f"expected {self.ndims} uniforms in [0, 1], got {u!r}")
+        return self._entry(u, self._choose(u[0]), base, split)
+
     def _choose(self, u0):
         if self.params is None:
             return None

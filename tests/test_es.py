@@ -150,3 +150,71 @@ def test_retrain_reproduces_an_exported_es_model(tiny_run, tmp_path):
     again = retrain_model(dest, tmp_path / "again")
     np.testing.assert_array_equal(np.load(again / "theta.npz")["theta"], np.load(tiny_run / "theta.npz")["theta"])
     assert (again / "best" / "model.zip").is_file()
+
+
+def test_edge_entries_lie_on_the_envelopes_faces():
+    """edge_entries: a fixed pool; with probability 1 every entry sits at a
+    corner (speed 1 or 7 m/s, the empty or the full carrier, no swing or the
+    0.25 rad top); with 0 they are plain draws; phases always on the
+    training class of the phase grid (disjoint from validation, test and
+    the grid's half-step phases)."""
+    from terminal_entry.envs.scenarios import PHASE_STEP, distribution, suite
+    corners = E.edge_entries("envelope", 40, 1.0)
+    assert corners == E.edge_entries("envelope", 40, 1.0)
+    key = "vehicle.bodies.1.masses.0.mass"
+    lo, hi = distribution("envelope").carrier_range(400.0)
+    assert {e["speed"] for e in corners} == {1.0, 7.0}
+    assert {e["swing.amplitude"] for e in corners} == {0.0, 0.25}
+    assert {e[key] for e in corners} == {lo, hi}
+    plain = E.edge_entries("envelope", 20, 0.0)
+    assert sum(e["speed"] in (1.0, 7.0) for e in plain) < 3
+    grid = {tuple(sorted(e.items())) for e in suite("envelope")}
+    for e in corners + plain:
+        k = e["swing.phase"] / PHASE_STEP
+        assert abs(k - round(k)) < 1e-6 and round(k) % 4 == 0
+        assert tuple(sorted(e.items())) not in grid
+
+
+def test_distribution_at_is_samples_map_of_its_uniforms():
+    from terminal_entry.envs.scenarios import distribution
+    d = distribution("envelope")
+    a, b = np.random.default_rng(5), np.random.default_rng(5)
+    for _ in range(5):
+        assert d.at(b.random(d.ndims).tolist()) == d.sample(a)
+    with pytest.raises(ValueError):
+        d.at([0.5] * (d.ndims - 1))
+
+
+def test_a_run_goes_on_from_a_model(tiny_run, tmp_path):
+    """--init-from: generation 0 is the model it starts from (its actor and
+    its statistics, kept), and args.json records where it started."""
+    out = tmp_path / "stage2"
+    src = tiny_run / "best" / "model.zip"
+    assert main(["es", "--config", str(tiny_run.parent / "es.yml"), "--out", str(out), "--seed", "4",
+                 "--generations", "1", "--init-from", str(src), "--quiet"]) == 0
+    assert (out / "vecnormalize.json").read_text() == (tiny_run / "best" / "vecnormalize.json").read_text()
+    first = (out / "evaluations.csv").read_text().splitlines()
+    first = dict(zip(first[0].split(","), first[1].split(",")))
+    st = json.loads((tiny_run / "status.json").read_text())
+    assert float(first["mean_return"]) == pytest.approx(st["best_validation_mean_return"], abs=1e-4)
+    assert json.loads((out / "args.json").read_text())["init_from"] == str(src.resolve())
+
+
+@pytest.mark.parametrize("over,words", [
+    ({"edge_probability": 1.5}, "config.edge_probability: expected a value from"),
+    ({"edge_episodes": -1}, "config.edge_episodes:"),
+    ({"init_from": "no_such_model.zip"}, "config.init_from: 'no_such_model.zip': no such model file"),
+    ({"net_arch": [5]}, "config.init_from:"),
+])
+def test_bad_stage_keys_are_refused(tiny_run, tmp_path, capsys, over, words):
+    """A bad edge or init_from key, or a model whose network is not the
+    config's, is refused in one line naming the key, before anything runs."""
+    cfg = {**yaml.safe_load((tiny_run.parent / "es.yml").read_text())["TerminalEntry-v0"],
+           "init_from": str(tiny_run / "best" / "model.zip"), **over}
+    path = tmp_path / "es.yml"
+    path.write_text(yaml.safe_dump({"TerminalEntry-v0": cfg}))
+    out = tmp_path / "run"
+    rc = main(["es", "--config", str(path), "--out", str(out)])
+    err = capsys.readouterr().err.strip()
+    assert rc == 2 and len(err.splitlines()) == 1 and words in err, err
+    assert not out.exists()

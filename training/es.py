@@ -28,6 +28,13 @@ rows (``envs.core``'s flat layout) copied for every candidate and stepped by
 ``envs.core.batch_step``, the kernel of every environment here. So a
 candidate's return is exactly the evaluator's for the same actions.
 
+The train pool is ``train_suite`` plus ``edge_episodes`` entries pushed to
+the envelope's faces (:func:`edge_entries`: a uniform draw covers the
+corners so thinly that a policy fitted on it extrapolates there, and the
+envelope's fast, full, large-swing corner is where the loads are highest).
+``init_from`` (``--init-from MODEL.zip``) goes on from a model's actor and
+its observation statistics (a longer run in stages; Adam starts afresh).
+
 Selection: every ``eval_every`` generations the centre ``theta`` is scored
 on the validation suite (all its entries, deterministic); ``best/`` is the
 best mean return among the evaluations whose 95th-percentile peak contact
@@ -71,9 +78,14 @@ DEFAULTS = {
     "init_action": "best-passive",
     "eval_every": 10,
     "train_suite": None,           # default DIST/train
+    "edge_episodes": 0,            # extra train entries pushed to the envelope's faces (edge_entries)
+    "edge_probability": 0.5,       # per dimension (speed, carrier, swing amplitude): put at one end of its range
+    "init_from": None,             # a model.zip of the same net_arch: go on from its actor and statistics
     "validation_suite": None,      # default DIST/validation; never a held-out suite
 }
 _POSITIVE_INTS = ("generations", "population", "episodes", "eval_every")
+EDGE_SEED = 20404                  # the edge entries' draw (a fixed pool, as the train suite's 20101)
+EDGE_DIMS = (1, 2, 3)              # the uniforms of speed, carrier mass, swing amplitude (ScenarioDistribution.at)
 ADAM_BETAS = (0.9, 0.999)
 EVAL_COLUMNS = ("timesteps", "episodes", "mean_return", "std_return", "min_return", "max_return",
                 "mean_peak_contact_force", "p95_peak_contact_force", "generation")
@@ -109,7 +121,85 @@ def resolve_config(config: Mapping, overrides: Mapping | None = None) -> dict:
     resolve_suites(cfg)
     for k in ("train_suite", "validation_suite"):
         entries_of(cfg[k], k)          # a bad suite file is refused before anything runs
+    cfg["edge_episodes"] = _number("edge_episodes", cfg["edge_episodes"], 0, integer=True)
+    cfg["edge_probability"] = _number("edge_probability", cfg["edge_probability"], 0.0, 1.0)
+    if cfg["edge_episodes"]:
+        edge_entries(cfg["distribution"], 1, cfg["edge_probability"])
+    if cfg["init_from"] is not None:
+        cfg["init_from"] = _portable(init_path(cfg["init_from"]))
+        start_of(cfg["init_from"], Actor(_obs_dim(), cfg["net_arch"]))   # refused now, not after the set-up
     return cfg
+
+
+def _obs_dim() -> int:
+    from terminal_entry.envs.core import EnvCore
+    return EnvCore(distribution=None).obs_dim
+
+
+def init_path(path) -> Path:
+    """``init_from`` as given, else under the project (``models/...`` from any
+    folder, as ``--retrain`` reads a shipped run's config)."""
+    if not isinstance(path, (str, Path)) or not str(path):
+        raise ScenarioError("config.init_from", f"expected a model.zip path, got {path!r}")
+    p = Path(path)
+    if not p.is_file() and not p.is_absolute() and (ROOT / p).is_file():
+        p = ROOT / p
+    if not p.is_file():
+        raise ScenarioError("config.init_from", f"{str(path)!r}: no such model file")
+    return p
+
+
+def _portable(p: Path) -> str:
+    p = p.resolve()
+    try:
+        return str(p.relative_to(ROOT.resolve()))
+    except ValueError:
+        return str(p)
+
+
+def start_of(path, actor: "Actor"):
+    """(theta, statistics) of the model ``path``: its actor in this layout and
+    the observation statistics it acts on (kept: the policy goes on seeing
+    what it was fitted on)."""
+    import torch as th
+    from .train import init_model_files
+    try:
+        pol, stats = init_model_files(init_path(path), True)
+    except ScenarioError as e:
+        raise ScenarioError("config.init_from", e.reason) from None
+    p = pol.policy
+    if stats is None or getattr(pol.action_space, "n", None) is not None:
+        raise ScenarioError("config.init_from", f"{str(path)!r}: expected a continuous policy with "
+                                                "vecnormalize.json beside it")
+    linears = [m for m in p.mlp_extractor.policy_net if isinstance(m, th.nn.Linear)] + [p.action_net]
+    shapes = [tuple(m.weight.shape) for m in linears]
+    if shapes != actor.shapes:
+        raise ScenarioError("config.init_from", f"{str(path)!r} has the layers {shapes}, the config's "
+                                                f"net_arch {actor.shapes}")
+    theta = np.concatenate([np.r_[m.weight.detach().double().numpy().ravel(), m.bias.detach().double().numpy()]
+                            for m in linears])
+    return theta, stats
+
+
+def edge_entries(distribution_name: str, n: int, probability: float, seed: int = EDGE_SEED) -> list[dict]:
+    """``n`` draws of the distribution whose speed, carrier mass and swing
+    amplitude are each put at the nearer end of its range with
+    ``probability`` (so ``probability ** 3`` of them at a corner): the faces
+    of the envelope, where uniform draws rarely go and a policy extrapolates.
+    Phases on the training class of the phase grid, so disjoint from every
+    validation and test draw and from the ``envelope`` grid, by construction."""
+    from terminal_entry.envs.scenarios import distribution
+    d = distribution(distribution_name)
+    rng = np.random.Generator(np.random.PCG64(int(seed)))
+    out = []
+    for _ in range(int(n)):
+        u = rng.random(d.ndims)
+        push = rng.random(len(EDGE_DIMS)) < probability
+        for j, k in enumerate(EDGE_DIMS):
+            if push[j]:
+                u[k] = float(u[k] >= 0.5)
+        out.append(d.at(u.tolist(), split="train"))
+    return out
 
 
 # --------------------------------------------------------------------------
@@ -260,7 +350,6 @@ def es(cfg: Mapping, run_dir, seed: int = 0, progress: bool = True, config_file:
     """Run evolution strategies with the resolved settings into ``run_dir``;
     returns the status."""
     import torch as th
-    from terminal_entry.envs.core import EnvCore
     from .evaluate import csv_text, _json_text
     from .imitate import entries_of, save_policy, statistics_of
     from .train import damper_action
@@ -272,19 +361,24 @@ def es(cfg: Mapping, run_dir, seed: int = 0, progress: bool = True, config_file:
     init = damper_action(cfg["init_action"], option="config.init_action")
     args = {"algo": "es", "archive": "ppo", "env_id": ENV_ID, "seed": int(seed), "generations": cfg["generations"],
             "eval_suite": cfg["validation_suite"], "env_kwargs": {}, "config_file": config_file,
-            "init_action": init, "distribution": cfg["distribution"], "exported": "best"}
+            "init_action": init, "distribution": cfg["distribution"], "exported": "best",
+            **({"init_from": cfg["init_from"]} if cfg["init_from"] else {})}
     atomic_write_text(run_dir / "args.json", _json_text(args))
     t_run = time.perf_counter()
-    obs_dim = EnvCore(distribution=None).obs_dim
+    obs_dim = _obs_dim()
     train = entries_of(cfg["train_suite"], "train_suite")
+    train += edge_entries(cfg["distribution"], cfg["edge_episodes"], cfg["edge_probability"])
     val = entries_of(cfg["validation_suite"], "validation_suite")
     B = min(cfg["episodes"], len(train))
     train_rows = suite_rows(train)
     val_rows = suite_rows(val)
-    stats = statistics_of(collect_observations(train_rows, init["action"], obs_dim))
     actor = Actor(obs_dim, cfg["net_arch"])
     rng = np.random.Generator(np.random.PCG64(int(seed)))
-    theta = actor.initial(rng, init["action"])
+    if cfg["init_from"]:
+        theta, stats = start_of(cfg["init_from"], actor)
+    else:
+        stats = statistics_of(collect_observations(train_rows, init["action"], obs_dim))
+        theta = actor.initial(rng, init["action"])
     decay = actor.decay_mask() * cfg["weight_decay"]
     m = np.zeros(actor.size)
     v = np.zeros(actor.size)

@@ -1,7 +1,7 @@
 """Train the damper policy by evolution strategies (training/es.py).
 
 Settings come from a YAML file keyed by the environment id (default
-configs/es.yml); --generations overrides its key. Every generation runs
+configs/es.yml); --generations and --init-from override its keys. Every generation runs
 2 x population perturbed copies of the policy on the same minibatch of
 DIST/train entries and steps the policy along the ranked returns (OpenAI-ES
 with Adam); every eval_every generations the policy is scored on all of
@@ -28,13 +28,16 @@ def add_arguments(p) -> None:
     p.add_argument("--seed", default="0", metavar="S", help="random seed (default 0)")
     p.add_argument("--out", metavar="DIR", help="run folder (default: runs/es/TerminalEntry-v0_SEED/)")
     p.add_argument("--generations", metavar="N", help="generations (overrides the config's)")
+    p.add_argument("--init-from", metavar="MODEL.zip",
+                   help="go on from this model's actor and statistics (overrides the config's init_from)")
     p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
 
 
 def run(args) -> int:
     from .. import es as E
     seed = int_option("--seed", 0)(args.seed)
-    over = {"generations": int_option("--generations", 1)(args.generations) if args.generations else None}
+    over = {"generations": int_option("--generations", 1)(args.generations) if args.generations else None,
+            "init_from": args.init_from}
     cfg = E.resolve_config(E.load_config(args.config), over)
     run_dir = check_output_dir(args.out if args.out else E.default_run_dir(seed), "--out")
     if (run_dir / "status.json").is_file():
