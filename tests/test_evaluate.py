@@ -254,7 +254,7 @@ def test_shipped_models_are_found_from_any_folder(tmp_path, monkeypatch, capsys)
     shipped = sorted((Path(__file__).resolve().parents[1] / "models").glob("*/*/model.zip"))
     assert len(learned) == len(shipped) >= 18
     assert {c.label.split("/")[1] for c in learned} == {p.parts[-3] for p in shipped} >= {
-        "ppo", "ppo_cv", "sac", "td3", "ppo_env", "sac_env", "es_env"}
+        "ppo", "ppo_cv", "sac", "td3", "ppo_env", "sac_env", "es_env", "es_edges"}
     assert all(c.label.startswith("models/") and Path(c.spec[4:]).is_file() for c in learned)
     ppo0 = next(c for c in learned if c.label == "models/ppo/TerminalEntry-v0_0")
     assert E.shipped_model_spec("sb3:models/ppo/TerminalEntry-v0_0/model.zip") == f"sb3:{ppo0.spec[4:]}"

@@ -154,11 +154,11 @@ def test_vecnormalize_pickle_parsed_equals_the_real_one(tmp_path):
 
 
 def test_shipped_models_are_in_the_new_format_and_act_as_sb3_loads_them():
-    """Every shipped model (12 of the legacy draw, 9 of the envelope), statistics as JSON
+    """Every shipped model (12 of the legacy draw, 12 of the envelope), statistics as JSON
     (no pickle left); the safe loader's actions equal Stable-Baselines3's own load of the
     same (our own) archive."""
     from terminal_entry.training.train import algo_class
-    assert len(MODELS) == 21
+    assert len(MODELS) == 24
     assert not list((ROOT / "models").rglob("*.pkl"))
     env = make_env({})
     obs = [env.reset(seed=3)[0]]
