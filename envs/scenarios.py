@@ -183,6 +183,8 @@ DIGITS = {"speed": 3, "swing.amplitude": 4, "swing.phase": 4, "mass": 1, "inerti
           "relative": 6}
 # Phase grid classes: phase = k * PHASE_STEP with k % modulus in residues.
 SPLITS = {"train": (4, (0,)), "validation": (4, (2,)), "test": (2, (1,))}
+# Which of a draw's uniforms sets what (then one per relative key, from 5 on).
+U_PARAMS, U_SPEED, U_CARRIER, U_AMPLITUDE, U_PHASE = range(5)
 
 
 # --------------------------------------------------------------------------
@@ -474,7 +476,7 @@ class ScenarioDistribution:
     @property
     def ndims(self) -> int:
         """Uniforms one draw takes from the generator (``rng.random(ndims)``)."""
-        return 5 + len(self.relative)
+        return U_PHASE + 1 + len(self.relative)
 
     def sample(self, rng: np.random.Generator, base=None, split: str = "train") -> dict:
         """One scenario as dotted overrides (the contract in the module doc).
@@ -486,17 +488,17 @@ class ScenarioDistribution:
         resets (see the module doc)."""
         if not isinstance(rng, np.random.Generator):
             raise TypeError(f"rng must be a numpy.random.Generator, got {type(rng).__name__}")
-        u = rng.random(self.ndims).tolist()     # Python floats: entries hold plain floats
-        return self._entry(u, self._choose(u[0]), base, split)
+        return self.at(rng.random(self.ndims).tolist(), base, split)
 
     def at(self, u, base=None, split: str = "train") -> dict:
         """The draw ``sample`` makes of the uniforms ``u`` (``ndims`` values in
         [0, 1]): for draws that are not i.i.d. uniform, such as training's
-        entries pushed to the envelope's faces (``training.es``)."""
-        u = [float(x) for x in u]
+        entries pushed to the envelope's faces (``training.es``); which
+        uniform sets what: ``U_SPEED``, ``U_CARRIER``, ... ."""
+        u = [float(x) for x in u]             # Python floats: entries hold plain floats
         if len(u) != self.ndims or not all(0.0 <= x <= 1.0 for x in u):
             raise ValueError(f"expected {self.ndims} uniforms in [0, 1], got {u!r}")
-        return self._entry(u, self._choose(u[0]), base, split)
+        return self._entry(u, self._choose(u[U_PARAMS]), base, split)
 
     def _choose(self, u0):
         if self.params is None:
@@ -510,18 +512,18 @@ class ScenarioDistribution:
         if name is not None:
             out["params"] = name
         if self.speed is not None:
-            out["speed"] = _uniform(self.speed, u[1], DIGITS["speed"])
+            out["speed"] = _uniform(self.speed, u[U_SPEED], DIGITS["speed"])
         if self._draws_carrier:
-            m = self._carrier_value(info, u[2])
+            m = self._carrier_value(info, u[U_CARRIER])
             out[info["carrier_key"]] = m
             if self.carrier_inertia_follows:
                 out[info["inertia_key"]] = round(info["inertia"] * m / info["mass"], DIGITS["inertia"])
         if self.amplitude is not None:
-            out["swing.amplitude"] = _uniform(self.amplitude, u[3], DIGITS["swing.amplitude"])
+            out["swing.amplitude"] = _uniform(self.amplitude, u[U_AMPLITUDE], DIGITS["swing.amplitude"])
         if self.phase is not None:
-            out["swing.phase"] = _grid_phase(self.phase, u[4], split)
+            out["swing.phase"] = _grid_phase(self.phase, u[U_PHASE], split)
         for j, ((key, lo, hi), b) in enumerate(zip(self.relative, info["relative_base"])):
-            out[key] = _round_sig(b * (lo + u[5 + j] * (hi - lo)))
+            out[key] = _round_sig(b * (lo + u[U_PHASE + 1 + j] * (hi - lo)))
         return out
 
 

@@ -85,7 +85,6 @@ DEFAULTS = {
 }
 _POSITIVE_INTS = ("generations", "population", "episodes", "eval_every")
 EDGE_SEED = 20404                  # the edge entries' draw (a fixed pool, as the train suite's 20101)
-EDGE_DIMS = (1, 2, 3)              # the uniforms of speed, carrier mass, swing amplitude (ScenarioDistribution.at)
 ADAM_BETAS = (0.9, 0.999)
 EVAL_COLUMNS = ("timesteps", "episodes", "mean_return", "std_return", "min_return", "max_return",
                 "mean_peak_contact_force", "p95_peak_contact_force", "generation")
@@ -123,8 +122,6 @@ def resolve_config(config: Mapping, overrides: Mapping | None = None) -> dict:
         entries_of(cfg[k], k)          # a bad suite file is refused before anything runs
     cfg["edge_episodes"] = _number("edge_episodes", cfg["edge_episodes"], 0, integer=True)
     cfg["edge_probability"] = _number("edge_probability", cfg["edge_probability"], 0.0, 1.0)
-    if cfg["edge_episodes"]:
-        edge_entries(cfg["distribution"], 1, cfg["edge_probability"])
     if cfg["init_from"] is not None:
         cfg["init_from"] = _portable(init_path(cfg["init_from"]))
         start_of(cfg["init_from"], Actor(_obs_dim(), cfg["net_arch"]))   # refused now, not after the set-up
@@ -161,17 +158,15 @@ def start_of(path, actor: "Actor"):
     """(theta, statistics) of the model ``path``: its actor in this layout and
     the observation statistics it acts on (kept: the policy goes on seeing
     what it was fitted on)."""
-    import torch as th
     from .train import init_model_files
     try:
         pol, stats = init_model_files(init_path(path), True)
     except ScenarioError as e:
         raise ScenarioError("config.init_from", e.reason) from None
-    p = pol.policy
     if stats is None or getattr(pol.action_space, "n", None) is not None:
         raise ScenarioError("config.init_from", f"{str(path)!r}: expected a continuous policy with "
                                                 "vecnormalize.json beside it")
-    linears = [m for m in p.mlp_extractor.policy_net if isinstance(m, th.nn.Linear)] + [p.action_net]
+    linears = _actor_linears(pol.policy)
     shapes = [tuple(m.weight.shape) for m in linears]
     if shapes != actor.shapes:
         raise ScenarioError("config.init_from", f"{str(path)!r} has the layers {shapes}, the config's "
@@ -188,14 +183,15 @@ def edge_entries(distribution_name: str, n: int, probability: float, seed: int =
     of the envelope, where uniform draws rarely go and a policy extrapolates.
     Phases on the training class of the phase grid, so disjoint from every
     validation and test draw and from the ``envelope`` grid, by construction."""
-    from terminal_entry.envs.scenarios import distribution
+    from terminal_entry.envs.scenarios import U_AMPLITUDE, U_CARRIER, U_SPEED, distribution
     d = distribution(distribution_name)
+    dims = (U_SPEED, U_CARRIER, U_AMPLITUDE)
     rng = np.random.Generator(np.random.PCG64(int(seed)))
     out = []
     for _ in range(int(n)):
         u = rng.random(d.ndims)
-        push = rng.random(len(EDGE_DIMS)) < probability
-        for j, k in enumerate(EDGE_DIMS):
+        push = rng.random(len(dims)) < probability
+        for j, k in enumerate(dims):
             if push[j]:
                 u[k] = float(u[k] >= 0.5)
         out.append(d.at(u.tolist(), split="train"))
@@ -261,13 +257,19 @@ class Actor:
         arch = [o for o, _ in self.shapes[:-1]]
         model = new_model({"distribution": distribution, "action": "continuous", "net_arch": arch,
                            "log_std_init": -2.0, "init_action": None}, seed)
-        policy = model.policy
-        linears = [m for m in policy.mlp_extractor.policy_net if isinstance(m, th.nn.Linear)] + [policy.action_net]
         with th.no_grad():
-            for lin, (w, b) in zip(linears, self.layers(theta)):
+            for lin, (w, b) in zip(_actor_linears(model.policy), self.layers(theta)):
                 lin.weight.copy_(th.as_tensor(w[0], dtype=th.float32))
                 lin.bias.copy_(th.as_tensor(b[0], dtype=th.float32))
         return model
+
+
+def _actor_linears(policy) -> list:
+    """An SB3 ActorCriticPolicy's actor layers in this layout's order (the
+    hidden layers, then the action head): written by ``to_sb3``, read by
+    ``start_of``."""
+    import torch as th
+    return [m for m in policy.mlp_extractor.policy_net if isinstance(m, th.nn.Linear)] + [policy.action_net]
 
 
 # --------------------------------------------------------------------------
