@@ -26,6 +26,9 @@ spec                        controller
 ``learned``                 the shipped policy chosen on validation: the model
                             folder named in ``models/learned.json`` (the one
                             place that says which; :func:`learned_model`)
+``shield:SPEC``             ``agents.shield.Shield``: SPEC's actions where
+                            ``mpc``'s load check passes them, else
+                            best-passive's (``shield[replan=4]:learned``)
 ==========================  ==================================================
 
 Tuned laws take their parameters from ``models/baselines/tuned.json``
@@ -64,7 +67,7 @@ TUNED_LAWS = {
     "skyhook": (Skyhook, ("c_sky", "d_off")),
 }
 _KNOWN = ("passive:D", "best-passive", "asymmetric-passive", "balance", "force-limit", "skyhook",
-          "scheduled-passive", "oracle", "mpc", "learned", "sb3:PATH.zip")
+          "scheduled-passive", "oracle", "mpc", "learned", "sb3:PATH.zip", "shield:SPEC")
 
 
 def known_agents() -> tuple[str, ...]:
@@ -143,6 +146,15 @@ def _parse_args(name, arg, names):
     return out
 
 
+def _best_passive(tuned_path=None) -> float | None:
+    """best-passive's tuned coefficient [N s/m] (None before tuning: the
+    scenario's nominal one is then used)."""
+    try:
+        return tuned_params("best-passive", tuned_path)["coefficient"]
+    except (FileNotFoundError, ValueError):
+        return None
+
+
 def make_agent(spec: str, env: Any = None, *, tuned_path: str | Path | None = None) -> Controller:
     """Build the controller named by ``spec`` and bind it to ``env`` (an
     environment, vector environment, SB3 VecEnv or observation space; None:
@@ -163,6 +175,11 @@ def make_agent(spec: str, env: Any = None, *, tuned_path: str | Path | None = No
             raise ValueError("agent 'learned' takes no arguments (models/learned.json names the policy)")
         from .policy import load_sb3_agent
         return load_sb3_agent(learned_model(), env)
+    if name == "shield" or name.startswith("shield["):
+        from .shield import Shield, parse_shield
+        settings, inner = parse_shield(spec)
+        ctrl = Shield(make_agent(inner, env, tuned_path=tuned_path), _best_passive(tuned_path), settings)
+        return ctrl.bind(env if env is not None else Plant.reference("full"))
     if name == "oracle":
         from .oracle import OracleController
         ctrl = OracleController(env, arg) if arg else OracleController(env)
@@ -173,11 +190,7 @@ def make_agent(spec: str, env: Any = None, *, tuned_path: str | Path | None = No
         return ScheduledPassive(load_table(arg or None)).bind(target)
     if name == "mpc":
         from .mpc import MPC
-        try:
-            d = tuned_params("best-passive", tuned_path)["coefficient"]
-        except (FileNotFoundError, ValueError):
-            d = None                      # not tuned yet: the scenario's nominal coefficient
-        ctrl = MPC(arg, d_passive=d)
+        ctrl = MPC(arg, d_passive=_best_passive(tuned_path))
         return ctrl.bind(target)
     if name == "passive":
         plant = plant_of(target)

@@ -92,6 +92,44 @@ class SB3Agent(Controller):
         a = np.clip(np.asarray(a, dtype=np.float32).reshape(-1, 1), -1.0, 1.0)
         return (a.reshape(1) if single else a), state
 
+    def numpy_actor(self):
+        """``act(observations) -> actions`` (n,) float64, the deterministic
+        action of :meth:`predict` computed in numpy (tens of microseconds
+        against torch's ~1 ms per call: for controllers that roll this
+        policy out in a model, ``agents.shield``), or ``None`` if the policy
+        is not a plain MLP ``ActorCriticPolicy`` with tanh or ReLU layers."""
+        import torch as th
+        pol = getattr(self.model, "policy", None)
+        net = getattr(getattr(pol, "mlp_extractor", None), "policy_net", None)
+        head = getattr(pol, "action_net", None)
+        if net is None or not isinstance(head, th.nn.Linear) or getattr(pol, "squash_output", False) \
+                or getattr(pol, "features_extractor", None).__class__.__name__ != "FlattenExtractor":
+            return None
+        acts = {th.nn.Tanh: np.tanh, th.nn.ReLU: lambda x: np.maximum(x, 0.0)}
+        layers = []
+        for m in net:
+            if isinstance(m, th.nn.Linear):
+                layers.append([m.weight.detach().double().numpy().T.copy(), m.bias.detach().double().numpy().copy(),
+                               None])
+            elif type(m) in acts and layers and layers[-1][2] is None:
+                layers[-1][2] = acts[type(m)]
+            else:
+                return None
+        if any(f is None for _, _, f in layers):
+            return None
+        w_out, b_out = head.weight.detach().double().numpy().T.copy(), head.bias.detach().double().numpy().copy()
+        levels = self._levels
+
+        def act(obs):
+            h = np.asarray(self.normalize(np.asarray(obs, dtype=np.float32)), dtype=np.float64)
+            for w, b, f in layers:
+                h = f(h @ w + b)
+            out = h @ w_out + b_out
+            a = levels[np.argmax(out, axis=1)] if levels is not None else out[:, 0]
+            return np.clip(a, -1.0, 1.0)
+
+        return act
+
     def params(self) -> dict:
         return {"algorithm": getattr(self.model, "algorithm", type(self.model).__name__),
                 "normalized": self.statistics is not None and self.statistics.norm_obs,

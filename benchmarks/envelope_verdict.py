@@ -166,7 +166,7 @@ def main(argv=None) -> int:
     ap.add_argument("--suite", action="append", required=True, metavar="NAME=DIR",
                     help="a benchmark output folder and the suite it ran (repeatable)")
     ap.add_argument("--policy", default="learned")
-    ap.add_argument("--compare", default="mpc,scheduled-passive", help="also judged (comma-separated labels)")
+    ap.add_argument("--compare", default="shield:learned,mpc,scheduled-passive", help="also judged (comma-separated labels)")
     ap.add_argument("--out", default="benchmarks/results/verdict")
     a = ap.parse_args(argv)
     labels = [a.policy] + [x for x in a.compare.split(",") if x and x != a.policy]

@@ -9,6 +9,8 @@ Controllers (:func:`controller_list`):
   semi-active laws: every named spec of ``agents.known_agents()``;
 * ``scheduled-passive`` and ``mpc`` (group ``adaptive``; ``--quick`` runs a
   cheap ``mpc``: replanned every 10 steps, 2 switching times);
+* ``learned`` and ``shield:learned`` (the shipped policy, and the same under
+  ``mpc``'s load check: ``agents.shield``);
 * ``oracle`` (per-scenario schedules; ``--quick`` uses a cheap oracle: a
   small optimization budget, constant warm starts only, no cache);
 * every trained model ``models/**/model.zip`` as ``sb3:PATH``.
@@ -51,6 +53,7 @@ QUICK_EPISODES = 8
 QUICK_ORACLE_BUDGET = 1500  # env steps per scenario of the cheap oracle
 ADAPTIVE = ("scheduled-passive", "mpc")
 QUICK_MPC = "mpc:replan=10,levels=2,switches=10/30"
+SHIELDED = "shield:learned"
 SPEED_BINS = (2.0, 3.0, 4.0, 5.0, 6.0)
 MASS_BINS = 4               # quantile bins of the carrier mass
 
@@ -157,6 +160,9 @@ def controller_list(env_kwargs: Mapping | None = None, quick: bool = False, orac
                                                     ("passive" if "passive" in s else "semi-active"))
         spec = QUICK_MPC if (quick and s == "mpc") else s
         out.append(Entry(f"{s} (quick)" if spec != s else s, spec, group, dict(kw)))
+        if s == "learned":
+            # the shipped policy under mpc's load check (agents/shield.py), beside it
+            out.append(Entry(SHIELDED, SHIELDED, "adaptive", dict(kw)))
     if oracle:
         if quick:
             out.append(Entry("oracle (quick)", CheapOracle(), "oracle", dict(kw)))

@@ -1,0 +1,60 @@
+"""What a controller costs to run: simulated time against wall time.
+
+    python benchmarks/controller_cost.py [--specs learned,shield:learned,mpc] [--entries 10] [--repeats 3]
+
+Each spec runs on the first ``--entries`` entries of the ``validation``
+suite in this process, one entry at a time (``chunk=1``: a terminal
+controls one vehicle), after one entry to compile; ``--repeats`` rounds,
+interleaved, so every spec meets the same machine load. Prints per spec the
+wall time per control step [ms] and the real-time factor (simulated seconds
+per wall second: above 1, faster than real time; the environment's own
+stepping included) over the rounds, min to max.
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import time
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+
+from terminal_entry.agents import make_agent  # noqa: E402
+from terminal_entry.agents.rollout import rollout  # noqa: E402
+from terminal_entry.training import evaluate as E  # noqa: E402
+
+
+def cost(ctrl, entries) -> tuple[float, float]:
+    """(wall ms per control step, real-time factor) of one round."""
+    t0 = time.perf_counter()
+    res = rollout(ctrl, entries, chunk=1)
+    wall = time.perf_counter() - t0
+    sim = float(sum(s["t"] for s in res.summaries))
+    return 1e3 * wall / int(res.steps.sum()), sim / wall
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--specs", default="learned,shield:learned,mpc")
+    ap.add_argument("--entries", type=int, default=10)
+    ap.add_argument("--repeats", type=int, default=3)
+    a = ap.parse_args(argv)
+    entries = E.suite_entries("validation")[:a.entries]
+    ctrls = {s: make_agent(s, E.make_env()) for s in a.specs.split(",") if s}
+    for c in ctrls.values():
+        rollout(c, entries[:1], chunk=1)                 # compile
+    runs = {s: [] for s in ctrls}
+    for _ in range(a.repeats):
+        for s, c in ctrls.items():
+            runs[s].append(cost(c, entries))
+    print(f"{a.entries} validation entries, {a.repeats} rounds, one process, load average "
+          f"{os.getloadavg()[0]:.2f} at the end")
+    for s, r in runs.items():
+        ms, rtf = zip(*r)
+        print(f"{s:>20}: {min(ms):8.3f} to {max(ms):8.3f} ms per control step, real-time factor "
+              f"{min(rtf):8.2f} to {max(rtf):8.2f}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,99 @@
+"""The load check around another controller (``shield:SPEC``, agents/shield.py)
+and the numpy forward of an SB3 policy it rolls out."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import terminal_entry  # noqa: F401  (registers TerminalEntry-v0)
+from terminal_entry.agents import learned_model, make_agent
+from terminal_entry.agents.rollout import rollout
+from terminal_entry.agents.shield import parse_shield
+from terminal_entry.envs.scenarios import suite
+from terminal_entry.envs.terminal_entry import TerminalEntryEnv
+
+from conftest import cli
+
+
+CARRIER = "vehicle.bodies.1.masses.0"
+# two fast (short), large-swing train entries with contact: a full and a half-loaded carrier
+ENTRIES = [{"speed": 6.88, f"{CARRIER}.mass": 1192.4, f"{CARRIER}.inertia": 1013.54, "swing.amplitude": 0.24,
+            "swing.phase": 0.0292},
+           {"speed": 6.834, f"{CARRIER}.mass": 923.9, f"{CARRIER}.inertia": 785.32, "swing.amplitude": 0.1703,
+            "swing.phase": 6.2252}]
+
+
+def _fast_entries(n=2):
+    """The fastest train entries (short episodes)."""
+    return sorted(suite("train"), key=lambda e: -e["speed"])[:n]
+
+
+@pytest.mark.parametrize("spec, key", [("shield", "give the controller"), ("shield:", "give the controller"),
+                                       ("shield[replan=0]:learned", "replan"),
+                                       ("shield[every=3]:learned", "every=3"),
+                                       ("shield[replan=2:learned", "expected shield"),
+                                       ("shield:shield:learned", "around a shield")])
+def test_bad_shield_specs_are_named(spec, key):
+    with pytest.raises(ValueError, match=key):
+        make_agent(spec, TerminalEntryEnv())
+
+
+def test_parse_shield_settings_and_inner():
+    assert parse_shield("shield[replan=2,lead=5]:sb3:a/b.zip") == ({"replan": 2, "lead": 5}, "sb3:a/b.zip")
+    assert parse_shield("shield:learned") == ({"replan": 4, "lead": 10}, "learned")
+
+
+def test_shield_refuses_memory_and_sensors():
+    with pytest.raises(ValueError, match="memory"):
+        make_agent("shield:mpc", TerminalEntryEnv())
+    with pytest.raises(ValueError, match="full state"):
+        make_agent("shield:best-passive", TerminalEntryEnv(observation="sensors"))
+
+
+def test_bad_shield_spec_on_the_command_line(capsys, tmp_path):
+    rc, _, err = cli(capsys, "evaluate", "shield[replan=x]:learned", "--suite", "validation", "--episodes", 1,
+                     "--out", tmp_path / "ev")
+    assert rc == 2 and len(err.strip().splitlines()) == 1 and "replan" in err
+
+
+def test_numpy_actor_is_the_policy():
+    env = TerminalEntryEnv()
+    agent = make_agent("learned", env)
+    act = agent.numpy_actor()
+    obs = np.random.default_rng(3).normal(scale=3.0, size=(64, agent.plant.obs_dim)).astype(np.float32)
+    np.testing.assert_allclose(act(obs), agent.predict(obs)[0][:, 0], atol=1e-5)
+
+
+def test_shield_of_best_passive_is_best_passive():
+    """Around best-passive the check compares a plan with itself: every action
+    is best-passive's, whatever the verdicts."""
+    env = TerminalEntryEnv(distribution=None)
+    entries = _fast_entries()
+    a = rollout(make_agent("shield:best-passive", env), entries, record=True)
+    b = rollout(make_agent("best-passive", env), entries, record=True)
+    np.testing.assert_array_equal(a.returns, b.returns)
+    for x, y in zip(a.actions, b.actions):
+        np.testing.assert_array_equal(x, y)
+
+
+def test_shield_overrides_a_bad_damper_and_keeps_a_good_policy():
+    """A damper held at its minimum lets the swing hit the trumpet hard and
+    loses to best-passive: the check rejects it where it would, and the entry
+    returns at least about best-passive's. The learned policy keeps some of its own actions in these
+    corner entries (fast, large swings), not all."""
+    env = TerminalEntryEnv(distribution=None)
+    entries = ENTRIES
+    bp = rollout(make_agent("best-passive", env), entries)
+    raw = rollout(make_agent("passive:1125", env), entries)
+    shield = make_agent("shield:passive:1125", env)
+    held = rollout(shield, entries, record=True)
+    assert np.all(raw.returns < bp.returns - 1.0)                   # the premise: a bad damper
+    assert np.all(held.returns >= bp.returns - 0.02)                # (here even above: the soft damper
+    assert shield.stats["checks_failed"] > 0                         # is kept where it is the better one)
+    pol = make_agent("shield:learned", env)
+    mine = rollout(pol, entries, record=True)
+    own = rollout(make_agent("learned", env), entries, record=True)
+    kept = np.mean(np.concatenate([np.isclose(x, y) for x, y in zip(mine.actions, own.actions)]))
+    assert 0.1 < kept < 1.0                       # its own actions where they pass, not everywhere
+    assert np.all(mine.returns >= bp.returns - 0.02)
+    assert pol.params()["inner"].endswith(str(learned_model()))
