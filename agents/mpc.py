@@ -117,7 +117,7 @@ from terminal_entry.envs.scenarios import carrier_key, value_at
 from .base import Controller, damper_actions, find_core
 from .passive import positive
 
-__all__ = ["MPC", "parse_mpc", "MAX_PLAN"]
+__all__ = ["MPC", "parse_mpc", "step_count", "MAX_PLAN"]
 
 LOAD_POINTS = 5                # mass=auto: the loads it tells apart, evenly across the load range
 PREDICTED = ("phi_1", "phi_2", "phi_3", "dphi_1", "dphi_2", "dphi_3", "phi_T", "dphi_T")
@@ -180,6 +180,16 @@ def _plan_returns(row0, A, PARENT, SLOT, START, SOFF, SNAP_STEP, SNAPS, RET, PEA
             RET[b] = _row_return(row)
         PEAK[b] = row[C.O_STATS + Lo.R_PEAK]
     return steps
+
+
+def step_count(ctrl, state, i: int, position: float) -> int:
+    """Row ``i``'s control steps so far (column ``S_STEP``), after starting
+    its memory afresh (``ctrl.initial_state``) if the sheave went back since
+    the last step (column ``S_POS``): a new episode (autoreset)."""
+    if position < state[i, S_POS] - 1e-9:
+        state[i] = ctrl.initial_state(1)[0]
+    state[i, S_POS] = position
+    return int(state[i, S_STEP])
 
 
 def parse_mpc(arg: str | None) -> dict:
@@ -467,11 +477,7 @@ class MPC(Controller):
     def predict_actions(self, q, state):
         a = self._passive_actions(q)
         for i in range(q.n):
-            pos = q.position[i]
-            if pos < state[i, S_POS] - 1e-9:        # the sheave went back: a new episode (autoreset)
-                state[i] = self.initial_state(1)[0]
-            state[i, S_POS] = pos
-            k = int(state[i, S_STEP])
+            k = step_count(self, state, i, q.position[i])
             k0 = int(state[i, S_PLAN0])
             mass = self.estimate(q, i, state) if self.auto else None
             if self.replans_at(q, i) and (k0 < 0 or k - k0 >= self.settings["replan"]):

@@ -94,9 +94,10 @@ class SB3Agent(Controller):
 
     def numpy_actor(self):
         """``act(observations) -> actions`` (n,) float64, the deterministic
-        action of :meth:`predict` computed in numpy (tens of microseconds
-        against torch's ~1 ms per call: for controllers that roll this
-        policy out in a model, ``agents.shield``), or ``None`` if the policy
+        action of :meth:`predict` computed in numpy (about 0.13 ms a call
+        for a few rows against torch's 1.1 ms, measured in the load check's
+        loop: for controllers that roll this policy out in a model,
+        ``agents.shield``), or ``None`` if the policy
         is not a plain MLP ``ActorCriticPolicy`` with tanh or ReLU layers."""
         import torch as th
         pol = getattr(self.model, "policy", None)

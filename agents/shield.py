@@ -49,13 +49,14 @@ from terminal_entry.envs import core as C
 from terminal_entry.envs.physics import layout as Lo
 
 from .base import Controller, damper_actions
-from .mpc import MPC, _row_return
+from .mpc import MPC, S_POS, S_STEP, _row_return, step_count
 
 __all__ = ["Shield", "parse_shield"]
 
 DEFAULTS = {"replan": 4, "lead": 10}
-# state columns: control steps taken, last position, step of the last check, its verdict (1: the controller's action)
-S_STEP, S_POS, S_CHECK, S_OK = range(4)
+# state columns: mpc's control steps taken (S_STEP) and last position (S_POS), then
+# the step of the last check and its verdict (1: the controller's action)
+S_CHECK, S_OK = S_POS + 1, S_POS + 2
 
 
 def parse_shield(spec: str) -> tuple[dict, str]:
@@ -179,11 +180,7 @@ class Shield(Controller):
     def predict_actions(self, q, state):
         a = self._inner_actions(q.raw)
         for i in range(q.n):
-            pos = q.position[i]
-            if pos < state[i, S_POS] - 1e-9:        # the sheave went back: a new episode (autoreset)
-                state[i] = self.initial_state(1)[0]
-            state[i, S_POS] = pos
-            k = int(state[i, S_STEP])
+            k = step_count(self, state, i, q.position[i])
             if self.model.replans_at(q, i):
                 k0 = int(state[i, S_CHECK])
                 if k0 < 0 or k - k0 >= self.settings["replan"]:
