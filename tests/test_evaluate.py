@@ -222,6 +222,7 @@ def test_benchmark_quick_writes_table_csv_and_plots(tmp_path, capsys):
     assert any(n == "passive:180000" for n in names)                # and maximum
     assert "oracle (quick)" in names and status["oracle (quick)"] == "ok"
     assert status["mpc (quick)"] == "ok" and status["scheduled-passive"] == "ok"
+    assert status["shield:learned (quick)"] == "ok"
     groups = (out / "groups.md").read_text()
     assert "| mpc (quick) |" in groups and "| scheduled-passive |" in groups
     assert (out / "groups.png").read_bytes()[:4] == b"\x89PNG"

@@ -10,7 +10,7 @@ Controllers (:func:`controller_list`):
 * ``scheduled-passive`` and ``mpc`` (group ``adaptive``; ``--quick`` runs a
   cheap ``mpc``: replanned every 10 steps, 2 switching times);
 * ``learned`` and ``shield:learned`` (the shipped policy, and the same under
-  ``mpc``'s load check: ``agents.shield``);
+  ``mpc``'s load check: ``agents.shield``; ``--quick`` checks every 10 steps);
 * ``oracle`` (per-scenario schedules; ``--quick`` uses a cheap oracle: a
   small optimization budget, constant warm starts only, no cache);
 * every trained model ``models/**/model.zip`` as ``sb3:PATH``.
@@ -54,6 +54,7 @@ QUICK_ORACLE_BUDGET = 1500  # env steps per scenario of the cheap oracle
 ADAPTIVE = ("scheduled-passive", "mpc")
 QUICK_MPC = "mpc:replan=10,levels=2,switches=10/30"
 SHIELDED = "shield:learned"
+QUICK_SHIELDED = "shield[replan=10]:learned"
 SPEED_BINS = (2.0, 3.0, 4.0, 5.0, 6.0)
 MASS_BINS = 4               # quantile bins of the carrier mass
 
@@ -162,7 +163,8 @@ def controller_list(env_kwargs: Mapping | None = None, quick: bool = False, orac
         out.append(Entry(f"{s} (quick)" if spec != s else s, spec, group, dict(kw)))
         if s == "learned":
             # the shipped policy under mpc's load check (agents/shield.py), beside it
-            out.append(Entry(SHIELDED, SHIELDED, "adaptive", dict(kw)))
+            out.append(Entry(f"{SHIELDED} (quick)", QUICK_SHIELDED, "adaptive", dict(kw)) if quick
+                       else Entry(SHIELDED, SHIELDED, "adaptive", dict(kw)))
     if oracle:
         if quick:
             out.append(Entry("oracle (quick)", CheapOracle(), "oracle", dict(kw)))
