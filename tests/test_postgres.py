@@ -28,6 +28,10 @@ optuna = pytest.importorskip("optuna")
 
 from optuna.trial import TrialState  # noqa: E402
 
+# one after the other on one test worker: the first creates optuna's tables,
+# which two processes creating them at once can race on
+pytestmark = pytest.mark.xdist_group("postgres")
+
 from terminal_entry.training import design as D  # noqa: E402
 from terminal_entry.training.pareto import non_dominated  # noqa: E402
 
