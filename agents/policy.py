@@ -107,18 +107,18 @@ class SB3Agent(Controller):
                 or getattr(pol, "features_extractor", None).__class__.__name__ != "FlattenExtractor":
             return None
         acts = {th.nn.Tanh: np.tanh, th.nn.ReLU: lambda x: np.maximum(x, 0.0)}
-        layers = []
+        fs = []                                   # each hidden layer's activation
         for m in net:
             if isinstance(m, th.nn.Linear):
-                layers.append([m.weight.detach().double().numpy().T.copy(), m.bias.detach().double().numpy().copy(),
-                               None])
-            elif type(m) in acts and layers and layers[-1][2] is None:
-                layers[-1][2] = acts[type(m)]
+                fs.append(None)
+            elif type(m) in acts and fs and fs[-1] is None:
+                fs[-1] = acts[type(m)]
             else:
                 return None
-        if any(f is None for _, _, f in layers):
+        if None in fs:
             return None
-        w_out, b_out = head.weight.detach().double().numpy().T.copy(), head.bias.detach().double().numpy().copy()
+        *hidden, (w_out, b_out) = [(w.T.copy(), b) for w, b in map(linear_arrays, actor_linears(pol))]
+        layers = [(w, b, f) for (w, b), f in zip(hidden, fs)]
         levels = self._levels
 
         def act(obs):
@@ -135,6 +135,18 @@ class SB3Agent(Controller):
         return {"algorithm": getattr(self.model, "algorithm", type(self.model).__name__),
                 "normalized": self.statistics is not None and self.statistics.norm_obs,
                 "statistics": self.statistics_path}
+
+
+def actor_linears(policy) -> list:
+    """An SB3 ``ActorCriticPolicy``'s actor layers in order: the hidden
+    ``Linear`` layers of its policy network, then the action head."""
+    import torch as th
+    return [m for m in policy.mlp_extractor.policy_net if isinstance(m, th.nn.Linear)] + [policy.action_net]
+
+
+def linear_arrays(layer) -> tuple[np.ndarray, np.ndarray]:
+    """A torch ``Linear`` layer's (weight (out, in), bias (out,)) as float64 arrays."""
+    return layer.weight.detach().double().numpy().copy(), layer.bias.detach().double().numpy().copy()
 
 
 def load_sb3_agent(path, env) -> SB3Agent:

@@ -24,12 +24,18 @@ from terminal_entry.agents.rollout import rollout  # noqa: E402
 from terminal_entry.training import evaluate as E  # noqa: E402
 
 
-def cost(ctrl, entries) -> tuple[float, float]:
-    """(wall ms per control step, real-time factor) of one round."""
+def timed_rollout(ctrl, entries):
+    """(rollout result, wall seconds, simulated seconds) of ``ctrl`` on
+    ``entries``, one entry at a time (``chunk=1``), in this process."""
     t0 = time.perf_counter()
     res = rollout(ctrl, entries, chunk=1)
     wall = time.perf_counter() - t0
-    sim = float(sum(s["t"] for s in res.summaries))
+    return res, wall, float(sum(s["t"] for s in res.summaries))
+
+
+def cost(ctrl, entries) -> tuple[float, float]:
+    """(wall ms per control step, real-time factor) of one round."""
+    res, wall, sim = timed_rollout(ctrl, entries)
     return 1e3 * wall / int(res.steps.sum()), sim / wall
 
 

@@ -59,17 +59,14 @@ def headroom_ci(r, r_ref, r_or, n_boot=N_BOOT, seed=SEED):
 
 def mpc_cost(spec, entries):
     """Per-control-step and per-episode cost of ``spec`` on ``entries`` (this process)."""
+    from controller_cost import timed_rollout
     from terminal_entry.agents import make_agent
-    from terminal_entry.agents.rollout import rollout
     ctrl = make_agent(spec, E.make_env())
-    rollout(ctrl, entries[:1], chunk=1)                 # compile
+    timed_rollout(ctrl, entries[:1])                    # compile
     for k in ctrl.stats:
         ctrl.stats[k] = 0 * ctrl.stats[k]
-    t0 = time.perf_counter()
-    res = rollout(ctrl, entries, chunk=1)
-    wall = time.perf_counter() - t0
+    res, wall, sim = timed_rollout(ctrl, entries)
     steps = int(res.steps.sum())
-    sim = float(sum(s["t"] for s in res.summaries))
     st = ctrl.stats
     return {"entries": len(entries), "control_steps": steps, "simulated_s": sim, "wall_s": wall,
             "model_steps_per_control_step": st["model_steps"] / steps,

@@ -60,6 +60,7 @@ from typing import Callable, Mapping
 import numpy as np
 import yaml
 
+from terminal_entry.agents.policy import actor_linears, linear_arrays
 from terminal_entry.envs.physics.params import ScenarioError
 from terminal_entry.envs.physics.run import atomic_write_text
 
@@ -166,13 +167,12 @@ def start_of(path, actor: "Actor"):
     if stats is None or getattr(pol.action_space, "n", None) is not None:
         raise ScenarioError("config.init_from", f"{str(path)!r}: expected a continuous policy with "
                                                 "vecnormalize.json beside it")
-    linears = _actor_linears(pol.policy)
+    linears = actor_linears(pol.policy)
     shapes = [tuple(m.weight.shape) for m in linears]
     if shapes != actor.shapes:
         raise ScenarioError("config.init_from", f"{str(path)!r} has the layers {shapes}, the config's "
                                                 f"net_arch {actor.shapes}")
-    theta = np.concatenate([np.r_[m.weight.detach().double().numpy().ravel(), m.bias.detach().double().numpy()]
-                            for m in linears])
+    theta = np.concatenate([np.r_[w.ravel(), b] for w, b in map(linear_arrays, linears)])
     return theta, stats
 
 
@@ -258,18 +258,10 @@ class Actor:
         model = new_model({"distribution": distribution, "action": "continuous", "net_arch": arch,
                            "log_std_init": -2.0, "init_action": None}, seed)
         with th.no_grad():
-            for lin, (w, b) in zip(_actor_linears(model.policy), self.layers(theta)):
+            for lin, (w, b) in zip(actor_linears(model.policy), self.layers(theta)):
                 lin.weight.copy_(th.as_tensor(w[0], dtype=th.float32))
                 lin.bias.copy_(th.as_tensor(b[0], dtype=th.float32))
         return model
-
-
-def _actor_linears(policy) -> list:
-    """An SB3 ActorCriticPolicy's actor layers in this layout's order (the
-    hidden layers, then the action head): written by ``to_sb3``, read by
-    ``start_of``."""
-    import torch as th
-    return [m for m in policy.mlp_extractor.policy_net if isinstance(m, th.nn.Linear)] + [policy.action_net]
 
 
 # --------------------------------------------------------------------------
