@@ -23,6 +23,13 @@ action is. Outside the window the controller's own action is applied (it
 cannot change the return there; before the mouth it only moves the
 actuator, whose state the next check observes).
 
+``loads=auto`` narrows the loads once the sheave has touched the trumpet:
+``mpc``'s online load estimate (the one of ``mpc:mass=auto``: of five loads
+across the range, the one whose model has predicted the observed state one
+control step ahead best, summed over the steps with contact) and its
+neighbours one grid step (a quarter of the range) to either side. Before
+contact, and by default (``loads=range``), the three loads above.
+
 What it costs: 6 rollouts of the rest of the episode per check (the wrapped
 controller's ``predict`` once per model step for 3 rows), no candidate
 search; ``stats`` counts checks, failed checks, model steps and their wall
@@ -37,7 +44,8 @@ alone. Needs ``observation='full'`` (``mpc``'s model state).
 
 Spec: ``shield:SPEC`` with SPEC any memoryless controller spec
 (``shield:learned``, ``shield:sb3:models/es_edges/TerminalEntry-v0_1/model.zip``);
-``shield[replan=2]:learned`` sets the check's interval (default ``mpc``'s 4).
+``shield[replan=2]:learned`` sets the check's interval (default ``mpc``'s 4),
+``shield[loads=auto]:learned`` the loads.
 """
 from __future__ import annotations
 
@@ -49,14 +57,17 @@ from terminal_entry.envs import core as C
 from terminal_entry.envs.physics import layout as Lo
 
 from .base import Controller, damper_actions
-from .mpc import MPC, S_POS, S_STEP, _row_return, step_count
+from .mpc import MPC, S_ERR, S_PLAN, S_PLAN0, S_POS, S_PREV_A, S_PREV_OBS, S_STEP, _row_return, step_count
 
 __all__ = ["Shield", "parse_shield"]
 
-DEFAULTS = {"replan": 4, "lead": 10}
-# state columns: mpc's control steps taken (S_STEP) and last position (S_POS), then
-# the step of the last check and its verdict (1: the controller's action)
-S_CHECK, S_OK = S_POS + 1, S_POS + 2
+DEFAULTS = {"replan": 4, "lead": 10, "loads": "range"}
+LOADS = ("range", "auto")
+# state columns: mpc's layout up to its plan (its step count S_STEP, last position
+# S_POS, the load estimate's errors, last action and observation: loads=auto
+# calls mpc's estimate on it), mpc's plan-start column holding the step of the
+# last check, then the check's verdict (1: the controller's action)
+S_CHECK, S_OK = S_PLAN0, S_PLAN
 
 
 def parse_shield(spec: str) -> tuple[dict, str]:
@@ -74,6 +85,11 @@ def parse_shield(spec: str) -> tuple[dict, str]:
             if not eq or k not in DEFAULTS:
                 raise ValueError(f"agent 'shield': expected key=value settings (keys: {', '.join(DEFAULTS)}), "
                                  f"got {part!r}")
+            if k == "loads":
+                if v not in LOADS:
+                    raise ValueError(f"agent 'shield': loads={v!r} is not valid (range or auto)")
+                st[k] = v
+                continue
             try:
                 n = int(v)
             except ValueError:
@@ -92,7 +108,7 @@ class Shield(Controller):
     """``inner``'s actions where the load check passes, else best-passive's (module doc)."""
 
     requires = "full"
-    state_size = 4
+    state_size = S_OK + 1
 
     def __init__(self, inner: Controller, d_passive: float | None = None, settings: dict | None = None):
         super().__init__()
@@ -118,12 +134,15 @@ class Shield(Controller):
         self.d_passive = self.model.d_passive
         lo, hi = self.model.carrier_range
         self.loads = (lo, self.model.model_mass, hi)
+        self.band = (hi - lo) / (len(self.model.mass_grid) - 1)       # loads=auto: estimate +- one grid step
         self.a_passive = float(damper_actions(self.d_passive, self.plant.d_min, self.plant.d_max))
         return self
 
     def params(self):
         return {"inner": self.inner.name, "replan": self.settings["replan"], "lead": self.settings["lead"],
-                "d_passive": float(self.d_passive), "loads": "/".join(f"{m:g}" for m in self.loads)}
+                "d_passive": float(self.d_passive), "loads": "/".join(f"{m:g}" for m in self.loads)
+                + (" (before contact; then the estimate +- " f"{self.band:g})" if self.settings["loads"] == "auto"
+                   else "")}
 
     def initial_state(self, n: int):
         st = np.zeros((n, self.state_size))
@@ -139,17 +158,29 @@ class Shield(Controller):
         a, _ = self.inner.predict(np.asarray(obs, dtype=np.float32), deterministic=True)
         return np.asarray(a, dtype=np.float64).reshape(-1)
 
-    def passes(self, q, i: int, step: int, first_action: float) -> bool:
+    def check_loads(self, q, i: int, state) -> tuple:
+        """The loads a check of row ``i`` rolls out under: :attr:`loads`, or with
+        ``loads=auto`` once the sheave has touched the trumpet, mpc's online
+        estimate and its neighbours one grid step away, within the range."""
+        if self.settings["loads"] != "auto":
+            return self.loads
+        m = self.model.estimate(q, i, state)
+        if not np.any(state[i, S_ERR:S_PREV_A] > 0.0):
+            return self.loads
+        lo, hi = self.model.carrier_range
+        return tuple(sorted({max(lo, m - self.band), m, min(hi, m + self.band)}))
+
+    def passes(self, q, i: int, step: int, first_action: float, loads=None) -> bool:
         """Whether the controller's rollouts from row ``i``'s observed state at
         control step ``step`` return at least best-passive's and peak no higher,
-        under every load of :attr:`loads` (module doc)."""
+        under every load of ``loads`` (default :attr:`loads`; module doc)."""
         t0 = time.perf_counter()
         rows, H = [], 1
-        for m in self.loads:
+        for m in (self.loads if loads is None else loads):
             row, n = self.model.model_row(q, i, step, m)
             rows += [row, row.copy()]
             H = max(H, n - step)
-        R = np.stack(rows)                          # (6, ROW_SIZE): controller, passive per load
+        R = np.stack(rows)                          # (2 x loads, ROW_SIZE): controller, passive per load
         mine = np.arange(0, len(R), 2)
         act = np.full(len(R), self.a_passive)
         act[mine] = first_action
@@ -179,15 +210,19 @@ class Shield(Controller):
     # -- acting -------------------------------------------------------------------
     def predict_actions(self, q, state):
         a = self._inner_actions(q.raw)
+        auto = self.settings["loads"] == "auto"
         for i in range(q.n):
             k = step_count(self, state, i, q.position[i])
+            loads = self.check_loads(q, i, state) if auto else None    # the estimate sees every step
             if self.model.replans_at(q, i):
                 k0 = int(state[i, S_CHECK])
                 if k0 < 0 or k - k0 >= self.settings["replan"]:
-                    state[i, S_OK] = float(self.passes(q, i, k, float(a[i])))
+                    state[i, S_OK] = float(self.passes(q, i, k, float(a[i]), loads))
                     state[i, S_CHECK] = k
                 if not state[i, S_OK]:
                     a[i] = self.a_passive
             state[i, S_STEP] = k + 1
+            state[i, S_PREV_A] = np.float32(a[i])
+            state[i, S_PREV_OBS:S_PLAN] = q.raw[i]
         self.stats["control_steps"] += q.n
         return a, state

@@ -32,6 +32,7 @@ def _fast_entries(n=2):
                                        ("shield[replan=0]:learned", "replan"),
                                        ("shield[every=3]:learned", "every=3"),
                                        ("shield[replan=2:learned", "expected shield"),
+                                       ("shield[loads=some]:learned", "loads='some'"),
                                        ("shield:shield:learned", "around a shield")])
 def test_bad_shield_specs_are_named(spec, key):
     with pytest.raises(ValueError, match=key):
@@ -39,8 +40,10 @@ def test_bad_shield_specs_are_named(spec, key):
 
 
 def test_parse_shield_settings_and_inner():
-    assert parse_shield("shield[replan=2,lead=5]:sb3:a/b.zip") == ({"replan": 2, "lead": 5}, "sb3:a/b.zip")
-    assert parse_shield("shield:learned") == ({"replan": 4, "lead": 10}, "learned")
+    assert parse_shield("shield[replan=2,lead=5]:sb3:a/b.zip") == ({"replan": 2, "lead": 5, "loads": "range"},
+                                                                    "sb3:a/b.zip")
+    assert parse_shield("shield:learned") == ({"replan": 4, "lead": 10, "loads": "range"}, "learned")
+    assert parse_shield("shield[loads=auto]:learned")[0]["loads"] == "auto"
 
 
 def test_shield_refuses_memory_and_sensors():
@@ -97,3 +100,21 @@ def test_shield_overrides_a_bad_damper_and_keeps_a_good_policy():
     assert 0.1 < kept < 1.0                       # its own actions where they pass, not everywhere
     assert np.all(mine.returns >= bp.returns - 0.02)
     assert pol.params()["inner"].endswith(str(learned_model()))
+
+
+def test_loads_auto_checks_the_estimate_and_its_neighbours_after_contact():
+    """loads=auto: the full range until the sheave touches the trumpet, then
+    mpc's online estimate (the grid load nearest the carrier's, as mpc's own
+    estimate finds on these entries) and its neighbours within the range."""
+    env = TerminalEntryEnv(distribution=None)
+    for entry in ENTRIES:
+        ctrl = make_agent("shield[loads=auto,replan=10]:best-passive", env)
+        seen = []
+        check_loads = ctrl.check_loads
+        ctrl.check_loads = lambda q, i, state: seen.append(check_loads(q, i, state)) or seen[-1]
+        rollout(ctrl, [entry])
+        lo, hi = ctrl.model.carrier_range
+        m = min(ctrl.model.mass_grid, key=lambda x: abs(x - entry[f"{CARRIER}.mass"]))
+        assert seen[0] == ctrl.loads == (lo, 0.5 * (lo + hi), hi)
+        assert seen[-1] == tuple(x for x in (m - ctrl.band, m, m + ctrl.band) if lo <= x <= hi)
+        assert ctrl.stats["checks"] > 0
