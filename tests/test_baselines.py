@@ -301,3 +301,32 @@ def test_strong_baselines_script_small(tmp_path):
     c = rep["mpc_cost"]
     assert c["control_steps"] > 0 and c["real_time_factor"] > 0 and c["model_steps_per_control_step"] > 1
     assert (out / "episodes" / "mpc.csv").is_file() and "| mpc |" in (out / "strong_baselines.md").read_text()
+
+
+def test_load_knowledge_script_small(tmp_path):
+    """The diagnosis of what the load is worth to mpc: the known-load spec is
+    mpc told the mass and checked under it alone; the script runs the four
+    variants on validation and refuses a held-out suite."""
+    import sys
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    try:
+        import load_knowledge as LK
+    finally:
+        sys.path.pop(0)
+    assert LK.with_settings("mpc", "mass=auto") == "mpc:mass=auto"
+    spec = LK.known_spec("mpc:mass=auto,replan=6", 650.0)
+    ctrl = make_agent(spec, TerminalEntryEnv(distribution=None))
+    assert not ctrl.auto and ctrl.model_mass == 650.0 and ctrl.carrier_range == (649.5, 650.5)
+    assert ctrl.settings["replan"] == 6
+    with pytest.raises(SystemExit) as e:
+        LK.main(["--suite", "test", "--out", str(tmp_path / "no")])
+    assert e.value.code == 2 and not (tmp_path / "no").exists()
+    out = tmp_path / "lk"
+    assert LK.main(["--episodes", "2", "--mpc", "mpc:replan=10,levels=2,switches=10", "--out", str(out)]) == 0
+    rep = json.loads((out / "load_knowledge.json").read_text())
+    assert rep["episodes"] == 2 and set(LK.LABELS) <= set(rep)
+    assert rep["best-passive"]["vs_best_passive"] == [0.0, 0.0, 0.0]
+    for label in LK.LABELS:
+        assert np.isfinite(rep[label]["mean_return"]) and rep[label]["max_peak_kN"] > 0
+    known = list(csv.DictReader(open(out / "episodes" / "mpc-load-known.csv")))
+    assert len(known) == 2
