@@ -24,7 +24,10 @@ while raising the worst loads is not better). ``mpc`` and
         --suite envelope=benchmarks/results/envelope --out benchmarks/results/verdict
 
 Writes ``verdict.md`` and ``verdict.json``; exit status 0 whether or not the
-criteria hold (the verdict is the report), 2 on a missing file.
+criteria hold (the verdict is the report), 2 on a missing file or on
+episodes of different entries. ``--suite NAME=ADDED:RUN`` judges a
+controller evaluated after the run (its episodes in ``ADDED/episodes/``)
+beside the run's (``benchmarks/held_out_addition.sh``).
 """
 from __future__ import annotations
 
@@ -53,11 +56,16 @@ HEADROOM_TARGET = 0.5
 RANGES = ("speed_range", "mass_range", "amplitude_range")      # a group's name in training.groups
 
 
-def read_episodes(folder: Path, label: str) -> list[dict]:
-    path = folder / "episodes" / f"{slug(label)}.csv"
-    if not path.is_file():
-        raise FileNotFoundError(f"{path}: no episodes of {label!r} (run the benchmark first)")
-    return sorted(read_episodes_csv(path), key=lambda r: r["suite_index"])
+def read_episodes(folders, label: str) -> list[dict]:
+    """``label``'s episodes from the first of ``folders`` (a folder or several,
+    searched in order) that has ``episodes/<label>.csv``."""
+    folders = [Path(folders)] if isinstance(folders, (str, Path)) else [Path(f) for f in folders]
+    for folder in folders:
+        path = folder / "episodes" / f"{slug(label)}.csv"
+        if path.is_file():
+            return sorted(read_episodes_csv(path), key=lambda r: r["suite_index"])
+    raise FileNotFoundError(f"{folders[0] / 'episodes' / (slug(label) + '.csv')}: no episodes of {label!r} "
+                            "(run the benchmark first)")
 
 
 def _groups(rows: dict, label: str) -> list[dict]:
@@ -80,12 +88,20 @@ def _groups(rows: dict, label: str) -> list[dict]:
     return out
 
 
+ENTRY_COLUMNS = ("suite_index", "seed", "speed", "carrier_mass", "swing.amplitude", "swing.phase")
+
+
+def _entry_of(row) -> tuple:
+    """What identifies an episode's entry (so episodes evaluated apart pair up)."""
+    return tuple(row.get(k) for k in ENTRY_COLUMNS)
+
+
 def judge(rows: dict, label: str) -> dict:
     """The criteria for controller ``label`` on one suite (``rows``: label -> episodes)."""
     ref = rows[REFERENCE]
-    idx = [r["suite_index"] for r in ref]
+    idx = [_entry_of(r) for r in ref]
     for lab, rs in rows.items():
-        if [r["suite_index"] for r in rs] != idx:
+        if [_entry_of(r) for r in rs] != idx:
             raise ValueError(f"{lab}: not the same entries as {REFERENCE}")
     r = column(rows[label], "return")
     r_bp = column(ref, "return")
@@ -163,8 +179,10 @@ def markdown(rep: dict) -> str:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--suite", action="append", required=True, metavar="NAME=DIR",
-                    help="a benchmark output folder and the suite it ran (repeatable)")
+    ap.add_argument("--suite", action="append", required=True, metavar="NAME=DIR[:DIR...]",
+                    help="a benchmark output folder and the suite it ran (repeatable); more folders joined by ':' "
+                         "are searched in order for each controller's episodes (a controller evaluated "
+                         "after the benchmark, on the same entries)")
     ap.add_argument("--policy", default="learned")
     ap.add_argument("--compare", default="shield:learned,mpc,scheduled-passive", help="also judged (comma-separated labels)")
     ap.add_argument("--out", default="benchmarks/results/verdict")
@@ -181,12 +199,16 @@ def main(argv=None) -> int:
             print(f"--suite: expected NAME=DIR, got {item!r}", file=sys.stderr)
             return 2
         try:
-            rows = {lab: read_episodes(Path(folder), lab)
+            rows = {lab: read_episodes(folder.split(":"), lab)
                     for lab in {*labels, REFERENCE, SCHEDULED, ORACLE, *LAWS}}
         except FileNotFoundError as e:
             print(f"--suite {name}: {e}", file=sys.stderr)
             return 2
-        rep["suites"][name] = {lab: judge(rows, lab) for lab in labels}
+        try:
+            rep["suites"][name] = {lab: judge(rows, lab) for lab in labels}
+        except ValueError as e:                    # episodes of other entries
+            print(f"--suite {name}: {e}", file=sys.stderr)
+            return 2
     out = Path(a.out)
     atomic_write_text(out / "verdict.json", json.dumps(rep, indent=1) + "\n")
     text = markdown(rep)

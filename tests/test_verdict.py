@@ -96,3 +96,24 @@ def test_selection_prefers_the_best_policy_that_does_not_raise_the_load():
               "c": {"mean_return": -0.63, "peak_p95": 48e3}}
     assert SP.choose(scores, 50e3) == ("b", True)
     assert SP.choose(scores, 47e3) == ("a", False)        # none eligible: the best, flagged
+
+
+def test_an_added_controller_is_judged_beside_a_finished_run_on_the_same_entries(tmp_path, capsys):
+    """--suite NAME=ADDED:RUN: a controller evaluated after the benchmark (its
+    episodes alone in ADDED) is judged against the run's; episodes of other
+    entries are refused."""
+    _bench(tmp_path / "run", 0.01)
+    base = _suite()
+    _write(tmp_path / "added", "shield:x", [{**r, "return": r["return"] + 0.06} for r in base])
+    assert V.main(["--policy", "shield:x", "--compare", "learned", "--suite",
+                   f"test={tmp_path / 'added'}:{tmp_path / 'run'}", "--out", str(tmp_path / "v")]) == 0
+    rep = json.loads((tmp_path / "v" / "verdict.json").read_text())["suites"]["test"]
+    assert rep["shield:x"]["headroom_share"]["share"] == pytest.approx(0.6)
+    assert rep["learned"]["headroom_share"]["share"] == pytest.approx(0.1)
+    # the same indices, another draw: not the same entries
+    _write(tmp_path / "other", "shield:x", _suite(seed=5))
+    capsys.readouterr()
+    assert V.main(["--policy", "shield:x", "--compare", "", "--suite", f"test={tmp_path / 'other'}:{tmp_path / 'run'}",
+                   "--out", str(tmp_path / "w")]) == 2
+    err = capsys.readouterr().err
+    assert "shield:x: not the same entries" in err and len(err.strip().splitlines()) == 1

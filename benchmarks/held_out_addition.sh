@@ -1,0 +1,32 @@
+#!/usr/bin/env bash
+# One controller added to the committed final run (benchmarks/final_policies.sh),
+# without running the others again: SPEC (chosen on validation) is evaluated
+# once on `test` (250 entries) and on the `envelope` grid (102), on the same
+# entries and seeds as the benchmark (seed 0), and judged by issue 12's
+# criteria against the committed episodes of best-passive, scheduled-passive,
+# the classical laws and the oracle (envelope_verdict.py checks that every
+# controller's episodes are on the same entries). The other controllers are
+# deterministic: three final runs reproduced them exactly.
+#
+#   bash benchmarks/held_out_addition.sh "shield[loads=auto]:learned"
+#
+# Writes benchmarks/results/added/{test,envelope}/episodes/<label>.csv and
+# benchmarks/results/added/verdict/verdict.{md,json}. About 8 min with 2
+# workers for shield[loads=auto]:learned on this 2-core machine.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+SPEC="${1:?usage: held_out_addition.sh SPEC}"
+if [[ -x .venv/bin/terminal-entry ]]; then TE=.venv/bin/terminal-entry; else TE=terminal-entry; fi
+PY=python; [[ -x .venv/bin/python ]] && PY=.venv/bin/python
+WORKERS="${WORKERS:-2}"
+OUT=benchmarks/results/added
+SLUG=$("$PY" -c 'import sys; from terminal_entry.training.evaluate import slug; print(slug(sys.argv[1]))' "$SPEC")
+for s in test envelope; do
+    run="runs/held_out_addition/${SLUG}_$s"
+    "$TE" evaluate "$SPEC" --suite "$s" --workers "$WORKERS" --seed 0 --out "$run"
+    mkdir -p "$OUT/$s/episodes"
+    cp "$run/episodes.csv" "$OUT/$s/episodes/$SLUG.csv"
+done
+"$PY" benchmarks/envelope_verdict.py --policy "$SPEC" --compare "shield:learned,learned,mpc,scheduled-passive" \
+    --suite "test=$OUT/test:benchmarks/results" \
+    --suite "envelope=$OUT/envelope:benchmarks/results/envelope" --out "$OUT/verdict"
