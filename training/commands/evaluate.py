@@ -7,7 +7,9 @@ trained Stable-Baselines3 model, read without running code from it; its
 statistics are found beside it, RL-Zoo's RUN/TerminalEntry-v0/vecnormalize.pkl
 included, and named in summary.json; a model without them is warned about on
 stderr; docs/security.md), learned (the shipped policy chosen on validation,
-models/learned.json). SUITE is a named suite (train, validation, test,
+models/learned.json), shield:SPEC (SPEC's actions where mpc's load check
+passes them, else best-passive's; shield[replan=4,lead=10,loads=auto]:learned
+checks on the online load estimate). SUITE is a named suite (train, validation, test,
 envelope, DIST/NAME such as envelope/test) or a file of your own entries: a
 JSON or YAML list of reset-option mappings with the suites' dotted scenario
 keys, e.g. [{"speed": 6.5, "swing.amplitude": 0.25, "swing.phase": 1.0,
