@@ -11,7 +11,7 @@
 #   bash benchmarks/held_out_addition.sh "shield[loads=auto]:learned"
 #
 # Writes benchmarks/results/added/{test,envelope}/episodes/<label>.csv and
-# benchmarks/results/added/verdict/verdict.{md,json}. About 8 min with 2
+# benchmarks/results/added/verdict/verdict.{md,json}. About 10 min with 2
 # workers for shield[loads=auto]:learned on this 2-core machine.
 set -euo pipefail
 cd "$(dirname "$0")/.."
