@@ -117,3 +117,23 @@ def test_an_added_controller_is_judged_beside_a_finished_run_on_the_same_entries
                    "--out", str(tmp_path / "w")]) == 2
     err = capsys.readouterr().err
     assert "shield:x: not the same entries" in err and len(err.strip().splitlines()) == 1
+
+
+def test_the_committed_added_verdict_recomputes_from_the_committed_episodes(tmp_path, capsys):
+    """benchmarks/results/added (held_out_addition.sh for the README's
+    shield[loads=auto]:learned) judged again from the committed episodes:
+    the figures the README states, every criterion but the 50 %."""
+    res = ROOT / "benchmarks" / "results"
+    spec = "shield[loads=auto]:learned"
+    assert V.main(["--policy", spec, "--compare", "shield:learned,learned,mpc,scheduled-passive",
+                   "--suite", f"test={res / 'added' / 'test'}:{res}",
+                   "--suite", f"envelope={res / 'added' / 'envelope'}:{res / 'envelope'}",
+                   "--out", str(tmp_path / "v")]) == 0
+    capsys.readouterr()
+    new = json.loads((tmp_path / "v" / "verdict.json").read_text())["suites"]
+    old = json.loads((res / "added" / "verdict" / "verdict.json").read_text())["suites"]
+    for suite, share in (("test", 0.36), ("envelope", 0.37)):
+        j = new[suite][spec]
+        assert j == old[suite][spec]
+        assert j["headroom_share"]["share"] == pytest.approx(share, abs=0.005)
+        assert [k for k, ok in j["criteria"].items() if not ok] == ["headroom_at_least_50pct"]
