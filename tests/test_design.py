@@ -234,3 +234,22 @@ def test_controller_retuned_per_candidate_is_at_least_the_mountings_own_damper()
     assert 500.0 <= tuned.controller_params["coefficient"] <= 80000.0
     assert tuned.metrics["return"] >= own.metrics["return"]
     assert tuned.controller_spec.startswith("passive:")
+
+
+def test_a_trial_killed_before_it_names_its_worker_is_failed_on_resume(tmp_path):
+    """A process killed between asking for a trial and naming itself on it
+    leaves a running trial with no worker: a resume on the local storage fails
+    it (so it does not hold a slot of the budget), and leaves live workers' alone."""
+    import optuna
+    from optuna.trial import TrialState
+
+    from terminal_entry.training.tune import fail_stale_trials, make_storage, worker_id
+    url = f"sqlite:///{tmp_path / 's.db'}"
+    study = optuna.create_study(study_name="s", storage=make_storage(url))
+    orphan = study.ask()                              # killed before set_user_attr("worker", ...)
+    live = study.ask()
+    live.set_user_attr("worker", worker_id())          # this process: alive
+    assert fail_stale_trials(study, None) == 0         # a database URL: left to the heartbeat
+    assert fail_stale_trials(study, url) == 1
+    states = {t.number: t.state for t in study.trials}
+    assert states == {orphan.number: TrialState.FAIL, live.number: TrialState.RUNNING}

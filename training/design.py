@@ -389,7 +389,7 @@ def run_search(job: Mapping, workers: int = 1):
     study = open_study(job["storage"], job["study_name"], job["settings"], job["objectives"], job["seed"],
                        job["population"])
     from .tune import fail_stale_trials
-    fail_stale_trials(study)
+    fail_stale_trials(study, job["storage"])
     if workers == 1:
         run_worker(job)
     else:

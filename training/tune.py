@@ -121,18 +121,24 @@ def _alive(pid: int) -> bool:
     return True
 
 
-def fail_stale_trials(study) -> int:
+def fail_stale_trials(study, url: str | None = None) -> int:
     """Mark as failed the running trials of this machine whose process is gone
-    (a killed search); returns how many. Trials of other machines are left to
-    the storage's heartbeat (database URLs)."""
+    (a killed search); returns how many. With the local storage's ``url``
+    (its lock) also the running trials that name no worker: a process killed
+    between asking for a trial and naming itself on it, which
+    :func:`run_trials` does under the same lock, so no live worker is caught
+    in between. Trials of other machines are left to the storage's heartbeat
+    (database URLs)."""
     from optuna.trial import TrialState
     host = socket.gethostname()
+    local = url is not None and _lock_path(url) is not None
     n = 0
-    for t in study.get_trials(deepcopy=False, states=(TrialState.RUNNING,)):
-        h, _, pid = str(t.user_attrs.get("worker", "")).rpartition(":")
-        if h == host and pid.isdigit() and not _alive(int(pid)):
-            study._storage.set_trial_state_values(t._trial_id, TrialState.FAIL)
-            n += 1
+    with storage_lock(url) if local else contextlib.nullcontext():
+        for t in study.get_trials(deepcopy=False, states=(TrialState.RUNNING,)):
+            h, _, pid = str(t.user_attrs.get("worker", "")).rpartition(":")
+            if (h == host and pid.isdigit() and not _alive(int(pid))) or (local and "worker" not in t.user_attrs):
+                study._storage.set_trial_state_values(t._trial_id, TrialState.FAIL)
+                n += 1
     return n
 
 
@@ -248,7 +254,7 @@ def tune(algo: str, trials: int, storage: str = DEFAULT_STORAGE, study_name: str
     pruner = optuna.pruners.MedianPruner(n_startup_trials=5, n_warmup_steps=1)
     study = optuna.create_study(study_name=name, storage=st, load_if_exists=True, direction="maximize",
                                 pruner=pruner)
-    fail_stale_trials(study)
+    fail_stale_trials(study, storage)
     slot = claim_slot(study, storage)     # distinct sampler seeds across workers, reproducible per slot
     study = optuna.load_study(study_name=name, storage=st, pruner=pruner,
                               sampler=optuna.samplers.TPESampler(seed=seed + slot, n_startup_trials=5))
