@@ -461,9 +461,15 @@ class MPC(Controller):
                 pred = row[C.O_OBS + _PRED]
                 err[j] += float(np.sum((pred - obs) ** 2))
             self.stats["model_steps"] += len(self.mass_grid)
-        if not np.any(err > 0.0):
+        if not self.estimated(state, i):
             return self.model_mass
         return self.mass_grid[int(np.argmin(err))]
+
+    @staticmethod
+    def estimated(state, i: int) -> bool:
+        """Whether row ``i``'s load estimate has seen a contact step (before
+        that :meth:`estimate` returns the model's nominal mass)."""
+        return bool(np.any(state[i, S_ERR:S_ERR + LOAD_POINTS] > 0.0))
 
     def _passive_actions(self, q) -> np.ndarray:
         """best-passive's action for every row of ``q`` (the command outside the

@@ -57,7 +57,7 @@ from terminal_entry.envs import core as C
 from terminal_entry.envs.physics import layout as Lo
 
 from .base import Controller, damper_actions
-from .mpc import MPC, S_ERR, S_PLAN, S_PLAN0, S_POS, S_PREV_A, S_PREV_OBS, S_STEP, _row_return, step_count
+from .mpc import MPC, S_PLAN, S_PLAN0, S_POS, S_PREV_A, S_PREV_OBS, S_STEP, _row_return, step_count
 
 __all__ = ["Shield", "parse_shield"]
 
@@ -165,7 +165,7 @@ class Shield(Controller):
         if self.settings["loads"] != "auto":
             return self.loads
         m = self.model.estimate(q, i, state)
-        if not np.any(state[i, S_ERR:S_PREV_A] > 0.0):
+        if not self.model.estimated(state, i):
             return self.loads
         lo, hi = self.model.carrier_range
         return tuple(sorted({max(lo, m - self.band), m, min(hi, m + self.band)}))
@@ -222,7 +222,8 @@ class Shield(Controller):
                 if not state[i, S_OK]:
                     a[i] = self.a_passive
             state[i, S_STEP] = k + 1
-            state[i, S_PREV_A] = np.float32(a[i])
-            state[i, S_PREV_OBS:S_PLAN] = q.raw[i]
+            if auto:                                # what the next step's estimate predicts from
+                state[i, S_PREV_A] = np.float32(a[i])
+                state[i, S_PREV_OBS:S_PLAN] = q.raw[i]
         self.stats["control_steps"] += q.n
         return a, state

@@ -249,7 +249,7 @@ def test_a_trial_killed_before_it_names_its_worker_is_failed_on_resume(tmp_path)
     orphan = study.ask()                              # killed before set_user_attr("worker", ...)
     live = study.ask()
     live.set_user_attr("worker", worker_id())          # this process: alive
-    assert fail_stale_trials(study, None) == 0         # a database URL: left to the heartbeat
+    assert fail_stale_trials(study, "postgresql://host/db") == 0    # a database: left to the heartbeat
     assert fail_stale_trials(study, url) == 1
     states = {t.number: t.state for t in study.trials}
     assert states == {orphan.number: TrialState.FAIL, live.number: TrialState.RUNNING}

@@ -121,19 +121,19 @@ def _alive(pid: int) -> bool:
     return True
 
 
-def fail_stale_trials(study, url: str | None = None) -> int:
+def fail_stale_trials(study, url: str) -> int:
     """Mark as failed the running trials of this machine whose process is gone
-    (a killed search); returns how many. With the local storage's ``url``
-    (its lock) also the running trials that name no worker: a process killed
+    (a killed search); returns how many. On a local storage (``url``; under
+    its lock) also the running trials that name no worker: a process killed
     between asking for a trial and naming itself on it, which
     :func:`run_trials` does under the same lock, so no live worker is caught
     in between. Trials of other machines are left to the storage's heartbeat
     (database URLs)."""
     from optuna.trial import TrialState
     host = socket.gethostname()
-    local = url is not None and _lock_path(url) is not None
+    local = _lock_path(url) is not None
     n = 0
-    with storage_lock(url) if local else contextlib.nullcontext():
+    with storage_lock(url):                         # a no-op for database URLs
         for t in study.get_trials(deepcopy=False, states=(TrialState.RUNNING,)):
             h, _, pid = str(t.user_attrs.get("worker", "")).rpartition(":")
             if (h == host and pid.isdigit() and not _alive(int(pid))) or (local and "worker" not in t.user_attrs):
