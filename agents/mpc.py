@@ -62,6 +62,18 @@ condition keeps it from buying energy with load (a damper that raises the
 worst loads is no better). Cost: up to ``2 (K + 1)`` rollouts per replan
 beside the ~60 candidates'.
 
+``loads=auto`` checks under the online load estimate of ``mass=auto`` and
+its neighbours one grid step (a quarter of the range) to either side, within
+the range, once the sheave has touched the trumpet (before that: the range's
+ends, as ``loads=range``, the default). Why: told the true load and checked
+under it alone, ``mpc`` gains about a quarter more on validation, and
+planning at the estimate alone (``mass=auto``) gains almost none of it, so
+the value of knowing the load lies in the check, which at the range's ends
+refuses plans that would serve the actual carrier
+(``benchmarks/load_knowledge.py``). The estimate's neighbours are kept in
+the check because the five-point estimate is only as fine as its grid.
+Combined with ``mass=auto`` the plans are rated at the estimate too.
+
 When it replans
 ---------------
 Every ``replan`` control steps from ``lead`` steps before the sheave reaches
@@ -96,7 +108,7 @@ entry (its model 600 kg, the carrier 464 kg); the choice among the variants
 was made on validation only.
 
 Spec: ``mpc`` or ``mpc:replan=4,lead=10,levels=6,switches=2/5/10/15/20/30/45/60,mass=600,horizon=0,check=8``
-(``mass=auto``: the online load estimate; ``load=1``: the set's empty carrier;
+(``mass=auto``: the online load estimate; ``loads=auto``: the check on it; ``load=1``: the set's empty carrier;
 ``mass`` and ``load`` left out: the nominal load).
 Cost counters (``stats``): model steps, replans, their wall time, control
 steps; ``benchmarks/strong_baselines.py`` reports them per control step
@@ -125,7 +137,8 @@ _PRED = np.array([C.FULL_NAMES.index(c) for c in PREDICTED])
 _FORCE = C.FULL_NAMES.index("contact_force")
 MAX_PLAN = 1024                # control steps a plan holds (episodes: 80 to 300)
 DEFAULTS = {"replan": 4, "lead": 10, "levels": 6, "switches": (2, 5, 10, 15, 20, 30, 45, 60),
-            "mass": None, "load": None, "carrier": None, "horizon": 0, "check": 8}
+            "mass": None, "load": None, "carrier": None, "horizon": 0, "check": 8, "loads": "range"}
+LOADS = ("range", "auto")      # the load check's loads: the range's ends, or the estimate and its neighbours
 # state columns: step count, last position, step the plan started at, the
 # load estimate's squared prediction errors, the last action and observation, the plan
 S_STEP, S_POS, S_PLAN0, S_ERR = 0, 1, 2, 3
@@ -214,6 +227,10 @@ def parse_mpc(arg: str | None) -> dict:
                 if not lo < hi:
                     raise ValueError
                 st[k] = (lo, hi)
+            elif k == "loads":
+                if v not in LOADS:
+                    raise ValueError(f"agent 'mpc': loads={v!r} is not valid (range or auto)")
+                st[k] = v
             elif k == "load":
                 st[k] = positive("agent 'mpc': load", float(v), "expected a factor > 0 of the set's carrier mass")
             else:
@@ -272,6 +289,8 @@ class MPC(Controller):
                            load * self._m0 if load is not None else 0.5 * (lo + hi))
         self.mass_grid = tuple(float(x) for x in np.linspace(lo, hi, LOAD_POINTS))
         self.check_masses = (lo, hi)
+        self.band = (hi - lo) / (LOAD_POINTS - 1)      # loads=auto: the estimate +- one grid step
+        self.loads_auto = self.settings["loads"] == "auto"
         self.nbodies = base.nbodies
         if self.d_passive is None:
             self.d_passive = self.plant.d_nominal
@@ -294,7 +313,7 @@ class MPC(Controller):
                 "switches": "/".join(str(x) for x in s["switches"]),
                 "model_mass": "auto" if self.auto else self.model_mass,
                 "carrier": "/".join(f"{x:g}" for x in self.carrier_range),
-                "horizon": s["horizon"], "check": s["check"]}
+                "horizon": s["horizon"], "check": s["check"], "loads": s["loads"]}
 
     def overrides(self, mass: float) -> dict:
         """The model scenario's carrier keys at ``mass`` (inertia scaled with it)."""
@@ -396,8 +415,9 @@ class MPC(Controller):
         """The index of best-passive's constant among :meth:`candidates`' plans."""
         return self.settings["levels"]
 
-    def best_plan(self, q, i: int, step: int, tail, mass: float | None = None):
-        """The best candidate plan for row ``i`` at ``step`` and its model return."""
+    def best_plan(self, q, i: int, step: int, tail, mass: float | None = None, loads=None):
+        """The best candidate plan for row ``i`` at ``step`` and its model return
+        (``loads``: the check's, default :attr:`check_masses`)."""
         row, n = self.model_row(q, i, step, mass)
         H = max(1, n - step)
         if self.settings["horizon"]:
@@ -410,15 +430,15 @@ class MPC(Controller):
         self.stats["replans"] += 1
         b = int(np.argmax(R))
         if self.settings["check"] and b != self.passive_plan:
-            b = self.checked(q, i, step, A, R, PK)
+            b = self.checked(q, i, step, A, R, PK, loads)
         self.stats["plan_seconds"] += time.perf_counter() - t0
         return A[b], float(R[b])
 
-    def checked(self, q, i: int, step: int, A, R, PK) -> int:
+    def checked(self, q, i: int, step: int, A, R, PK, loads=None) -> int:
         """The best of the ``check`` highest-rated plans that returns at least
         the passive plan's, with a peak contact force no higher, under the
-        model's load and at both ends of the load range; else the passive plan
-        (module doc: the load check)."""
+        model's load and under each of ``loads`` (default both ends of the load
+        range); else the passive plan (module doc: the load check)."""
         jp = self.passive_plan
         top = [int(b) for b in np.argsort(-R, kind="stable")[:self.settings["check"]]
                if R[b] > R[jp] and PK[b] <= PK[jp]]
@@ -429,7 +449,7 @@ class MPC(Controller):
         none = -np.ones(B, dtype=np.int64)
         ok = np.ones(len(top), dtype=bool)
         ret, peak = np.empty(B), np.empty(B)
-        for m in self.check_masses:
+        for m in (self.check_masses if loads is None else loads):
             row, _ = self.model_row(q, i, step, m)
             self.stats["model_steps"] += int(_plan_returns(row, sub, none, none, np.zeros(B, np.int64),
                                                            np.zeros(B + 1, np.int64), np.zeros(0, np.int64),
@@ -471,6 +491,12 @@ class MPC(Controller):
         that :meth:`estimate` returns the model's nominal mass)."""
         return bool(np.any(state[i, S_ERR:S_ERR + LOAD_POINTS] > 0.0))
 
+    def neighbour_loads(self, m: float) -> tuple:
+        """The estimate ``m`` and its neighbours one grid step (:attr:`band`)
+        to either side, within the load range (sorted, no repeats)."""
+        lo, hi = self.carrier_range
+        return tuple(sorted({max(lo, m - self.band), m, min(hi, m + self.band)}))
+
     def _passive_actions(self, q) -> np.ndarray:
         """best-passive's action for every row of ``q`` (the command outside the
         planning window), after checking the observed hanger is the model's."""
@@ -485,11 +511,16 @@ class MPC(Controller):
         for i in range(q.n):
             k = step_count(self, state, i, q.position[i])
             k0 = int(state[i, S_PLAN0])
-            mass = self.estimate(q, i, state) if self.auto else None
+            mass = loads = None
+            if self.auto or self.loads_auto:                  # the estimate sees every step
+                m = self.estimate(q, i, state)
+                mass = m if self.auto else None
+                if self.loads_auto and self.estimated(state, i):
+                    loads = self.neighbour_loads(m)
             if self.replans_at(q, i) and (k0 < 0 or k - k0 >= self.settings["replan"]):
                 since = k - k0
                 tail = state[i, S_PLAN + since:] if 0 <= k0 and since < MAX_PLAN else None
-                plan, _ = self.best_plan(q, i, k, tail, mass)
+                plan, _ = self.best_plan(q, i, k, tail, mass, loads)
                 m = min(len(plan), MAX_PLAN)
                 state[i, S_PLAN:S_PLAN + m] = plan[:m]
                 state[i, S_PLAN + m:] = plan[m - 1]
@@ -519,8 +550,9 @@ class MPC(Controller):
         Outside the planning window: ``best-passive``'s action, as predict.
         Not with ``mass=auto`` (its estimate is a function of the history)."""
         self._check_bound()
-        if self.auto:
-            raise ValueError("mpc: label needs a fixed model mass (mass=auto estimates it from the history)")
+        if self.auto or self.loads_auto:
+            raise ValueError("mpc: label needs a fixed model mass and check (mass=auto and loads=auto estimate "
+                             "the load from the history)")
         q = self.view(np.asarray(observation, dtype=np.float32).reshape(-1, self.view.obs_dim))
         steps = np.broadcast_to(np.asarray(steps, dtype=np.int64), (q.n,))
         a = self._passive_actions(q)

@@ -134,7 +134,7 @@ class Shield(Controller):
         self.d_passive = self.model.d_passive
         lo, hi = self.model.carrier_range
         self.loads = (lo, self.model.model_mass, hi)
-        self.band = (hi - lo) / (len(self.model.mass_grid) - 1)       # loads=auto: estimate +- one grid step
+        self.band = self.model.band                                    # loads=auto: estimate +- one grid step
         self.a_passive = float(damper_actions(self.d_passive, self.plant.d_min, self.plant.d_max))
         return self
 
@@ -167,8 +167,7 @@ class Shield(Controller):
         m = self.model.estimate(q, i, state)
         if not self.model.estimated(state, i):
             return self.loads
-        lo, hi = self.model.carrier_range
-        return tuple(sorted({max(lo, m - self.band), m, min(hi, m + self.band)}))
+        return self.model.neighbour_loads(m)
 
     def passes(self, q, i: int, step: int, first_action: float, loads=None) -> bool:
         """Whether the controller's rollouts from row ``i``'s observed state at

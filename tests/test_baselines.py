@@ -14,7 +14,7 @@ import terminal_entry  # noqa: F401  (registers TerminalEntry-v0)
 from terminal_entry.agents import make_agent
 from terminal_entry.agents import oracle as O
 from terminal_entry.agents import scheduled as SP
-from terminal_entry.agents.mpc import MPC
+from terminal_entry.agents.mpc import MPC, parse_mpc
 from terminal_entry.agents.rollout import rollout
 from terminal_entry.envs import core as C
 from terminal_entry.envs.physics import layout as Lo
@@ -191,6 +191,34 @@ def test_mpc_online_load_estimate_is_the_nearest_load():
         rollout(ctrl, [entry])
         nearest = min(ctrl.mass_grid, key=lambda m: abs(m - entry[ck]))
         assert seen[0] == ctrl.model_mass and seen[-1] == nearest != ctrl.model_mass
+
+
+def test_mpc_loads_auto_checks_the_estimate_and_its_neighbours_after_contact():
+    """loads=auto: the load check runs at the range's ends until the contact,
+    then at the online estimate (the grid load nearest the carrier's) and its
+    neighbours one grid step away; with the nominal planning mass unless
+    mass=auto too. A bad value, and labels from a history, are refused."""
+    env = TerminalEntryEnv(distribution=None)
+    fast = sorted(suite("train"), key=lambda e: -e["speed"])
+    ck = carrier_key(env.core.base)
+    for spec in ("mpc:loads=auto,replan=10,levels=2,switches=10",
+                 "mpc:mass=auto,loads=auto,replan=10,levels=2,switches=10"):
+        ctrl = make_agent(spec, env)
+        seen = []                                                # (mass, loads) of every replan
+        best_plan = ctrl.best_plan
+        ctrl.best_plan = lambda q, i, step, tail, mass=None, loads=None: seen.append((mass, loads)) or best_plan(
+            q, i, step, tail, mass, loads)
+        rollout(ctrl, [fast[1]])
+        lo, hi = ctrl.carrier_range
+        m = min(ctrl.mass_grid, key=lambda x: abs(x - fast[1][ck]))
+        assert seen[0] == ((ctrl.model_mass if ctrl.auto else None), None)   # before the contact: the ends
+        assert seen[-1] == ((m if ctrl.auto else None),
+                            tuple(x for x in (m - ctrl.band, m, m + ctrl.band) if lo <= x <= hi))
+    assert parse_mpc("loads=auto")["loads"] == "auto" and parse_mpc("")["loads"] == "range"
+    with pytest.raises(ValueError, match="loads='ends'"):
+        parse_mpc("loads=ends")
+    with pytest.raises(ValueError, match="loads=auto"):
+        make_agent("mpc:loads=auto", env).label(np.zeros((1, env.observation_space.shape[0])), [0])
 
 
 # ---------------------------------------------------------------- oracle

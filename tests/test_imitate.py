@@ -168,6 +168,7 @@ def test_collection_does_not_depend_on_workers_or_blocks():
     ("action", "discrete:1", "config.action:"),
     ("expert", "skyhook", "config.expert: expected an mpc spec"),
     ("expert", "mpc:mass=auto", "config.expert: mass=auto"),
+    ("expert", "mpc:loads=auto", "config.expert: loads=auto"),
     ("train_suite", "envelope/test", "config.train_suite: envelope/test is held out"),
     ("validation_suite", "envelope", "config.validation_suite: envelope is held out"),
     ("net_arch", [64, "x"], "config.net_arch:"),

@@ -198,9 +198,10 @@ def expert_spec(spec, distribution_name: str) -> str:
         st = parse_mpc(arg)
     except ValueError as e:
         raise ScenarioError("config.expert", str(e)) from None
-    if st["mass"] == "auto":
-        raise ScenarioError("config.expert", "mass=auto estimates the load from the history; a label must be a "
-                                             "function of the state (give mass=KG or leave it out)")
+    if st["mass"] == "auto" or st["loads"] == "auto":
+        which = "mass=auto" if st["mass"] == "auto" else "loads=auto"
+        raise ScenarioError("config.expert", f"{which} estimates the load from the history; a label must be a "
+                                             "function of the state (give mass=KG or leave it out, loads=range)")
     if st["carrier"] is None:
         base = EnvCore(distribution=None).base
         r = distribution(distribution_name).carrier_range(float(value_at(base.data, carrier_key(base))))
