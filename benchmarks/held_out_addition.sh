@@ -11,7 +11,8 @@
 #   bash benchmarks/held_out_addition.sh "shield[loads=auto]:learned"
 #
 # Writes benchmarks/results/added/{test,envelope}/episodes/<label>.csv and
-# benchmarks/results/added/verdict/verdict.{md,json}. About 10 min with 2
+# benchmarks/results/added/verdict/<label>/verdict.{md,json} (COMPARE=SPEC,...
+# sets the controllers it is compared with). About 10 min with 2
 # workers for shield[loads=auto]:learned on this 2-core machine.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -27,6 +28,9 @@ for s in test envelope; do
     mkdir -p "$OUT/$s/episodes"
     cp "$run/episodes.csv" "$OUT/$s/episodes/$SLUG.csv"
 done
-"$PY" benchmarks/envelope_verdict.py --policy "$SPEC" --compare "shield:learned,learned,mpc,scheduled-passive" \
+# the committed run's controllers and the earlier additions, less SPEC itself
+COMPARE="${COMPARE:-shield[loads=auto]:learned,shield:learned,learned,mpc,scheduled-passive}"
+COMPARE=$(echo "$COMPARE" | tr ',' '\n' | grep -vxF -- "$SPEC" | paste -sd, -)
+"$PY" benchmarks/envelope_verdict.py --policy "$SPEC" --compare "$COMPARE" \
     --suite "test=$OUT/test:benchmarks/results" \
-    --suite "envelope=$OUT/envelope:benchmarks/results/envelope" --out "$OUT/verdict"
+    --suite "envelope=$OUT/envelope:benchmarks/results/envelope" --out "$OUT/verdict/$SLUG"

@@ -131,7 +131,7 @@ def test_the_committed_added_verdict_recomputes_from_the_committed_episodes(tmp_
                    "--out", str(tmp_path / "v")]) == 0
     capsys.readouterr()
     new = json.loads((tmp_path / "v" / "verdict.json").read_text())["suites"]
-    old = json.loads((res / "added" / "verdict" / "verdict.json").read_text())["suites"]
+    old = json.loads((res / "added" / "verdict" / "shield-loads-auto-learned" / "verdict.json").read_text())["suites"]
     for suite, share in (("test", 0.36), ("envelope", 0.37)):
         j = new[suite][spec]
         assert j == old[suite][spec]
