@@ -358,3 +358,30 @@ def test_load_knowledge_script_small(tmp_path):
         assert np.isfinite(rep[label]["mean_return"]) and rep[label]["max_peak_kN"] > 0
     known = list(csv.DictReader(open(out / "episodes" / "mpc-load-known.csv")))
     assert len(known) == 2
+
+
+def test_the_committed_check_on_the_estimate_reproduces_on_validation():
+    """benchmarks/results/load_knowledge/check_on_estimate (the validation runs
+    that chose mpc:mass=auto,loads=auto): the docs' paired figures recompute
+    from the committed episodes, and the two shortest entries replay to the
+    committed returns."""
+    from terminal_entry.training import evaluate as E
+    from terminal_entry.training.stats import paired_difference_ci
+    res = ROOT / "benchmarks" / "results" / "load_knowledge"
+
+    def returns(path):
+        rows = {int(r["suite_index"]): r for r in csv.DictReader(path.open())}
+        return rows, np.array([float(rows[i]["return"]) for i in sorted(rows)])
+
+    rows, both = returns(res / "check_on_estimate" / "mpc-mass-auto-loads-auto" / "episodes.csv")
+    _, loads = returns(res / "check_on_estimate" / "mpc-loads-auto" / "episodes.csv")
+    _, mpc = returns(res / "episodes" / "mpc.csv")
+    _, bp = returns(res / "episodes" / "best-passive.csv")
+    assert len(rows) == 100
+    for a, b, fig in ((both, bp, 0.0530), (both, mpc, 0.0086), (loads, mpc, 0.0050), (both, loads, 0.0036)):
+        m, lo, hi = paired_difference_ci(a, b)
+        assert m == pytest.approx(fig, abs=5e-5) and lo > 0
+    entries = suite("validation")
+    for i in sorted(rows, key=lambda i: float(rows[i]["duration"]))[:2]:
+        r = E.run_block("mpc:mass=auto,loads=auto", {}, [i], [entries[i]], [E.episode_seed(0, i)])[0]
+        assert r["return"] == pytest.approx(float(rows[i]["return"]), rel=1e-9, abs=1e-12)
