@@ -1,6 +1,9 @@
 """What a controller costs to run: simulated time against wall time.
 
     python benchmarks/controller_cost.py [--specs learned,shield:learned,mpc] [--entries 10] [--repeats 3]
+    python benchmarks/controller_cost.py --spec mpc --spec "mpc:mass=auto,loads=auto" --entries 6
+
+(``--spec``, repeatable, takes a spec whose settings hold commas.)
 
 Each spec runs on the first ``--entries`` entries of the ``validation``
 suite in this process, one entry at a time (``chunk=1``: a terminal
@@ -41,12 +44,14 @@ def cost(ctrl, entries) -> tuple[float, float]:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--specs", default="learned,shield:learned,mpc")
+    ap.add_argument("--specs", default=None, help="comma-separated specs (default learned,shield:learned,mpc)")
+    ap.add_argument("--spec", action="append", default=[], help="one spec, repeatable (settings with commas)")
     ap.add_argument("--entries", type=int, default=10)
     ap.add_argument("--repeats", type=int, default=3)
     a = ap.parse_args(argv)
     entries = E.suite_entries("validation")[:a.entries]
-    ctrls = {s: make_agent(s, E.make_env()) for s in a.specs.split(",") if s}
+    specs = [s for s in (a.specs or ("" if a.spec else "learned,shield:learned,mpc")).split(",") if s] + a.spec
+    ctrls = {s: make_agent(s, E.make_env()) for s in specs}
     for c in ctrls.values():
         rollout(c, entries[:1], chunk=1)                 # compile
     runs = {s: [] for s in ctrls}
@@ -57,7 +62,7 @@ def main(argv=None) -> int:
           f"{os.getloadavg()[0]:.2f} at the end")
     for s, r in runs.items():
         ms, rtf = zip(*r)
-        print(f"{s:>20}: {min(ms):8.3f} to {max(ms):8.3f} ms per control step, real-time factor "
+        print(f"{s:>26}: {min(ms):8.3f} to {max(ms):8.3f} ms per control step, real-time factor "
               f"{min(rtf):8.2f} to {max(rtf):8.2f}")
     return 0
 

@@ -10,10 +10,12 @@
 #
 #   bash benchmarks/held_out_addition.sh "shield[loads=auto]:learned"
 #
-# Writes benchmarks/results/added/{test,envelope}/episodes/<label>.csv and
+# Writes benchmarks/results/added/{test,envelope}/episodes/<label>.csv (and
+# summaries/<label>.json, evaluate's summary) and
 # benchmarks/results/added/verdict/<label>/verdict.{md,json} (COMPARE=SPEC,...
 # sets the controllers it is compared with). About 10 min with 2
-# workers for shield[loads=auto]:learned on this 2-core machine.
+# workers for shield[loads=auto]:learned on this 2-core machine, 53 min for
+# mpc:mass=auto,loads=auto (the grid's 1 m/s entries are its longest).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 SPEC="${1:?usage: held_out_addition.sh SPEC}"
@@ -25,8 +27,9 @@ SLUG=$("$PY" -c 'import sys; from terminal_entry.training.evaluate import slug; 
 for s in test envelope; do
     run="runs/held_out_addition/${SLUG}_$s"
     "$TE" evaluate "$SPEC" --suite "$s" --workers "$WORKERS" --seed 0 --out "$run"
-    mkdir -p "$OUT/$s/episodes"
+    mkdir -p "$OUT/$s/episodes" "$OUT/$s/summaries"
     cp "$run/episodes.csv" "$OUT/$s/episodes/$SLUG.csv"
+    cp "$run/summary.json" "$OUT/$s/summaries/$SLUG.json"      # mean return's interval, peaks, energy, swing
 done
 # the committed run's controllers and the earlier additions, less SPEC itself
 COMPARE="${COMPARE:-shield[loads=auto]:learned,shield:learned,learned,mpc,scheduled-passive}"

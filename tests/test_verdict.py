@@ -119,21 +119,29 @@ def test_an_added_controller_is_judged_beside_a_finished_run_on_the_same_entries
     assert "shield:x: not the same entries" in err and len(err.strip().splitlines()) == 1
 
 
-def test_the_committed_added_verdict_recomputes_from_the_committed_episodes(tmp_path, capsys):
-    """benchmarks/results/added (held_out_addition.sh for the README's
-    shield[loads=auto]:learned) judged again from the committed episodes:
-    the figures the README states, every criterion but the 50 %."""
+@pytest.mark.parametrize("spec, compare, shares, unmet", [
+    ("shield[loads=auto]:learned", "shield:learned,learned,mpc,scheduled-passive", (0.36, 0.37),
+     ["headroom_at_least_50pct"]),
+    ("mpc:mass=auto,loads=auto", "shield[loads=auto]:learned,shield:learned,learned,mpc,scheduled-passive",
+     (0.64, 0.67), []),
+])
+def test_the_committed_added_verdicts_recompute_from_the_committed_episodes(tmp_path, capsys, spec, compare,
+                                                                            shares, unmet):
+    """benchmarks/results/added (held_out_addition.sh for the README's two
+    additions) judged again from the committed episodes: the figures the
+    README states; shield[loads=auto]:learned meets every criterion but the
+    50 %, mpc:mass=auto,loads=auto every one."""
+    from terminal_entry.training.evaluate import slug
     res = ROOT / "benchmarks" / "results"
-    spec = "shield[loads=auto]:learned"
-    assert V.main(["--policy", spec, "--compare", "shield:learned,learned,mpc,scheduled-passive",
+    assert V.main(["--policy", spec, "--compare", compare,
                    "--suite", f"test={res / 'added' / 'test'}:{res}",
                    "--suite", f"envelope={res / 'added' / 'envelope'}:{res / 'envelope'}",
                    "--out", str(tmp_path / "v")]) == 0
     capsys.readouterr()
     new = json.loads((tmp_path / "v" / "verdict.json").read_text())["suites"]
-    old = json.loads((res / "added" / "verdict" / "shield-loads-auto-learned" / "verdict.json").read_text())["suites"]
-    for suite, share in (("test", 0.36), ("envelope", 0.37)):
+    old = json.loads((res / "added" / "verdict" / slug(spec) / "verdict.json").read_text())["suites"]
+    for suite, share in zip(("test", "envelope"), shares):
         j = new[suite][spec]
         assert j == old[suite][spec]
         assert j["headroom_share"]["share"] == pytest.approx(share, abs=0.005)
-        assert [k for k, ok in j["criteria"].items() if not ok] == ["headroom_at_least_50pct"]
+        assert [k for k, ok in j["criteria"].items() if not ok] == unmet
