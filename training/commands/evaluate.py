@@ -2,7 +2,8 @@
 
 AGENT is a controller spec of agents.make_agent: passive:5000 (a fixed
 coefficient in N s/m), best-passive, asymmetric-passive, balance, force-limit,
-skyhook, scheduled-passive, mpc (mpc:replan=4,...), oracle, sb3:PATH.zip (a
+skyhook, scheduled-passive, mpc (mpc:replan=4,...; mpc:mass=auto,loads=auto
+plans and checks on its online load estimate), oracle, sb3:PATH.zip (a
 trained Stable-Baselines3 model, read without running code from it; its
 statistics are found beside it, RL-Zoo's RUN/TerminalEntry-v0/vecnormalize.pkl
 included, and named in summary.json; a model without them is warned about on
