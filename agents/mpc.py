@@ -548,7 +548,8 @@ class MPC(Controller):
         replan), so a label is a function of the state and the step alone
         (no plan carried over; the DAgger relabelling of training/imitate.py).
         Outside the planning window: ``best-passive``'s action, as predict.
-        Not with ``mass=auto`` (its estimate is a function of the history)."""
+        Not with ``mass=auto`` or ``loads=auto`` (the estimate is a function
+        of the history)."""
         self._check_bound()
         if self.auto or self.loads_auto:
             raise ValueError("mpc: label needs a fixed model mass and check (mass=auto and loads=auto estimate "
