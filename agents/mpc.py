@@ -72,7 +72,12 @@ the value of knowing the load lies in the check, which at the range's ends
 refuses plans that would serve the actual carrier
 (``benchmarks/load_knowledge.py``). The estimate's neighbours are kept in
 the check because the five-point estimate is only as fine as its grid.
-Combined with ``mass=auto`` the plans are rated at the estimate too.
+Combined with ``mass=auto`` the plans are rated at the estimate too. Its
+limit: the model loads scale the carrier's inertia with its mass (as the
+distribution does); a carrier outside that class (a full load with the
+empty cabin's inertia) is estimated wrongly, and the narrowed check can
+then pass a plan that loses to ``best-passive`` (docs/training.md, "`mpc`
+checked on its load estimate").
 
 When it replans
 ---------------

@@ -28,7 +28,10 @@ actuator, whose state the next check observes).
 across the range, the one whose model has predicted the observed state one
 control step ahead best, summed over the steps with contact) and its
 neighbours one grid step (a quarter of the range) to either side. Before
-contact, and by default (``loads=range``), the three loads above.
+contact, and by default (``loads=range``), the three loads above. Like
+``mpc:loads=auto`` it trusts an estimate whose loads scale the carrier's
+inertia with its mass; outside that class the estimate, and so the check,
+can be wrong.
 
 What it costs: 6 rollouts of the rest of the episode per check (the wrapped
 controller's ``predict`` once per model step for 3 rows), no candidate
