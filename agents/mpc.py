@@ -496,11 +496,16 @@ class MPC(Controller):
         that :meth:`estimate` returns the model's nominal mass)."""
         return bool(np.any(state[i, S_ERR:S_ERR + LOAD_POINTS] > 0.0))
 
-    def neighbour_loads(self, m: float) -> tuple:
-        """The estimate ``m`` and its neighbours one grid step (:attr:`band`)
-        to either side, within the load range (sorted, no repeats)."""
+    def estimate_loads(self, q, i: int, state) -> tuple:
+        """(:meth:`estimate`, the loads ``loads=auto`` checks under): the
+        estimate and its neighbours one grid step (:attr:`band`) to either
+        side, within the load range (sorted, no repeats); None until the
+        estimate has seen a contact step."""
+        m = self.estimate(q, i, state)
+        if not self.estimated(state, i):
+            return m, None
         lo, hi = self.carrier_range
-        return tuple(sorted({max(lo, m - self.band), m, min(hi, m + self.band)}))
+        return m, tuple(sorted({max(lo, m - self.band), m, min(hi, m + self.band)}))
 
     def _passive_actions(self, q) -> np.ndarray:
         """best-passive's action for every row of ``q`` (the command outside the
@@ -518,10 +523,9 @@ class MPC(Controller):
             k0 = int(state[i, S_PLAN0])
             mass = loads = None
             if self.auto or self.loads_auto:                  # the estimate sees every step
-                m = self.estimate(q, i, state)
+                m, near = self.estimate_loads(q, i, state)
                 mass = m if self.auto else None
-                if self.loads_auto and self.estimated(state, i):
-                    loads = self.neighbour_loads(m)
+                loads = near if self.loads_auto else None
             if self.replans_at(q, i) and (k0 < 0 or k - k0 >= self.settings["replan"]):
                 since = k - k0
                 tail = state[i, S_PLAN + since:] if 0 <= k0 and since < MAX_PLAN else None

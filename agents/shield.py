@@ -60,12 +60,11 @@ from terminal_entry.envs import core as C
 from terminal_entry.envs.physics import layout as Lo
 
 from .base import Controller, damper_actions
-from .mpc import MPC, S_PLAN, S_PLAN0, S_POS, S_PREV_A, S_PREV_OBS, S_STEP, _row_return, step_count
+from .mpc import LOADS, MPC, S_PLAN, S_PLAN0, S_POS, S_PREV_A, S_PREV_OBS, S_STEP, _row_return, step_count
 
 __all__ = ["Shield", "parse_shield"]
 
 DEFAULTS = {"replan": 4, "lead": 10, "loads": "range"}
-LOADS = ("range", "auto")
 # state columns: mpc's layout up to its plan (its step count S_STEP, last position
 # S_POS, the load estimate's errors, last action and observation: loads=auto
 # calls mpc's estimate on it), mpc's plan-start column holding the step of the
@@ -137,9 +136,13 @@ class Shield(Controller):
         self.d_passive = self.model.d_passive
         lo, hi = self.model.carrier_range
         self.loads = (lo, self.model.model_mass, hi)
-        self.band = self.model.band                                    # loads=auto: estimate +- one grid step
         self.a_passive = float(damper_actions(self.d_passive, self.plant.d_min, self.plant.d_max))
         return self
+
+    @property
+    def band(self) -> float:
+        """loads=auto: the estimate's neighbours lie this far [kg] to either side (mpc's grid step)."""
+        return self.model.band
 
     def params(self):
         return {"inner": self.inner.name, "replan": self.settings["replan"], "lead": self.settings["lead"],
@@ -167,10 +170,8 @@ class Shield(Controller):
         estimate and its neighbours one grid step away, within the range."""
         if self.settings["loads"] != "auto":
             return self.loads
-        m = self.model.estimate(q, i, state)
-        if not self.model.estimated(state, i):
-            return self.loads
-        return self.model.neighbour_loads(m)
+        _, near = self.model.estimate_loads(q, i, state)
+        return self.loads if near is None else near
 
     def passes(self, q, i: int, step: int, first_action: float, loads=None) -> bool:
         """Whether the controller's rollouts from row ``i``'s observed state at

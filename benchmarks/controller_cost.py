@@ -50,7 +50,7 @@ def main(argv=None) -> int:
     ap.add_argument("--repeats", type=int, default=3)
     a = ap.parse_args(argv)
     entries = E.suite_entries("validation")[:a.entries]
-    specs = [s for s in (a.specs or ("" if a.spec else "learned,shield:learned,mpc")).split(",") if s] + a.spec
+    specs = [s for s in (a.specs or "").split(",") if s] + a.spec or ["learned", "shield:learned", "mpc"]
     ctrls = {s: make_agent(s, E.make_env()) for s in specs}
     for c in ctrls.values():
         rollout(c, entries[:1], chunk=1)                 # compile
