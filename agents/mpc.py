@@ -72,12 +72,27 @@ the value of knowing the load lies in the check, which at the range's ends
 refuses plans that would serve the actual carrier
 (``benchmarks/load_knowledge.py``). The estimate's neighbours are kept in
 the check because the five-point estimate is only as fine as its grid.
-Combined with ``mass=auto`` the plans are rated at the estimate too. Its
-limit: the model loads scale the carrier's inertia with its mass (as the
-distribution does); a carrier outside that class (a full load with the
-empty cabin's inertia) is estimated wrongly, and the narrowed check can
-then pass a plan that loses to ``best-passive`` (docs/training.md, "`mpc`
-checked on its load estimate").
+Combined with ``mass=auto`` the plans are rated at the estimate too.
+
+The estimate is trusted only while its model class explains the motion
+(``floor=S``, default 0.05): the model loads scale the carrier's inertia
+with its mass, as the distribution does, and a carrier outside that class
+(a full load with the empty cabin's inertia) is predicted badly by every
+model load, so the narrowed check would run under wrong loads and can pass
+a plan that loses to ``best-passive``. :func:`error_floor` is the part of
+the accumulated prediction errors that no load explains (the least of the
+parabola through the best grid load and its neighbours), as a share of the
+largest; while it exceeds ``floor`` the check stays at the range's ends and
+the plans are rated at the nominal mass, as ``mpc``'s. Inside the class the
+error grows as the square of the load's distance from the true one and the
+floor is at most 0.049 after the first contact step (0.059 at it) on the
+``train`` and ``validation`` entries under ``best-passive``; on validation
+``floor=0.05`` changes no return of ``mpc:mass=auto,loads=auto``. Early in
+a contact a misspecified carrier can look like a well-specified lighter one
+(a floor of 0.055 to 0.097 in its first steps on the README's example
+entry), hence the tight default; ``floor=1`` trusts every estimate (the
+controller as first evaluated). docs/training.md, "`mpc` checked on its
+load estimate", has the figures.
 
 When it replans
 ---------------
@@ -113,7 +128,8 @@ entry (its model 600 kg, the carrier 464 kg); the choice among the variants
 was made on validation only.
 
 Spec: ``mpc`` or ``mpc:replan=4,lead=10,levels=6,switches=2/5/10/15/20/30/45/60,mass=600,horizon=0,check=8``
-(``mass=auto``: the online load estimate; ``loads=auto``: the check on it; ``load=1``: the set's empty carrier;
+(``mass=auto``: the online load estimate; ``loads=auto``: the check on it; ``floor=0.05``: when the estimate
+is trusted; ``load=1``: the set's empty carrier;
 ``mass`` and ``load`` left out: the nominal load).
 Cost counters (``stats``): model steps, replans, their wall time, control
 steps; ``benchmarks/strong_baselines.py`` reports them per control step
@@ -134,7 +150,7 @@ from terminal_entry.envs.scenarios import carrier_key, value_at
 from .base import Controller, damper_actions, find_core
 from .passive import positive
 
-__all__ = ["MPC", "parse_mpc", "step_count", "MAX_PLAN"]
+__all__ = ["MPC", "parse_mpc", "step_count", "error_floor", "MAX_PLAN"]
 
 LOAD_POINTS = 5                # mass=auto: the loads it tells apart, evenly across the load range
 PREDICTED = ("phi_1", "phi_2", "phi_3", "dphi_1", "dphi_2", "dphi_3", "phi_T", "dphi_T")
@@ -142,7 +158,8 @@ _PRED = np.array([C.FULL_NAMES.index(c) for c in PREDICTED])
 _FORCE = C.FULL_NAMES.index("contact_force")
 MAX_PLAN = 1024                # control steps a plan holds (episodes: 80 to 300)
 DEFAULTS = {"replan": 4, "lead": 10, "levels": 6, "switches": (2, 5, 10, 15, 20, 30, 45, 60),
-            "mass": None, "load": None, "carrier": None, "horizon": 0, "check": 8, "loads": "range"}
+            "mass": None, "load": None, "carrier": None, "horizon": 0, "check": 8, "loads": "range",
+            "floor": 0.05}
 LOADS = ("range", "auto")      # the load check's loads: the range's ends, or the estimate and its neighbours
 # state columns: step count, last position, step the plan started at, the
 # load estimate's squared prediction errors, the last action and observation, the plan
@@ -200,6 +217,26 @@ def _plan_returns(row0, A, PARENT, SLOT, START, SOFF, SNAP_STEP, SNAPS, RET, PEA
     return steps
 
 
+def error_floor(err) -> float:
+    """The part of the load estimate's accumulated prediction errors ``err``
+    (one per grid load, evenly spaced) that no load explains, as a share of
+    the largest: the least of the parabola through the best load and its two
+    neighbours (the three end loads at an end), within their span. Near 0
+    when the carrier is in the model's class (the error grows as the square
+    of the load's distance from the true one); a large floor says no model
+    load reproduces the motion (a carrier whose inertia does not scale with
+    its mass), so the estimate must not be trusted."""
+    e = np.asarray(err, dtype=float)
+    top = float(e.max())
+    if top <= 0.0:
+        return 1.0
+    j = min(max(int(np.argmin(e)), 1), len(e) - 2)
+    y0, y1, y2 = e[j - 1], e[j], e[j + 1]
+    a, b = 0.5 * (y0 + y2) - y1, 0.5 * (y2 - y0)
+    x = min(1.0, max(-1.0, -b / (2.0 * a))) if a > 0.0 else 0.0
+    return max(0.0, y1 + b * x + a * x * x) / top
+
+
 def step_count(ctrl, state, i: int, position: float) -> int:
     """Row ``i``'s control steps so far (column ``S_STEP``), after starting
     its memory afresh (``ctrl.initial_state``) if the sheave went back since
@@ -236,6 +273,11 @@ def parse_mpc(arg: str | None) -> dict:
                 if v not in LOADS:
                     raise ValueError(f"agent 'mpc': loads={v!r} is not valid (range or auto)")
                 st[k] = v
+            elif k == "floor":
+                st[k] = float(v)
+                if not 0.0 < st[k] <= 1.0:
+                    raise ValueError(f"agent 'mpc': floor={v!r} is not valid (a share in (0, 1]; 1: trust "
+                                     "every estimate)")
             elif k == "load":
                 st[k] = positive("agent 'mpc': load", float(v), "expected a factor > 0 of the set's carrier mass")
             else:
@@ -318,7 +360,7 @@ class MPC(Controller):
                 "switches": "/".join(str(x) for x in s["switches"]),
                 "model_mass": "auto" if self.auto else self.model_mass,
                 "carrier": "/".join(f"{x:g}" for x in self.carrier_range),
-                "horizon": s["horizon"], "check": s["check"], "loads": s["loads"]}
+                "horizon": s["horizon"], "check": s["check"], "loads": s["loads"], "floor": s["floor"]}
 
     def overrides(self, mass: float) -> dict:
         """The model scenario's carrier keys at ``mass`` (inertia scaled with it)."""
@@ -474,7 +516,8 @@ class MPC(Controller):
 
     def estimate(self, q, i: int, state) -> float:
         """mass=auto: add row ``i``'s one-step prediction errors of each load
-        (from the last observation and action) and return the best load so far."""
+        (from the last observation and action) and return the best load so far
+        (the nominal mass while :meth:`trusted` says no)."""
         err = state[i, S_ERR:S_ERR + LOAD_POINTS]
         k = int(state[i, S_STEP])
         if k > 0 and (q.contact_force[i] > 0.0 or state[i, S_PREV_OBS + _FORCE] > 0.0):
@@ -486,23 +529,27 @@ class MPC(Controller):
                 pred = row[C.O_OBS + _PRED]
                 err[j] += float(np.sum((pred - obs) ** 2))
             self.stats["model_steps"] += len(self.mass_grid)
-        if not self.estimated(state, i):
+        if not self.trusted(state, i):
             return self.model_mass
         return self.mass_grid[int(np.argmin(err))]
 
     @staticmethod
     def estimated(state, i: int) -> bool:
-        """Whether row ``i``'s load estimate has seen a contact step (before
-        that :meth:`estimate` returns the model's nominal mass)."""
+        """Whether row ``i``'s load estimate has seen a contact step."""
         return bool(np.any(state[i, S_ERR:S_ERR + LOAD_POINTS] > 0.0))
+
+    def trusted(self, state, i: int) -> bool:
+        """Whether row ``i``'s estimate has seen a contact step and its model
+        class explains the motion: :func:`error_floor` at most ``floor``."""
+        return self.estimated(state, i) and error_floor(state[i, S_ERR:S_ERR + LOAD_POINTS]) <= self.settings["floor"]
 
     def estimate_loads(self, q, i: int, state) -> tuple:
         """(:meth:`estimate`, the loads ``loads=auto`` checks under): the
         estimate and its neighbours one grid step (:attr:`band`) to either
-        side, within the load range (sorted, no repeats); None until the
-        estimate has seen a contact step."""
+        side, within the load range (sorted, no repeats); None (the range's
+        ends) while the estimate is not :meth:`trusted`."""
         m = self.estimate(q, i, state)
-        if not self.estimated(state, i):
+        if not self.trusted(state, i):
             return m, None
         lo, hi = self.carrier_range
         return m, tuple(sorted({max(lo, m - self.band), m, min(hi, m + self.band)}))

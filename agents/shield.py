@@ -29,9 +29,10 @@ across the range, the one whose model has predicted the observed state one
 control step ahead best, summed over the steps with contact) and its
 neighbours one grid step (a quarter of the range) to either side. Before
 contact, and by default (``loads=range``), the three loads above. Like
-``mpc:loads=auto`` it trusts an estimate whose loads scale the carrier's
-inertia with its mass; outside that class the estimate, and so the check,
-can be wrong.
+``mpc:loads=auto`` it narrows them only while the estimate is trusted
+(``mpc``'s default ``floor``: its model loads, which scale the carrier's
+inertia with its mass, explain the observed motion); otherwise the three
+loads stand.
 
 What it costs: 6 rollouts of the rest of the episode per check (the wrapped
 controller's ``predict`` once per model step for 3 rows), no candidate
