@@ -14,7 +14,7 @@ import terminal_entry  # noqa: F401  (registers TerminalEntry-v0)
 from terminal_entry.agents import make_agent
 from terminal_entry.agents import oracle as O
 from terminal_entry.agents import scheduled as SP
-from terminal_entry.agents.mpc import MPC, parse_mpc
+from terminal_entry.agents.mpc import MPC, error_floor, parse_mpc
 from terminal_entry.agents.rollout import rollout
 from terminal_entry.envs import core as C
 from terminal_entry.envs.physics import layout as Lo
@@ -221,6 +221,43 @@ def test_mpc_loads_auto_checks_the_estimate_and_its_neighbours_after_contact():
         make_agent("mpc:loads=auto", env).label(np.zeros((1, env.observation_space.shape[0])), [0])
 
 
+def test_error_floor_is_what_no_grid_load_explains():
+    """The estimate's trust test: errors growing as the square of the distance
+    to a load between grid points have no floor; a constant part added is
+    found as its share of the largest error; flat errors, or none, are all floor."""
+    grid = np.linspace(400.0, 1200.0, 5)
+    for true in (400.0, 530.0, 800.0, 1130.0, 1200.0):
+        e = 1e-6 * (grid - true) ** 2
+        assert error_floor(e) == pytest.approx(0.0, abs=1e-12)
+        assert error_floor(e + 0.1 * e.max()) == pytest.approx(0.1 / 1.1, rel=1e-9)
+    assert error_floor(np.full(5, 0.3)) == 1.0 and error_floor(np.zeros(5)) == 1.0
+    assert parse_mpc("floor=0.2")["floor"] == 0.2 and parse_mpc("")["floor"] == 0.05
+    for bad in ("0", "1.5", "x"):
+        with pytest.raises(ValueError, match="floor="):
+            parse_mpc(f"floor={bad}")
+
+
+def test_a_carrier_outside_the_model_class_is_not_trusted():
+    """A full carrier with the empty cabin's inertia (no model load reproduces
+    its motion): with the floor test the check never narrows to the estimate
+    and the plans are rated at the nominal mass, so it plays what mpc plays;
+    trusting every estimate (floor=1) narrows it to the wrong loads."""
+    env = TerminalEntryEnv(distribution=None)
+    entry = {"speed": 6.8, "swing.amplitude": 0.25, "swing.phase": 1.57, "vehicle.bodies.1.masses.0.mass": 1200}
+    cheap = "replan=4,levels=2,switches=2/5/10"
+    seen = {}
+    for floor in (0.05, 1):
+        ctrl = make_agent(f"mpc:mass=auto,loads=auto,floor={floor},{cheap}", env)
+        calls = seen[floor] = []
+        best_plan = ctrl.best_plan
+        ctrl.best_plan = lambda q, i, step, tail, mass=None, loads=None: calls.append((mass, loads)) or best_plan(
+            q, i, step, tail, mass, loads)
+        seen[floor, "return"] = rollout(ctrl, [entry]).returns[0]
+    assert all(c == (ctrl.model_mass, None) for c in seen[0.05])
+    assert any(loads is not None and max(loads) < 1200 for _, loads in seen[1])
+    assert seen[0.05, "return"] == rollout(make_agent(f"mpc:{cheap}", env), [entry]).returns[0]
+
+
 # ---------------------------------------------------------------- oracle
 def test_bang_bang_schedules_switch_in_the_window():
     core = C.EnvCore(distribution=None)
@@ -385,3 +422,44 @@ def test_the_committed_check_on_the_estimate_reproduces_on_validation():
     for i in sorted(rows, key=lambda i: float(rows[i]["duration"]))[:2]:
         r = E.run_block("mpc:mass=auto,loads=auto", {}, [i], [entries[i]], [E.episode_seed(0, i)])[0]
         assert r["return"] == pytest.approx(float(rows[i]["return"]), rel=1e-9, abs=1e-12)
+
+
+def test_the_committed_check_outside_the_model_class_reproduces():
+    """benchmarks/results/load_knowledge/outside_model_class (validation entries
+    whose carrier's inertia does not scale with its mass): the entries are
+    the script's, the paired figures recompute from the committed episodes;
+    with the trust test the full carriers with the empty cabin's inertia
+    play exactly mpc's returns, its worst loss is mpc's (trusting every
+    estimate loses 0.17 on one entry), it is above trusting every estimate
+    (paired); the shortest entry on which the two differ replays to the
+    committed returns."""
+    import sys
+
+    import yaml
+
+    from terminal_entry.training import evaluate as E
+    from terminal_entry.training.stats import paired_difference_ci
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    try:
+        import outside_model_class as OMC
+    finally:
+        sys.path.pop(0)
+    res = ROOT / "benchmarks" / "results" / "load_knowledge" / "outside_model_class"
+    entries = OMC.outside_entries()
+    assert yaml.safe_load((res / "entries.yaml").read_text()) == entries
+    rep = json.loads((res / "outside_model_class.json").read_text())
+    rows = {s: list(csv.DictReader((res / "episodes" / f"{E.slug(s)}.csv").open())) for s in OMC.SPECS}
+    ret = {s: np.array([float(r["return"]) for r in rows[s]]) for s in OMC.SPECS}
+    for s in OMC.SPECS:
+        assert len(ret[s]) == len(entries) == 40
+        assert list(paired_difference_ci(ret[s], ret["best-passive"])) == pytest.approx(rep[s]["vs_best_passive"])
+    trusted, tested = ret["mpc:mass=auto,loads=auto,floor=1"], ret["mpc:mass=auto,loads=auto"]
+    bp, mpc = ret["best-passive"], ret["mpc"]
+    assert np.array_equal(tested[:20], mpc[:20])       # the full carriers with the empty inertia: never trusted
+    assert (tested - bp).min() >= (mpc - bp).min() > (trusted - bp).min() + 0.1
+    assert paired_difference_ci(tested, trusted)[1] > 0
+    differ = [i for i in np.flatnonzero(tested != trusted)]
+    for i in sorted(differ, key=lambda i: float(rows["mpc"][i]["duration"]))[:1]:
+        for s in ("mpc:mass=auto,loads=auto,floor=1", "mpc:mass=auto,loads=auto"):
+            r = E.run_block(s, {}, [i], [entries[i]], [E.episode_seed(0, i)])[0]
+            assert r["return"] == pytest.approx(ret[s][i], rel=1e-9, abs=1e-12)
