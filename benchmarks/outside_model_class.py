@@ -21,6 +21,15 @@ entry and its 95th-percentile and largest peak contact force.
 Writes ``entries.yaml`` (a suite file: ``terminal-entry evaluate SPEC
 --suite OUT/entries.yaml`` runs any controller on it), each controller's
 ``episodes/<label>.csv`` and ``outside_model_class.json``.
+
+``--probe`` prints instead what chose ``mpc``'s default ``floor``: the
+estimate's :func:`~terminal_entry.agents.mpc.error_floor` at every control
+step with contact under ``best-passive``'s actions, on ``train`` and
+``validation`` as drawn and with the inertia moved out of the class (the
+empty cabin's, 0.6 and 2 times the scaled one): each entry's largest after
+its first contact step, and at it.
+
+    python benchmarks/outside_model_class.py --probe
 """
 from __future__ import annotations
 
@@ -36,7 +45,11 @@ sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."
 import yaml  # noqa: E402
 
 from load_knowledge import run_variant  # noqa: E402  (the same folder)
+from terminal_entry.agents import make_agent  # noqa: E402
+from terminal_entry.agents import mpc as M  # noqa: E402
+from terminal_entry.agents.rollout import rollout  # noqa: E402
 from terminal_entry.envs.scenarios import suite  # noqa: E402
+from terminal_entry.envs.terminal_entry import TerminalEntryEnv  # noqa: E402
 from terminal_entry.training import evaluate as E  # noqa: E402
 from terminal_entry.training.stats import paired_difference_ci  # noqa: E402
 
@@ -60,6 +73,43 @@ def outside_entries(per_class: int = 20) -> list[dict]:
     return heavy + light
 
 
+def floors(entry, env) -> list[float]:
+    """The estimate's error floor at each control step with contact of ``entry``
+    under best-passive's actions (mpc:mass=auto, its planning window closed)."""
+    ctrl = make_agent("mpc:mass=auto", env)
+    ctrl.replans_at = lambda q, i: False          # never plans: plays best-passive's constant
+    out, estimate = [], ctrl.estimate
+
+    def record(q, i, state):
+        m = estimate(q, i, state)
+        if ctrl.estimated(state, i):
+            out.append(M.error_floor(state[i, M.S_ERR:M.S_ERR + M.LOAD_POINTS]))
+        return m
+    ctrl.estimate = record
+    rollout(ctrl, [entry])
+    return out
+
+
+def probe() -> None:
+    env = TerminalEntryEnv(distribution=None)
+    moves = {"as drawn": lambda e, ik: e, "empty cabin's inertia": lambda e, ik: {k: v for k, v in e.items() if k != ik},
+             "0.6 x inertia": lambda e, ik: {**e, ik: 0.6 * e[ik]}, "2 x inertia": lambda e, ik: {**e, ik: 2.0 * e[ik]}}
+    print("suite, carriers: entries with contact; error floor after the first contact step (each entry's largest): "
+          "median, 95th percentile, max; at the first contact step: max")
+    for name in ("train", "validation"):
+        for label, move in moves.items():
+            later, first = [], []
+            for e in suite(name):
+                ik = next(k for k in e if k.endswith(".mass"))[:-len("mass")] + "inertia"
+                f = floors(move(e, ik), env)
+                if f:
+                    later.append(max(f[1:], default=f[0]))
+                    first.append(f[0])
+            later = np.array(later)
+            print(f"  {name:>10}, {label:>21}: {len(later):3d}; {np.median(later):.3f} {np.percentile(later, 95):.3f} "
+                  f"{later.max():.3f}; {max(first):.3f}", flush=True)
+
+
 def report(rows: dict) -> dict:
     ref = E.column(rows["best-passive"], "return")
     out = {}
@@ -76,8 +126,14 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--per-class", type=int, default=20)
     ap.add_argument("--workers", type=int, default=2)
-    ap.add_argument("--out", required=True)
+    ap.add_argument("--out")
+    ap.add_argument("--probe", action="store_true", help="print the error floors that chose mpc's floor (module doc)")
     a = ap.parse_args(argv)
+    if a.probe:
+        probe()
+        return 0
+    if not a.out:
+        ap.error("--out is required (or --probe)")
     out = Path(a.out)
     (out / "episodes").mkdir(parents=True, exist_ok=True)
     entries = outside_entries(a.per_class)
