@@ -463,3 +463,21 @@ def test_the_committed_check_outside_the_model_class_reproduces():
         for s in ("mpc:mass=auto,loads=auto,floor=1", "mpc:mass=auto,loads=auto"):
             r = E.run_block(s, {}, [i], [entries[i]], [E.episode_seed(0, i)])[0]
             assert r["return"] == pytest.approx(ret[s][i], rel=1e-9, abs=1e-12)
+
+
+def test_the_probe_floors_separate_the_model_class():
+    """outside_model_class.floors (what chose floor=0.05): on a fast validation
+    entry the floor stays below 0.05 after the first contact step; with the
+    empty cabin's inertia under 1200 kg it rises above it."""
+    import sys
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    try:
+        import outside_model_class as OMC
+    finally:
+        sys.path.pop(0)
+    env = TerminalEntryEnv(distribution=None)
+    fast = max((e for e in suite("validation") if e["swing.amplitude"] > 0.15), key=lambda e: e["speed"])
+    f = OMC.floors(fast, env)
+    assert len(f) > 2 and max(f[1:]) < 0.05
+    outside = {"speed": 6.8, "swing.amplitude": 0.25, "swing.phase": 1.57, "vehicle.bodies.1.masses.0.mass": 1200}
+    assert max(OMC.floors(outside, env)) > 0.3
