@@ -290,7 +290,8 @@ def parse_mpc(arg: str | None) -> dict:
                 raise
             raise ValueError(f"agent 'mpc': {k}={v!r} is not valid (replan >= 1, lead >= 0, levels >= 2, "
                              "horizon >= 0 steps, check >= 0 candidates, switches increasing integers >= 1 "
-                             "joined by '/', mass > 0 kg or auto, load > 0, carrier LO/HI kg with LO < HI)") from None
+                             "joined by '/', mass > 0 kg or auto, load > 0, carrier LO/HI kg with LO < HI, "
+                             "floor in (0, 1])") from None
     if st["mass"] is not None and st["load"] is not None:
         raise ValueError("agent 'mpc': give mass or load, not both")
     return st
