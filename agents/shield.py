@@ -30,9 +30,9 @@ control step ahead best, summed over the steps with contact) and its
 neighbours one grid step (a quarter of the range) to either side. Before
 contact, and by default (``loads=range``), the three loads above. Like
 ``mpc:loads=auto`` it narrows them only while the estimate is trusted
-(``mpc``'s default ``floor``: its model loads, which scale the carrier's
-inertia with its mass, explain the observed motion); otherwise the three
-loads stand.
+(``floor=S``, default ``mpc``'s 0.05: its model loads, which scale the
+carrier's inertia with its mass, explain the observed motion); otherwise
+the three loads stand.
 
 What it costs: 6 rollouts of the rest of the episode per check (the wrapped
 controller's ``predict`` once per model step for 3 rows), no candidate
@@ -61,11 +61,12 @@ from terminal_entry.envs import core as C
 from terminal_entry.envs.physics import layout as Lo
 
 from .base import Controller, damper_actions
+from .mpc import DEFAULTS as MPC_DEFAULTS
 from .mpc import LOADS, MPC, S_PLAN, S_PLAN0, S_POS, S_PREV_A, S_PREV_OBS, S_STEP, _row_return, step_count
 
 __all__ = ["Shield", "parse_shield"]
 
-DEFAULTS = {"replan": 4, "lead": 10, "loads": "range"}
+DEFAULTS = {"replan": 4, "lead": 10, "loads": "range", "floor": MPC_DEFAULTS["floor"]}
 # state columns: mpc's layout up to its plan (its step count S_STEP, last position
 # S_POS, the load estimate's errors, last action and observation: loads=auto
 # calls mpc's estimate on it), mpc's plan-start column holding the step of the
@@ -92,6 +93,15 @@ def parse_shield(spec: str) -> tuple[dict, str]:
                 if v not in LOADS:
                     raise ValueError(f"agent 'shield': loads={v!r} is not valid (range or auto)")
                 st[k] = v
+                continue
+            if k == "floor":
+                try:
+                    st[k] = float(v)
+                except ValueError:
+                    st[k] = -1.0
+                if not 0.0 < st[k] <= 1.0:
+                    raise ValueError(f"agent 'shield': floor={v!r} is not valid (a share in (0, 1]; 1: trust "
+                                     "every estimate)")
                 continue
             try:
                 n = int(v)
@@ -132,7 +142,8 @@ class Shield(Controller):
         fast = getattr(self.inner, "numpy_actor", None)
         self._act = fast() if fast is not None else None
         # mpc's plant model, planning window and load range; its planner is not used
-        self.model = MPC({"replan": self.settings["replan"], "lead": self.settings["lead"], "check": 0},
+        self.model = MPC({"replan": self.settings["replan"], "lead": self.settings["lead"], "check": 0,
+                          "floor": self.settings["floor"]},
                          d_passive=self.d_passive).bind(env)
         self.d_passive = self.model.d_passive
         lo, hi = self.model.carrier_range
@@ -149,7 +160,7 @@ class Shield(Controller):
         return {"inner": self.inner.name, "replan": self.settings["replan"], "lead": self.settings["lead"],
                 "d_passive": float(self.d_passive), "loads": "/".join(f"{m:g}" for m in self.loads)
                 + (" (before contact; then the estimate +- " f"{self.band:g})" if self.settings["loads"] == "auto"
-                   else "")}
+                   else ""), "floor": self.settings["floor"]}
 
     def initial_state(self, n: int):
         st = np.zeros((n, self.state_size))

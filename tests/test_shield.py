@@ -33,6 +33,8 @@ def _fast_entries(n=2):
                                        ("shield[every=3]:learned", "every=3"),
                                        ("shield[replan=2:learned", "expected shield"),
                                        ("shield[loads=some]:learned", "loads='some'"),
+                                       ("shield[floor=0]:learned", "floor='0'"),
+                                       ("shield[floor=high]:learned", "floor='high'"),
                                        ("shield:shield:learned", "around a shield")])
 def test_bad_shield_specs_are_named(spec, key):
     with pytest.raises(ValueError, match=key):
@@ -40,10 +42,13 @@ def test_bad_shield_specs_are_named(spec, key):
 
 
 def test_parse_shield_settings_and_inner():
-    assert parse_shield("shield[replan=2,lead=5]:sb3:a/b.zip") == ({"replan": 2, "lead": 5, "loads": "range"},
-                                                                    "sb3:a/b.zip")
-    assert parse_shield("shield:learned") == ({"replan": 4, "lead": 10, "loads": "range"}, "learned")
+    assert parse_shield("shield[replan=2,lead=5]:sb3:a/b.zip") == (
+        {"replan": 2, "lead": 5, "loads": "range", "floor": 0.05}, "sb3:a/b.zip")
+    assert parse_shield("shield:learned") == ({"replan": 4, "lead": 10, "loads": "range", "floor": 0.05}, "learned")
     assert parse_shield("shield[loads=auto]:learned")[0]["loads"] == "auto"
+    # the estimate's trust test is mpc's, with the shield's floor
+    assert make_agent("shield[loads=auto,floor=0.2]:learned", TerminalEntryEnv()).model.settings["floor"] == 0.2
+    assert make_agent("shield:learned", TerminalEntryEnv()).model.settings["floor"] == 0.05
 
 
 def test_shield_refuses_memory_and_sensors():
