@@ -150,7 +150,7 @@ from terminal_entry.envs.scenarios import carrier_key, value_at
 from .base import Controller, damper_actions, find_core
 from .passive import positive
 
-__all__ = ["MPC", "parse_mpc", "step_count", "error_floor", "MAX_PLAN"]
+__all__ = ["MPC", "parse_mpc", "parse_floor", "step_count", "error_floor", "MAX_PLAN"]
 
 LOAD_POINTS = 5                # mass=auto: the loads it tells apart, evenly across the load range
 PREDICTED = ("phi_1", "phi_2", "phi_3", "dphi_1", "dphi_2", "dphi_3", "phi_T", "dphi_T")
@@ -247,6 +247,18 @@ def step_count(ctrl, state, i: int, position: float) -> int:
     return int(state[i, S_STEP])
 
 
+def parse_floor(agent: str, v: str) -> float:
+    """The ``floor=`` setting (mpc's and the shield's): a share in (0, 1]
+    (ValueError naming ``agent`` and the key)."""
+    try:
+        f = float(v)
+    except ValueError:
+        f = math.nan
+    if not 0.0 < f <= 1.0:
+        raise ValueError(f"agent '{agent}': floor={v!r} is not valid (a share in (0, 1]; 1: trust every estimate)")
+    return f
+
+
 def parse_mpc(arg: str | None) -> dict:
     """Settings from ``"replan=2,switches=2/5/10,mass=600"`` (ValueError naming the key)."""
     st = dict(DEFAULTS)
@@ -274,10 +286,7 @@ def parse_mpc(arg: str | None) -> dict:
                     raise ValueError(f"agent 'mpc': loads={v!r} is not valid (range or auto)")
                 st[k] = v
             elif k == "floor":
-                st[k] = float(v)
-                if not 0.0 < st[k] <= 1.0:
-                    raise ValueError(f"agent 'mpc': floor={v!r} is not valid (a share in (0, 1]; 1: trust "
-                                     "every estimate)")
+                st[k] = parse_floor("mpc", v)
             elif k == "load":
                 st[k] = positive("agent 'mpc': load", float(v), "expected a factor > 0 of the set's carrier mass")
             else:

@@ -62,7 +62,8 @@ from terminal_entry.envs.physics import layout as Lo
 
 from .base import Controller, damper_actions
 from .mpc import DEFAULTS as MPC_DEFAULTS
-from .mpc import LOADS, MPC, S_PLAN, S_PLAN0, S_POS, S_PREV_A, S_PREV_OBS, S_STEP, _row_return, step_count
+from .mpc import (LOADS, MPC, S_PLAN, S_PLAN0, S_POS, S_PREV_A, S_PREV_OBS, S_STEP, _row_return, parse_floor,
+                  step_count)
 
 __all__ = ["Shield", "parse_shield"]
 
@@ -95,13 +96,7 @@ def parse_shield(spec: str) -> tuple[dict, str]:
                 st[k] = v
                 continue
             if k == "floor":
-                try:
-                    st[k] = float(v)
-                except ValueError:
-                    st[k] = -1.0
-                if not 0.0 < st[k] <= 1.0:
-                    raise ValueError(f"agent 'shield': floor={v!r} is not valid (a share in (0, 1]; 1: trust "
-                                     "every estimate)")
+                st[k] = parse_floor("shield", v)
                 continue
             try:
                 n = int(v)

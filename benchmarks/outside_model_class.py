@@ -48,7 +48,7 @@ from load_knowledge import run_variant  # noqa: E402  (the same folder)
 from terminal_entry.agents import make_agent  # noqa: E402
 from terminal_entry.agents import mpc as M  # noqa: E402
 from terminal_entry.agents.rollout import rollout  # noqa: E402
-from terminal_entry.envs.scenarios import suite  # noqa: E402
+from terminal_entry.envs.scenarios import build_scenario, carrier_key, suite  # noqa: E402
 from terminal_entry.envs.terminal_entry import TerminalEntryEnv  # noqa: E402
 from terminal_entry.training import evaluate as E  # noqa: E402
 from terminal_entry.training.stats import paired_difference_ci  # noqa: E402
@@ -58,18 +58,25 @@ import numpy as np  # noqa: E402
 SPECS = ("best-passive", "mpc", "mpc:mass=auto,loads=auto,floor=1", "mpc:mass=auto,loads=auto",
          "shield[loads=auto]:learned")
 HEAVY = 800.0                  # kg: at or above it the empty cabin's inertia is kept
+MASS_KEY = carrier_key(build_scenario({}))                 # the suites' carrier keys (the reference set's)
+INERTIA_KEY = MASS_KEY[:-len("mass")] + "inertia"
+
+
+# an entry moved outside the scaled-inertia class (and the identity)
+MOVES = {"as drawn": lambda e: e,
+         "empty cabin's inertia": lambda e: {k: v for k, v in e.items() if k != INERTIA_KEY},
+         "0.6 x inertia": lambda e: {**e, INERTIA_KEY: 0.6 * e[INERTIA_KEY]},
+         "2 x inertia": lambda e: {**e, INERTIA_KEY: 2.0 * e[INERTIA_KEY]}}
 
 
 def outside_entries(per_class: int = 20) -> list[dict]:
     """Validation entries moved outside the scaled-inertia class (module doc)."""
     heavy, light = [], []
     for e in suite("validation"):
-        mk = next(k for k in e if k.endswith(".mass"))
-        ik = mk[:-len("mass")] + "inertia"
-        if e[mk] >= HEAVY and len(heavy) < per_class:
-            heavy.append({k: v for k, v in e.items() if k != ik})
-        elif e[mk] < HEAVY and len(light) < per_class:
-            light.append({**e, ik: round(2.0 * e[ik], 2)})
+        if e[MASS_KEY] >= HEAVY and len(heavy) < per_class:
+            heavy.append(MOVES["empty cabin's inertia"](e))
+        elif e[MASS_KEY] < HEAVY and len(light) < per_class:
+            light.append({**e, INERTIA_KEY: round(2.0 * e[INERTIA_KEY], 2)})
     return heavy + light
 
 
@@ -92,16 +99,13 @@ def floors(entry, env) -> list[float]:
 
 def probe() -> None:
     env = TerminalEntryEnv(distribution=None)
-    moves = {"as drawn": lambda e, ik: e, "empty cabin's inertia": lambda e, ik: {k: v for k, v in e.items() if k != ik},
-             "0.6 x inertia": lambda e, ik: {**e, ik: 0.6 * e[ik]}, "2 x inertia": lambda e, ik: {**e, ik: 2.0 * e[ik]}}
     print("suite, carriers: entries with contact; error floor after the first contact step (each entry's largest): "
           "median, 95th percentile, max; at the first contact step: max")
     for name in ("train", "validation"):
-        for label, move in moves.items():
+        for label, move in MOVES.items():
             later, first = [], []
             for e in suite(name):
-                ik = next(k for k in e if k.endswith(".mass"))[:-len("mass")] + "inertia"
-                f = floors(move(e, ik), env)
+                f = floors(move(e), env)
                 if f:
                     later.append(max(f[1:], default=f[0]))
                     first.append(f[0])

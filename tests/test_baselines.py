@@ -458,7 +458,7 @@ def test_the_committed_check_outside_the_model_class_reproduces():
     assert np.array_equal(tested[:20], mpc[:20])       # the full carriers with the empty inertia: never trusted
     assert (tested - bp).min() >= (mpc - bp).min() > (trusted - bp).min() + 0.1
     assert paired_difference_ci(tested, trusted)[1] > 0
-    differ = [i for i in np.flatnonzero(tested != trusted)]
+    differ = np.flatnonzero(tested != trusted)
     for i in sorted(differ, key=lambda i: float(rows["mpc"][i]["duration"]))[:1]:
         for s in ("mpc:mass=auto,loads=auto,floor=1", "mpc:mass=auto,loads=auto"):
             r = E.run_block(s, {}, [i], [entries[i]], [E.episode_seed(0, i)])[0]
