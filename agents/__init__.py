@@ -23,6 +23,9 @@ spec                        controller
                             the full state, nominal carrier mass
                             (``mpc:replan=4,mass=600|auto,...``)
 ``sb3:PATH.zip``            ``agents.policy.load_sb3_agent(PATH, env)``
+``plans:FOLDER``            ``agents.plan_values.PlanValues``: a learned
+                            plan-value policy (``terminal-entry plan-values``;
+                            ``plans:FOLDER,min_gain=G,peak_margin=N``)
 ``learned``                 the shipped policy chosen on validation: the model
                             folder named in ``models/learned.json`` (the one
                             place that says which; :func:`learned_model`)
@@ -67,7 +70,8 @@ TUNED_LAWS = {
     "skyhook": (Skyhook, ("c_sky", "d_off")),
 }
 _KNOWN = ("passive:D", "best-passive", "asymmetric-passive", "balance", "force-limit", "skyhook",
-          "scheduled-passive", "oracle", "mpc", "learned", "sb3:PATH.zip", "shield:SPEC")
+          "scheduled-passive", "oracle", "mpc", "learned", "sb3:PATH.zip", "plans:FOLDER",
+          "shield:SPEC")
 
 
 def known_agents() -> tuple[str, ...]:
@@ -170,6 +174,10 @@ def make_agent(spec: str, env: Any = None, *, tuned_path: str | Path | None = No
             raise ValueError("agent 'sb3': give the model file, sb3:PATH.zip")
         from .policy import load_sb3_agent
         return load_sb3_agent(arg, env)
+    if name == "plans":
+        from .plan_values import PlanValues, parse_plans_spec
+        folder, over = parse_plans_spec(arg)
+        return PlanValues(folder, **over).bind(env if env is not None else Plant.reference("full"))
     if name == "learned":
         if arg:
             raise ValueError("agent 'learned' takes no arguments (models/learned.json names the policy)")

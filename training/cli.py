@@ -22,6 +22,7 @@ COMMANDS = {
     "train": "terminal_entry.training.commands.train",
     "imitate": "terminal_entry.training.commands.imitate",
     "es": "terminal_entry.training.commands.es",
+    "plan-values": "terminal_entry.training.commands.plan_values",
     "tune": "terminal_entry.training.commands.tune",
     "design": "terminal_entry.training.commands.design",
     "export": "terminal_entry.training.commands.export",

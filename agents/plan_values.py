@@ -1,0 +1,167 @@
+"""A learned plan-value policy (``plans:FOLDER``): ``mpc``'s choice without its planning.
+
+``mpc`` rates its ~80 candidate plans (constant levels, best-passive's
+coefficient, bang-bang plans with one or two switches) by rolling each out
+on a model of the entry, tens of ms per control step. This policy learns
+instead, from the observation alone, what each plan would gain over holding
+``best-passive`` from here to the episode's end, and its rise of the peak
+contact force, both as the *true* entry (the carrier it really carries)
+would give them: a network ``observation -> (gain_b, peak rise_b)`` for
+every plan ``b``, fitted by ``training/plan_values.py`` on rollouts of the
+simulator (privileged labels; the policy itself sees only the 16 observed
+values). Because the carrier mass is not observed, the fit is the expected
+gain over the carriers the training distribution puts behind an
+observation, so the choice hedges over the unknown load as ``mpc``'s load
+check does, without a check.
+
+Acting, every control step in ``mpc``'s planning window (from ``lead``
+steps before the mouth until the hinge): the plan with the highest
+predicted gain among those whose predicted peak rise is at most
+``peak_margin`` [N] and whose gain exceeds ``min_gain``; its first command.
+Holding ``best-passive`` (gain 0, rise 0 by definition) is always allowed,
+so the policy falls back to it where no plan is predicted to pay. Outside
+the window: ``best-passive``'s command (it changes nothing there). So the
+policy is memoryless: one forward pass of a small MLP per control step, in
+NumPy.
+
+Folder: ``plan_values.npz`` (layer weights ``W0, b0, W1, b1, ...``, the
+observation statistics ``obs_mean``, ``obs_var``, each plan's first command
+``first_action``) and ``plan_values.json`` (the activation, the output
+scale, ``lead``, ``passive_plan``, ``passive_action``, ``min_gain``,
+``peak_margin``, ``f_ref`` and what trained it). ``plans:FOLDER,min_gain=G,peak_margin=N``
+overrides the two selection settings.
+"""
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+from .base import Controller
+
+__all__ = ["PlanValues", "load_plan_values", "save_plan_values", "WEIGHTS", "META", "ACTIVATIONS",
+           "parse_plans_spec"]
+
+WEIGHTS = "plan_values.npz"
+META = "plan_values.json"
+ACTIVATIONS = ("tanh", "relu")
+SETTINGS = ("min_gain", "peak_margin")
+CLIP = 10.0                    # normalized observations are clipped to +-10 (VecNormalize's default)
+
+
+def save_plan_values(folder, layers, obs_mean, obs_var, first_action, meta: dict) -> Path:
+    """Write a model folder (``layers``: [(W, b), ...], W of shape (in, out))."""
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    arrays = {"obs_mean": np.asarray(obs_mean, float), "obs_var": np.asarray(obs_var, float),
+              "first_action": np.asarray(first_action, float)}
+    for j, (w, b) in enumerate(layers):
+        arrays[f"W{j}"], arrays[f"b{j}"] = np.asarray(w, float), np.asarray(b, float)
+    np.savez(folder / WEIGHTS, **arrays)
+    (folder / META).write_text(json.dumps(meta, indent=2) + "\n")
+    return folder
+
+
+def load_plan_values(folder) -> tuple[list, dict, dict]:
+    """(layers, arrays, meta) of a model folder (ValueError / FileNotFoundError naming it)."""
+    folder = Path(folder)
+    if not (folder / WEIGHTS).is_file() or not (folder / META).is_file():
+        raise FileNotFoundError(f"agent 'plans': {str(folder)!r} holds no {WEIGHTS} and {META} "
+                                "(a folder written by terminal-entry plan-values)")
+    try:
+        meta = json.loads((folder / META).read_text())
+        with np.load(folder / WEIGHTS) as d:
+            arrays = {k: d[k] for k in d.files}
+    except (OSError, ValueError) as e:
+        raise ValueError(f"agent 'plans': {folder} is not readable ({e})") from None
+    layers = []
+    while f"W{len(layers)}" in arrays:
+        j = len(layers)
+        layers.append((arrays[f"W{j}"], arrays[f"b{j}"]))
+    for k in ("activation", "scale", "lead", "passive_plan", "passive_action", "min_gain", "peak_margin", "f_ref"):
+        if k not in meta:
+            raise ValueError(f"agent 'plans': {folder / META} lacks {k!r}")
+    if meta["activation"] not in ACTIVATIONS:
+        raise ValueError(f"agent 'plans': activation {meta['activation']!r} is not one of {ACTIVATIONS}")
+    nb = len(arrays["first_action"])
+    if not layers or layers[-1][0].shape[1] != 2 * nb or layers[0][0].shape[0] != len(arrays["obs_mean"]):
+        raise ValueError(f"agent 'plans': {folder} has layers that do not map {len(arrays['obs_mean'])} "
+                         f"observations to 2 x {nb} plan values")
+    return layers, arrays, meta
+
+
+def parse_plans_spec(arg: str) -> tuple[str, dict]:
+    """``FOLDER[,min_gain=G][,peak_margin=N]`` -> (folder, overrides)."""
+    parts = [p.strip() for p in arg.split(",")]
+    folder, over = parts[0], {}
+    if not folder:
+        raise ValueError("agent 'plans': give the model folder, plans:FOLDER")
+    for part in parts[1:]:
+        k, sep, v = (x.strip() for x in part.partition("="))
+        if not sep or k not in SETTINGS:
+            raise ValueError(f"agent 'plans': expected {' or '.join(SETTINGS)}=VALUE after the folder, got {part!r}")
+        try:
+            x = float(v)
+        except ValueError:
+            x = math.nan
+        if not math.isfinite(x):
+            raise ValueError(f"agent 'plans': {k}={v!r} is not a finite number")
+        over[k] = x
+    return folder, over
+
+
+class PlanValues(Controller):
+    """The plan-value policy (module doc)."""
+
+    name = "plans"
+    requires = "full"
+
+    def __init__(self, folder, **overrides):
+        super().__init__()
+        self.folder = Path(folder)
+        self.layers, arrays, self.meta = load_plan_values(self.folder)
+        self.mean, self.std = arrays["obs_mean"], np.sqrt(arrays["obs_var"] + 1e-8)
+        self.first_action = arrays["first_action"]
+        self.nb = len(self.first_action)
+        self.jp = int(self.meta["passive_plan"])
+        self.settings = {k: float(self.meta[k]) for k in SETTINGS}
+        self.settings.update(overrides)
+        self.act = np.tanh if self.meta["activation"] == "tanh" else (lambda x: np.maximum(x, 0.0))
+
+    def values(self, raw) -> tuple[np.ndarray, np.ndarray]:
+        """(predicted gain over holding best-passive, predicted peak rise [N]),
+        each (n, plans), for normalized observations ``raw`` (n, obs_dim)."""
+        x = np.clip((np.asarray(raw, dtype=np.float64) - self.mean) / self.std, -CLIP, CLIP)
+        for j, (w, b) in enumerate(self.layers):
+            x = x @ w + b
+            if j < len(self.layers) - 1:
+                x = self.act(x)
+        x = x / float(self.meta["scale"])
+        gain, rise = x[:, :self.nb].copy(), x[:, self.nb:] * float(self.meta["f_ref"])
+        gain[:, self.jp] = 0.0
+        rise[:, self.jp] = 0.0
+        return gain, rise
+
+    def choose(self, raw) -> np.ndarray:
+        """The chosen plan per row (the selection rule of the module doc)."""
+        gain, rise = self.values(raw)
+        ok = (rise <= self.settings["peak_margin"]) & (gain > self.settings["min_gain"])
+        ok[:, self.jp] = True
+        return np.argmax(np.where(ok, gain, -np.inf), axis=1)
+
+    def in_window(self, q) -> np.ndarray:
+        """Rows in ``mpc``'s planning window (``agents.mpc.MPC.replans_at``)."""
+        to_mouth = -q.position * self.plant.trumpet_length / np.maximum(q.speed * self.plant.control_dt, 1e-12)
+        return (q.position < 1.0) & (to_mouth <= float(self.meta["lead"]))
+
+    def predict_actions(self, q, state):
+        a = np.full(q.n, float(self.meta["passive_action"]))
+        w = self.in_window(q)
+        if w.any():
+            a[w] = self.first_action[self.choose(q.raw[w])]
+        return a, state
+
+    def params(self) -> dict:
+        return {"folder": str(self.folder), **self.settings}

@@ -1,0 +1,95 @@
+"""Refit a plan-values run's data under other settings and score each on validation.
+
+    python benchmarks/plan_values_refits.py RUN --refit "floor=100" --refit "floor=0.3;epochs=300"
+    python benchmarks/plan_values_refits.py RUN --act "min_gain=0.01" --act "peak_margin=-1000"
+
+RUN is a ``terminal-entry plan-values`` run folder. Each ``--refit`` (keys of
+configs/plan_values.yml, ``;``-separated, values as YAML) fits a fresh network
+on the run's whole ``dataset.npz`` with the run's settings so overridden
+(its seed) and writes it to ``RUN/refits/NAME/`` (``plans:RUN/refits/NAME``);
+``--act`` scores the run's ``best/`` with other selection settings. Every
+policy runs on the run's validation entries beside best-passive (the same
+rows; the evaluator's returns): mean return, paired difference with a 95 %
+bootstrap interval, p95 peak contact force, worst entry against
+best-passive. A comparison of settings on one data set, on validation only
+(never a held-out suite), printed and written to ``RUN/refits/refits.json``.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import re
+import sys
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+
+from terminal_entry.agents.plan_values import save_plan_values  # noqa: E402
+from terminal_entry.training import es  # noqa: E402
+from terminal_entry.training import plan_values as P  # noqa: E402
+from terminal_entry.training.stats import paired_difference_ci  # noqa: E402
+
+
+def settings(text: str) -> dict:
+    out = {}
+    for part in (p.strip() for p in text.split(";") if p.strip()):
+        k, sep, v = part.partition("=")
+        if not sep:
+            raise SystemExit(f"plan_values_refits: expected KEY=VALUE, got {part!r}")
+        out[k.strip()] = yaml.safe_load(v)
+    return out
+
+
+def line(name, ret, peak, ref) -> dict:
+    m, lo, hi = paired_difference_ci(ret, ref["returns"])
+    row = {"name": name, "mean_return": float(ret.mean()), "diff": m, "ci_low": lo, "ci_high": hi,
+           "p95_peak": float(np.percentile(peak, 95)), "worst": float(np.min(ret - ref["returns"]))}
+    print(f"{name:40s} {row['mean_return']:.4f}  {m:+.4f} [{lo:+.4f}, {hi:+.4f}]  p95 {row['p95_peak'] / 1e3:.1f} kN"
+          f" (best-passive {ref['p95']:.1f})  worst {row['worst']:+.3f}", flush=True)
+    return row
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("run")
+    ap.add_argument("--refit", action="append", default=[], help="settings to refit with (KEY=VALUE;...)")
+    ap.add_argument("--act", action="append", default=[], help="selection settings for best/ (min_gain, peak_margin)")
+    a = ap.parse_args(argv)
+    run = Path(a.run)
+    cfg0 = yaml.safe_load((run / "config.yml").read_text())[P.ENV_ID]
+    seed = json.loads((run / "args.json").read_text())["seed"]
+    cfg = P.resolve_config({**cfg0, "init_data": None})
+    val = P.validation_rows(cfg)
+    lab = P.Labeller()
+    r, pk, _ = es.rollout_rows(val, lambda o: np.full(len(o), lab.passive_action, np.float32), lab.mpc.view.obs_dim)
+    ref = {"returns": r, "p95": float(np.percentile(pk, 95)) / 1e3}
+    rows = []
+    ret, peak, _ = P.score(run / "best", val)
+    rows.append(line("best/ as trained", ret, peak, ref))
+    for text in a.act:
+        ret, peak, _ = P.score(run / "best", val, {k: float(v) for k, v in settings(text).items()})
+        rows.append(line(f"best/, {text}", ret, peak, ref))
+    with np.load(run / "dataset.npz") as d:
+        data = {k: d[k] for k in P.DATA_KEYS}
+    for text in a.refit:
+        over = settings(text)
+        c = P.resolve_config({**cfg0, "init_data": None}, over)
+        layers, mean, var, loss = P.fit(data["obs"], data["gain"], data["rise"], c, seed, lab.mpc.plant.f_ref)
+        meta = json.loads((run / "best" / "plan_values.json").read_text())
+        meta.update(activation=c["activation"], scale=float(c["scale"]), min_gain=float(c["min_gain"]),
+                    peak_margin=float(c["peak_margin"]), refit=over, samples=int(len(data["obs"])))
+        name = re.sub(r"[^A-Za-z0-9_.=-]+", "_", text)
+        folder = save_plan_values(run / "refits" / name, layers, mean, var, lab.first_action, meta)
+        ret, peak, _ = P.score(folder, val)
+        rows.append(line(f"refit {text}", ret, peak, ref))
+    (run / "refits").mkdir(exist_ok=True)
+    (run / "refits" / "refits.json").write_text(json.dumps(rows, indent=2) + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

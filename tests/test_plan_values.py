@@ -1,0 +1,238 @@
+"""Learned plan values (issue 12; training/plan_values.py, agents/plan_values.py):
+a label is every plan's own rollout from the true row, the policy's
+selection rule, its model folder and spec, a tiny run end to end whose
+validation score is the evaluator's, the fit's determinism, bad input
+refused. Fast entries (6.5 to 7 m/s, about 70 control steps) keep it short."""
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+import yaml
+
+from terminal_entry.agents import make_agent
+from terminal_entry.agents.plan_values import PlanValues, load_plan_values, save_plan_values
+from terminal_entry.envs import core as C
+from terminal_entry.training import es
+from terminal_entry.training import plan_values as P
+from terminal_entry.training.cli import main
+from terminal_entry.training.evaluate import make_env
+
+ENTRIES = [{"speed": 7.0, "swing.amplitude": 0.2, "swing.phase": 1.0, "vehicle.bodies.1.masses.0.mass": 900},
+           {"speed": 6.5, "swing.amplitude": 0.12, "swing.phase": 4.0, "vehicle.bodies.1.masses.0.mass": 500}]
+
+
+@pytest.fixture(scope="module")
+def labeller():
+    return P.Labeller()
+
+
+def _row_in_window(lab, entry, extra=3):
+    """The entry's row after best-passive's steps up to ``extra`` steps into the window, and that step."""
+    row = es.suite_rows([entry])[0]
+    k, seen = 0, 0
+    while True:
+        obs = row[C.O_OBS:C.O_OBS + 16].astype(np.float32)
+        if lab.in_window(obs, 10):
+            if seen == extra:
+                return row, k
+            seen += 1
+        assert C.row_step(row, lab.passive_action) == C.CODE_RUNNING
+        k += 1
+
+
+def _play(row, actions):
+    """(return of the rest of the episode, episode peak contact force) playing ``actions`` from ``row``."""
+    row = row.copy()
+    ret, j = 0.0, 0
+    while True:
+        code = C.row_step(row, float(actions[min(j, len(actions) - 1)]))
+        ret += row[C.O_TERMS + C.T_REWARD]
+        j += 1
+        if code != C.CODE_RUNNING:
+            return ret, row[C.O_CTL + C.K_PEAK]
+
+
+def test_a_label_is_each_plans_own_rollout_from_the_true_row(labeller):
+    """gain_b and rise_b equal separate rollouts of plan b and of holding
+    best-passive from the same row: the true carrier, not a model of it."""
+    row, k = _row_in_window(labeller, ENTRIES[0])
+    A, gain, rise = labeller.label(row, k, labeller.steps_of(row))
+    jp = labeller.jp
+    assert gain[jp] == 0.0 and rise[jp] == 0.0 and len(A) == len(labeller.first_action)
+    r_p, pk_p = _play(row, A[jp])
+    picks = [0, len(A) - 1, int(np.argmax(gain)), int(np.argmin(gain)), 20]
+    for b in picks:
+        r_b, pk_b = _play(row, A[b])
+        assert gain[b] == pytest.approx(r_b - r_p, abs=1e-9)
+        assert rise[b] == pytest.approx(pk_b - pk_p, abs=1e-6)
+    assert gain.max() > 0.0 > gain.min()           # the choice matters on this entry
+
+
+def test_the_expert_takes_the_best_gain_that_keeps_the_peak():
+    gain = np.array([0.0, 0.05, 0.03, -0.01])
+    rise = np.array([0.0, 200.0, -10.0, -50.0])
+    assert P.expert_choice(gain, rise, 0) == 2
+    assert P.expert_choice(np.array([0.0, -0.1]), np.array([0.0, -5.0]), 0) == 0
+
+
+def _folder(tmp_path, gains, rises, first, jp=0, **meta):
+    """A model folder whose network outputs the given gains and rises whatever the observation."""
+    nb = len(gains)
+    w = np.zeros((16, 2 * nb))
+    b = 10.0 * np.concatenate([gains, np.asarray(rises) / C.DEFAULT_F_REF])
+    m = {"activation": "relu", "scale": 10.0, "lead": 10, "passive_plan": jp, "passive_action": 0.5,
+         "min_gain": 0.0, "peak_margin": 0.0, "f_ref": C.DEFAULT_F_REF, **meta}
+    return save_plan_values(tmp_path / "pv", [(w, b)], np.zeros(16), np.ones(16), first, m)
+
+
+def test_the_policy_plays_the_first_command_of_the_best_plan_that_keeps_the_peak(tmp_path):
+    folder = _folder(tmp_path, [0.0, 0.05, 0.03, 0.01], [0.0, 500.0, -20.0, 0.0], [0.5, 1.0, -1.0, 0.2])
+    env = make_env()
+    pol = make_agent(f"plans:{folder}", env)
+    mpc = make_agent("mpc", env)
+    obs, _ = env.reset(seed=0, options=ENTRIES[0])
+    inside = []
+    while True:                                # the window is mpc's, step for step
+        q = pol.view(obs.reshape(1, -1))
+        inside.append(bool(pol.in_window(q)[0]))
+        assert inside[-1] == mpc.replans_at(q, 0)
+        if not inside[-1]:
+            assert pol.predict(obs)[0][0] == np.float32(0.5)          # best-passive's command
+        obs, _, term, _, _ = env.step(np.array([0.5], np.float32))
+        if term:
+            break
+    assert any(inside) and not all(inside)
+    obs, _ = env.reset(seed=0, options=ENTRIES[0])
+    while not pol.in_window(pol.view(obs.reshape(1, -1)))[0]:
+        obs, *_ = env.step(np.array([0.5], np.float32))
+    assert pol.predict(obs)[0][0] == np.float32(-1.0)          # plan 2: plan 1 raises the peak
+    assert make_agent(f"plans:{folder},peak_margin=600", env).predict(obs)[0][0] == np.float32(1.0)
+    assert make_agent(f"plans:{folder},min_gain=0.04", env).predict(obs)[0][0] == np.float32(0.5)
+
+
+@pytest.mark.parametrize("spec, words", [
+    ("plans:", "give the model folder"),
+    ("plans:{f},gain=1", "expected min_gain or peak_margin=VALUE"),
+    ("plans:{f},min_gain=x", "min_gain='x' is not a finite number"),
+    ("plans:{f}/nothing", "holds no plan_values.npz"),
+])
+def test_bad_plans_specs_are_refused(tmp_path, spec, words):
+    folder = _folder(tmp_path, [0.0, 0.1], [0.0, 0.0], [0.5, 1.0])
+    with pytest.raises((ValueError, FileNotFoundError), match=words):
+        make_agent(spec.format(f=folder), make_env())
+
+
+def test_a_folder_whose_layers_do_not_fit_is_refused(tmp_path):
+    folder = _folder(tmp_path, [0.0, 0.1], [0.0, 0.0], [0.5, 1.0, -1.0])       # 3 plans, 2 x 2 outputs
+    with pytest.raises(ValueError, match="do not map 16 observations to 2 x 3 plan values"):
+        load_plan_values(folder)
+
+
+def _config(tmp_path, **over):
+    suite = tmp_path / "entries.yaml"
+    suite.write_text(yaml.safe_dump(ENTRIES))
+    cfg = {"iterations": 2, "episodes": 2, "train_suite": str(suite), "validation_suite": str(suite),
+           "validation_episodes": 2, "epochs": 20, "label_every": 6, "net_arch": [32], "batch_size": 16, **over}
+    path = tmp_path / "plan_values.yml"
+    path.write_text(yaml.safe_dump({"TerminalEntry-v0": cfg}))
+    return path
+
+
+@pytest.fixture(scope="module")
+def tiny_run(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("plan_values")
+    out = tmp / "run"
+    assert main(["plan-values", "--config", str(_config(tmp)), "--out", str(out), "--seed", "3", "--quiet"]) == 0
+    return out
+
+
+def test_tiny_run_writes_a_policy_whose_validation_score_is_the_evaluators(tiny_run):
+    for f in ("config.yml", "args.json", "iter_0/plan_values.npz", "iter_1/plan_values.json", "best/plan_values.npz",
+              "iterations.csv", "iterations.json", "dataset.npz", "status.json"):
+        assert (tiny_run / f).is_file(), f
+    rows = json.loads((tiny_run / "iterations.json").read_text())
+    assert [r["iteration"] for r in rows] == [0, 1] and rows[1]["samples"] > rows[0]["samples"]
+    data = np.load(tiny_run / "dataset.npz")
+    assert set(np.unique(data["entry"])) == {0, 1} and set(np.unique(data["iteration"])) == {0, 1}
+    assert data["gain"].shape == data["rise"].shape == (len(data["obs"]), 79)
+    st = json.loads((tiny_run / "status.json").read_text())
+    from terminal_entry.training.evaluate import evaluate
+    for it in (0, 1):
+        res = evaluate(f"plans:{tiny_run / f'iter_{it}'}", str(tiny_run.parent / "entries.yaml"), compare=False)
+        got = np.mean([r["return"] for r in res["rows"]])
+        assert got == pytest.approx(rows[it]["val_mean_return"], abs=1e-12)
+    assert rows[st["best_iteration"]]["val_mean_return"] == st["best"]["val_mean_return"]
+
+
+def test_the_fit_is_deterministic_under_a_seed(tiny_run):
+    data = np.load(tiny_run / "dataset.npz")
+    cfg = P.resolve_config({"epochs": 5, "net_arch": [16], "batch_size": 32})
+    fits = [P.fit(data["obs"], data["gain"], data["rise"], cfg, seed, C.DEFAULT_F_REF) for seed in (1, 1, 2)]
+    assert all(np.array_equal(a[0], b[0]) for a, b in zip(fits[0][0], fits[1][0]))
+    assert not np.array_equal(fits[0][0][0][0], fits[2][0][0][0])
+    assert fits[0][3] == fits[1][3]
+
+
+@pytest.mark.parametrize("key, value, words", [
+    ("iteratons", 2, "config.iteratons: unknown setting"),
+    ("label_every", 0, "config.label_every: expected an integer >= 1"),
+    ("activation", "gelu", "config.activation: expected one of tanh, relu"),
+    ("train_suite", "envelope/test", "config.train_suite: envelope/test is held out"),
+    ("validation_suite", "envelope", "config.validation_suite: envelope is held out"),
+    ("net_arch", [64, "x"], "config.net_arch:"),
+    ("peak_margin", "high", "config.peak_margin: expected a finite number"),
+    ("floor", 0, "config.floor: expected a number > 0"),
+    ("init_data", "no/such/dataset.npz", "config.init_data: 'no/such/dataset.npz': no such dataset file"),
+])
+def test_bad_config_keys_are_refused(tmp_path, capsys, key, value, words):
+    out = tmp_path / "run"
+    rc = main(["plan-values", "--config", str(_config(tmp_path, **{key: value})), "--out", str(out)])
+    err = capsys.readouterr().err.strip()
+    assert rc == 2 and len(err.splitlines()) == 1 and words in err, err
+    assert not out.exists()
+
+
+def test_an_existing_run_is_not_overwritten(tiny_run, capsys):
+    rc = main(["plan-values", "--config", str(tiny_run.parent / "plan_values.yml"), "--out", str(tiny_run), "--quiet"])
+    assert rc == 2 and "--out" in capsys.readouterr().err
+
+
+def test_a_second_stage_goes_on_from_an_earlier_runs_data(tiny_run, tmp_path):
+    """init_data: the earlier samples are kept, refitted under this run's
+    settings (the row of the earlier last iteration), and the iterations go on."""
+    out = tmp_path / "stage2"
+    cfg = _config(tmp_path, iterations=3, init_data=str(tiny_run / "dataset.npz"), floor=0.05)
+    assert main(["plan-values", "--config", str(cfg), "--out", str(out), "--quiet"]) == 0
+    rows = json.loads((out / "iterations.json").read_text())
+    assert [r["iteration"] for r in rows] == [1, 2] and rows[0]["episodes"] == 0
+    old, new = np.load(tiny_run / "dataset.npz"), np.load(out / "dataset.npz")
+    n = len(old["obs"])
+    assert len(new["obs"]) > n and np.array_equal(new["gain"][:n], old["gain"][:n])
+    assert set(np.unique(new["iteration"])) == {0, 1, 2}
+    cfg_text = yaml.safe_load((out / "config.yml").read_text())["TerminalEntry-v0"]
+    assert cfg_text["init_data"].endswith("dataset.npz") and cfg_text["floor"] == 0.05
+
+
+def test_the_policy_is_one_forward_pass(tiny_run):
+    """Real time: a batch of observations costs one matrix product per layer (no model rollouts)."""
+    pol = PlanValues(tiny_run / "best").bind(make_env())
+    x = np.zeros((5, 16), np.float32)
+    g, r = pol.values(x)
+    assert g.shape == r.shape == (5, 79) and (g[:, pol.jp] == 0).all() and (r[:, pol.jp] == 0).all()
+
+
+def test_the_refit_script_scores_other_settings_on_the_runs_data(tiny_run, capsys):
+    import importlib.util
+    from terminal_entry.agents import ROOT
+    spec = importlib.util.spec_from_file_location("refits", ROOT / "benchmarks" / "plan_values_refits.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    assert mod.main([str(tiny_run), "--refit", "floor=0.05;epochs=3", "--act", "min_gain=0.5"]) == 0
+    rows = json.loads((tiny_run / "refits" / "refits.json").read_text())
+    assert [r["name"] for r in rows] == ["best/ as trained", "best/, min_gain=0.5", "refit floor=0.05;epochs=3"]
+    assert rows[1]["diff"] == 0.0                 # nothing predicted to gain 0.5: best-passive throughout
+    meta = json.loads((tiny_run / "refits" / "floor=0.05_epochs=3" / "plan_values.json").read_text())
+    assert meta["refit"] == {"floor": 0.05, "epochs": 3}
+    assert "refit floor=0.05;epochs=3" in capsys.readouterr().out

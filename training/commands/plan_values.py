@@ -1,0 +1,61 @@
+"""Learn mpc's plan values from privileged rollouts (training/plan_values.py).
+
+Settings come from a YAML file keyed by the environment id (default
+configs/plan_values.yml); --iterations, --episodes and --validation-episodes
+override its keys. At every label_every-th step of mpc's planning window the
+environment's own row (the true entry, its load included) is copied and
+every candidate plan of mpc is rolled out from it: the label is each plan's
+gain over holding best-passive and its rise of the peak contact force.
+Iteration 0 rolls out the privileged expert (the best-rated plan at each
+labelled state); each later iteration rolls out the policy fitted so far.
+The policy (an MLP observation -> every plan's gain and peak rise; plans:FOLDER)
+plays the first command of the best plan predicted to keep the peak. It is
+scored on the first N entries of DIST/validation beside best-passive. The
+run goes to runs/plan_values/TerminalEntry-v0_SEED/ (or --out DIR):
+config.yml, args.json, iter_K/, best/ (plans:RUN/best), iterations.csv /
+.json, dataset.npz, status.json. --workers K spreads the labels over K
+processes; the numbers do not depend on K.
+
+Exit status: 0 done; 2 bad input (an unknown or bad config key, named in one
+line; an existing run folder); 1 a run that stopped; 130 interrupted.
+"""
+from __future__ import annotations
+
+from terminal_entry.envs.physics.params import ScenarioError
+
+from . import check_output_dir, int_option
+
+HELP = "learn every mpc plan's value from privileged rollouts (cost-sensitive DAgger), scored on validation"
+
+
+def add_arguments(p) -> None:
+    p.add_argument("--config", metavar="FILE", help="YAML keyed by TerminalEntry-v0 (default: configs/plan_values.yml)")
+    p.add_argument("--seed", default="0", metavar="S", help="random seed (default 0)")
+    p.add_argument("--out", metavar="DIR", help="run folder (default: runs/plan_values/TerminalEntry-v0_SEED/)")
+    p.add_argument("--workers", default="1", metavar="K", help="worker processes for the labels (default 1)")
+    p.add_argument("--iterations", metavar="N", help="iterations (overrides the config's)")
+    p.add_argument("--episodes", metavar="N", help="training entries per iteration (overrides the config's)")
+    p.add_argument("--validation-episodes", metavar="N", help="validation entries (0: none; overrides the config's)")
+    p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
+
+
+def run(args) -> int:
+    from .. import plan_values as P
+    seed = int_option("--seed", 0)(args.seed)
+    workers = int_option("--workers", 1)(args.workers)
+    over = {"iterations": int_option("--iterations", 1)(args.iterations) if args.iterations else None,
+            "episodes": int_option("--episodes", 1)(args.episodes) if args.episodes else None,
+            "validation_episodes": (int_option("--validation-episodes", 0)(args.validation_episodes)
+                                    if args.validation_episodes is not None else None)}
+    cfg = P.resolve_config(P.load_config(args.config), over)
+    run_dir = check_output_dir(args.out if args.out else P.default_run_dir(seed), "--out")
+    if (run_dir / "status.json").is_file():
+        raise ScenarioError("--out", f"{str(run_dir)!r} already holds a run; choose another --out / --seed")
+    st = P.plan_values(cfg, run_dir, seed=seed, workers=workers, progress=not args.quiet,
+                       config_file=str(args.config or "configs/plan_values.yml"))
+    b = st["best"]
+    val = (f" (validation mean return {b['val_mean_return']:.4f}, best-passive {st['reference']['mean_return']:.4f})"
+           if "val_mean_return" in b else "")
+    print(f"plan-values: {st['iterations_done']} iterations, best iteration {st['best_iteration']}{val}, "
+          f"{st['wall_time_s']:.0f} s; wrote {run_dir}")
+    return 0

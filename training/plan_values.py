@@ -1,0 +1,494 @@
+"""Learning ``mpc``'s plan values from privileged rollouts (``terminal-entry plan-values``).
+
+Why: DAgger on ``mpc``'s actions (training/imitate.py) reached best-passive,
+not the expert: an action label says which command ``mpc`` chose, not what
+the alternatives would have cost, and a bang-bang choice flips on small
+changes of the state. Here every labelled state carries the value of every
+candidate, which is what cost-sensitive imitation (AggreVaTe: Ross &
+Bagnell 2014) learns from:
+
+* **Labels.** At a state of a rollout, the environment's own row (the true
+  entry: its carrier mass and inertia) is copied and every plan of
+  ``mpc``'s candidate set (``agents.mpc.MPC.candidates``: 6 constant levels,
+  best-passive's coefficient, bang-bang plans with one and two switches) is
+  rolled out from it to the episode's end by the same compiled kernel
+  (``agents.mpc._plan_returns``, shared prefixes stepped once). The label
+  is each plan's return less the return of holding best-passive, and its
+  episode peak contact force less best-passive's [N]. The labels use what
+  the simulator knows and the policy does not (the load): the fit is their
+  expectation given the observation.
+* **States.** Every ``label_every``-th control step of ``mpc``'s planning
+  window (``lead`` steps before the mouth until the hinge). Iteration 0
+  rolls the *privileged expert* out: at a labelled state it adopts the
+  plan the labels rate best (peak no higher than best-passive's, gain
+  above 0), and follows it until the next. Iteration ``i >= 1`` rolls the
+  policy of iteration ``i - 1`` out and labels the states it visits
+  (DAgger's aggregation: every iteration's data is kept).
+* **Fit.** An MLP ``observation -> (gain_b, peak rise_b / f_ref)`` for all
+  plans, scaled by ``scale``, Huber loss, Adam, on observations normalized
+  by the data's statistics; torch on one thread with a seeded generator
+  (the same seed, the same weights).
+* **Acting** (``agents.plan_values.PlanValues``, ``plans:FOLDER``): the plan
+  of highest predicted gain among those with predicted peak rise at most
+  ``peak_margin`` and gain above ``min_gain``, its first command, every
+  step in the window; best-passive elsewhere.
+* **Selection** on validation only: after each fit the policy runs on the
+  first ``validation_episodes`` entries of ``DIST/validation`` beside
+  best-passive (the same rows, ``training.es.rollout_rows``: the
+  evaluator's returns bit for bit); ``best/`` is the best mean return among
+  the iterations whose p95 peak contact force is no higher than
+  best-passive's there (else the best mean). Test suites and the envelope
+  grid are refused.
+
+Run folder (default ``runs/plan_values/TerminalEntry-v0_SEED/``):
+``config.yml``, ``args.json``, ``iter_K/`` (model folders), ``best/``,
+``iterations.csv`` / ``.json``, ``dataset.npz`` (obs, gain, rise, entry,
+step, iteration), ``status.json``.
+"""
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+import sys
+import time
+from pathlib import Path
+from typing import Mapping
+
+import numpy as np
+import yaml
+
+from terminal_entry.envs.physics.params import ScenarioError
+from terminal_entry.envs.physics.run import atomic_write_text
+
+ENV_ID = "TerminalEntry-v0"
+ROOT = Path(__file__).resolve().parents[1]
+DEFAULT_CONFIG = ROOT / "configs" / "plan_values.yml"
+DEFAULTS = {
+    "distribution": "envelope",    # its train suite trains, its validation suite selects
+    "iterations": 3,               # 0: the privileged expert's rollouts; then the policy's, relabelled
+    "episodes": 200,               # train entries per iteration (cycling through the train pool)
+    "edge_episodes": 0,            # extra train entries pushed to the envelope's faces (training.es.edge_entries)
+    "edge_probability": 0.5,       # per dimension: put at one end of its range (0: fresh uniform train-class draws)
+    "label_every": 4,              # label every k-th control step of the planning window
+    "lead": 10,                    # the window starts this many control steps before the mouth (mpc's)
+    "net_arch": [256, 256],
+    "activation": "relu",
+    "scale": 10.0,                 # targets are multiplied by this for the fit
+    "floor": 0.1,                  # gains clipped below at -floor, peak rises at +-floor * f_ref (module doc)
+    "epochs": 150,
+    "batch_size": 512,
+    "learning_rate": 1.0e-3,
+    "weight_decay": 0.0,
+    "min_gain": 0.0,               # acting: a plan must be predicted to gain more than this
+    "peak_margin": 0.0,            # acting: ... and to raise the peak contact force by at most this [N]
+    "validation_episodes": 100,
+    "block": 4,                    # entries per collection job (the unit of parallel work)
+    "train_suite": None,           # default DIST/train
+    "validation_suite": None,      # default DIST/validation; never a held-out suite
+    "init_data": None,             # dataset.npz of an earlier run: its samples are kept, the iterations go on
+}
+_POSITIVE_INTS = ("iterations", "episodes", "label_every", "epochs", "batch_size", "block")
+DATA_KEYS = ("obs", "gain", "rise", "entry", "step", "iteration")
+ITER_COLUMNS = ("iteration", "episodes", "samples", "rollout_mean_return", "label_seconds", "fit_seconds",
+                "loss_end", "val_mean_return", "val_diff", "val_ci_low", "val_ci_high", "val_p95_peak",
+                "passive_p95_peak", "window_share_passive")
+
+
+# --------------------------------------------------------------------------
+# configuration
+
+def load_config(path=None, env_id: str = ENV_ID) -> dict:
+    p = Path(path) if path is not None else DEFAULT_CONFIG
+    try:
+        data = yaml.safe_load(p.read_text())
+    except (OSError, yaml.YAMLError) as e:
+        raise ScenarioError("--config", f"{str(p)!r}: {e}") from None
+    if not isinstance(data, dict) or not isinstance(data.get(env_id), dict):
+        raise ScenarioError("--config", f"{str(p)!r} has no mapping under {env_id!r}")
+    return dict(data[env_id])
+
+
+def resolve_config(config: Mapping, overrides: Mapping | None = None) -> dict:
+    """The settings with their defaults, checked (ScenarioError naming ``config.KEY``)."""
+    from terminal_entry.agents.plan_values import ACTIVATIONS
+    from terminal_entry.envs import scenarios as sc
+    cfg = dict(DEFAULTS)
+    for k, v in {**dict(config), **{k: v for k, v in (overrides or {}).items() if v is not None}}.items():
+        if k not in DEFAULTS:
+            raise ScenarioError(f"config.{k}", f"unknown setting (known: {', '.join(DEFAULTS)})")
+        cfg[k] = v
+    for k in _POSITIVE_INTS:
+        if not isinstance(cfg[k], int) or isinstance(cfg[k], bool) or cfg[k] < 1:
+            raise ScenarioError(f"config.{k}", f"expected an integer >= 1, got {cfg[k]!r}")
+    for k in ("lead", "edge_episodes", "validation_episodes"):
+        if not isinstance(cfg[k], int) or isinstance(cfg[k], bool) or cfg[k] < 0:
+            raise ScenarioError(f"config.{k}", f"expected an integer >= 0, got {cfg[k]!r}")
+    for k, lo in (("scale", 0.0), ("learning_rate", 0.0), ("floor", 0.0)):
+        if not isinstance(cfg[k], (int, float)) or isinstance(cfg[k], bool) or not cfg[k] > lo:
+            raise ScenarioError(f"config.{k}", f"expected a number > {lo:g}, got {cfg[k]!r}")
+    for k in ("weight_decay", "min_gain", "peak_margin"):
+        if not isinstance(cfg[k], (int, float)) or isinstance(cfg[k], bool) or not math.isfinite(cfg[k]):
+            raise ScenarioError(f"config.{k}", f"expected a finite number, got {cfg[k]!r}")
+    p = cfg["edge_probability"]
+    if not isinstance(p, (int, float)) or isinstance(p, bool) or not 0.0 <= p <= 1.0:
+        raise ScenarioError("config.edge_probability", f"expected a probability in [0, 1], got {p!r}")
+    if cfg["weight_decay"] < 0:
+        raise ScenarioError("config.weight_decay", f"expected a number >= 0, got {cfg['weight_decay']!r}")
+    if cfg["activation"] not in ACTIVATIONS:
+        raise ScenarioError("config.activation", f"expected one of {', '.join(ACTIVATIONS)}, got {cfg['activation']!r}")
+    arch = cfg["net_arch"]
+    if not isinstance(arch, list) or not arch or not all(isinstance(x, int) and not isinstance(x, bool)
+                                                          and 1 <= x <= 4096 for x in arch):
+        raise ScenarioError("config.net_arch", f"expected a list of layer widths 1 to 4096, got {arch!r}")
+    if cfg["distribution"] not in sc.DISTRIBUTIONS:
+        raise ScenarioError("config.distribution", f"expected one of {', '.join(sc.DISTRIBUTIONS)}, "
+                                                   f"got {cfg['distribution']!r}")
+    from .imitate import resolve_suites
+    resolve_suites(cfg)
+    if cfg["init_data"] is not None:
+        cfg["init_data"] = str(init_data_path(cfg["init_data"]))
+    return cfg
+
+
+def init_data_path(path) -> Path:
+    """``init_data`` as given, else under the project (ScenarioError naming it)."""
+    p = Path(str(path))
+    if not p.is_file() and not p.is_absolute() and (ROOT / p).is_file():
+        p = ROOT / p
+    if not p.is_file():
+        raise ScenarioError("config.init_data", f"{str(path)!r}: no such dataset file")
+    return p
+
+
+def load_dataset(path, plans: int) -> dict:
+    """An earlier run's ``dataset.npz`` (ScenarioError naming ``config.init_data``)."""
+    try:
+        with np.load(path) as d:
+            data = {k: d[k] for k in DATA_KEYS}
+    except (OSError, ValueError, KeyError) as e:
+        raise ScenarioError("config.init_data", f"{str(path)!r} is not a plan-values data set ({e})") from None
+    if data["gain"].ndim != 2 or data["gain"].shape[1] != plans:
+        raise ScenarioError("config.init_data", f"{str(path)!r} holds {data['gain'].shape[1:]} plan values, "
+                                                f"the plan set has {plans}")
+    return data
+
+
+def train_pool(cfg: Mapping) -> list[dict]:
+    """The train entries: ``train_suite`` then ``edge_episodes`` edge entries."""
+    from . import es
+    from .imitate import entries_of
+    pool = entries_of(cfg["train_suite"], "train_suite")
+    if cfg["edge_episodes"]:
+        pool = pool + es.edge_entries(cfg["distribution"], cfg["edge_episodes"], cfg["edge_probability"])
+    return pool
+
+
+# --------------------------------------------------------------------------
+# labels on the true entry's row
+
+class Labeller:
+    """Every candidate plan's gain and peak rise from a row's state (module doc)."""
+
+    def __init__(self):
+        from terminal_entry.agents import make_agent
+        from terminal_entry.agents.base import damper_actions
+        from .evaluate import make_env
+        self.mpc = make_agent("mpc", make_env())
+        self.jp = self.mpc.passive_plan
+        self.passive_action = float(np.float32(damper_actions(self.mpc.d_passive, self.mpc.plant.d_min,
+                                                              self.mpc.plant.d_max)))
+        self.min_horizon = max(self.mpc.settings["switches"]) + 1   # every switch inside: one plan set
+        self._cand: dict = {}
+        self.first_action = self.candidates(self.min_horizon)[0][:, 0].copy()
+
+    def candidates(self, H: int):
+        c = self._cand.get(H)
+        if c is None:
+            if len(self._cand) > 512:
+                self._cand.clear()
+            c = self._cand[H] = self.mpc.candidates(H, None)
+        return c
+
+    def steps_of(self, row) -> int:
+        from terminal_entry.envs import core as C
+        from terminal_entry.envs.physics import layout as Lo
+        return int(math.ceil(float(row[C.O_P + Lo.P_TEND]) / self.mpc.core.control_dt - 1e-9))
+
+    def label(self, row, step: int, n_steps: int):
+        """(plans (B, H), gain (B,), peak rise [N] (B,)) from ``row`` at control step ``step``."""
+        from terminal_entry.agents.mpc import _plan_returns
+        from terminal_entry.envs import core as C
+        A, parent, slot, start, soff, snap = self.candidates(max(n_steps - step, self.min_horizon))
+        R, PK = np.empty(len(A)), np.empty(len(A))
+        snaps = np.empty((max(1, len(snap)), C.ROW_SIZE))
+        _plan_returns(row.copy(), A, parent, slot, start, soff, snap, snaps, R, PK)
+        return A, R - R[self.jp], PK - PK[self.jp]
+
+    def in_window(self, obs: np.ndarray, lead: int) -> bool:
+        q = self.mpc.view(obs.reshape(1, -1))
+        to_mouth = -q.position[0] * self.mpc.plant.trumpet_length / max(q.speed[0] * self.mpc.core.control_dt, 1e-12)
+        return bool(q.position[0] < 1.0 and to_mouth <= lead)
+
+
+def expert_choice(gain: np.ndarray, rise: np.ndarray, jp: int) -> int:
+    """The privileged expert's plan: the best gain above 0 with no peak rise, else best-passive's."""
+    ok = (rise <= 0.0) & (gain > 0.0)
+    return int(np.argmax(np.where(ok, gain, -np.inf))) if ok.any() else jp
+
+
+def collect_block(policy_folder: str | None, indices, entries, label_every: int, lead: int) -> dict:
+    """Roll ``entries`` out (the expert without a policy folder, else the
+    policy) and label every ``label_every``-th window step. Returns the
+    samples and per-entry returns."""
+    from terminal_entry.envs import core as C
+    from . import es
+    lab = Labeller()
+    policy = None
+    if policy_folder is not None:
+        from terminal_entry.agents.plan_values import PlanValues
+        from .evaluate import make_env
+        policy = PlanValues(policy_folder).bind(make_env())
+    rows0 = es.suite_rows(entries)
+    obs_dim = lab.mpc.view.obs_dim
+    out = {k: [] for k in ("obs", "gain", "rise", "entry", "step")}
+    returns = np.zeros(len(entries))
+    t_label = 0.0
+    for r, idx in enumerate(indices):
+        row = rows0[r].copy()
+        n = lab.steps_of(row)
+        k, seen, plan, k0 = 0, 0, None, 0
+        while True:
+            obs = row[C.O_OBS:C.O_OBS + obs_dim].astype(np.float32)
+            a = lab.passive_action
+            if lab.in_window(obs, lead):
+                if seen % label_every == 0:
+                    t0 = time.perf_counter()
+                    A, gain, rise = lab.label(row, k, n)
+                    t_label += time.perf_counter() - t0
+                    for key, v in (("obs", obs), ("gain", gain), ("rise", rise), ("entry", idx), ("step", k)):
+                        out[key].append(v)
+                    if policy is None:
+                        plan, k0 = A[expert_choice(gain, rise, lab.jp)], k
+                seen += 1
+                if policy is None:
+                    a = plan[k - k0] if plan is not None else a
+                else:
+                    a = float(policy.predict(obs)[0][0])
+            code = C.row_step(row, float(np.float32(a)))
+            returns[r] += row[C.O_TERMS + C.T_REWARD]
+            k += 1
+            if code != C.CODE_RUNNING:
+                break
+    res = {"obs": np.array(out["obs"], dtype=np.float32).reshape(-1, obs_dim),
+           "gain": np.array(out["gain"]).reshape(len(out["obs"]), -1),
+           "rise": np.array(out["rise"]).reshape(len(out["obs"]), -1),
+           "entry": np.array(out["entry"], dtype=np.int64), "step": np.array(out["step"], dtype=np.int64)}
+    res.update(returns=returns, indices=np.asarray(indices, dtype=np.int64), label_seconds=t_label)
+    return res
+
+
+def collect(pool, policy_folder, indices, entries, cfg) -> dict:
+    from .evaluate import blocks
+    jobs = [([indices[j] for j in b], [entries[j] for j in b]) for b in blocks(entries, None, cfg["block"])]
+    args = (cfg["label_every"], cfg["lead"])
+    if pool is None:
+        parts = [collect_block(policy_folder, *j, *args) for j in jobs]
+    else:
+        parts = [f.result() for f in [pool.submit(collect_block, policy_folder, *j, *args) for j in jobs]]
+    res = {k: np.concatenate([p[k] for p in parts]) for k in ("obs", "gain", "rise", "entry", "step")}
+    srt = np.lexsort((res["step"], res["entry"]))      # sorted by (entry, step): independent of the workers
+    res = {k: v[srt] for k, v in res.items()}
+    order = np.argsort(np.concatenate([p["indices"] for p in parts]), kind="stable")
+    res["returns"] = np.concatenate([p["returns"] for p in parts])[order]
+    res["label_seconds"] = float(sum(p["label_seconds"] for p in parts))
+    return res
+
+
+# --------------------------------------------------------------------------
+# the fit
+
+def fit(obs, gain, rise, cfg: Mapping, seed: int, f_ref: float):
+    """(layers [(W, b)], mean, var, final loss) of the MLP fitted to the labels
+    (clipped at ``floor``: a plan that loses more than that is not chosen
+    whatever its exact loss, and the fit's capacity goes to the plans that can be)."""
+    import torch as th
+    x = np.asarray(obs, dtype=np.float64)
+    mean, var = x.mean(axis=0), x.var(axis=0)
+    xn = np.clip((x - mean) / np.sqrt(var + 1e-8), -10.0, 10.0)
+    fl = cfg["floor"]
+    y = cfg["scale"] * np.concatenate([np.maximum(gain, -fl), np.clip(rise / f_ref, -fl, fl)], axis=1)
+    th.manual_seed(seed)
+    act = th.nn.Tanh if cfg["activation"] == "tanh" else th.nn.ReLU
+    mods, width = [], x.shape[1]
+    for h in cfg["net_arch"]:
+        mods += [th.nn.Linear(width, h), act()]
+        width = h
+    mods.append(th.nn.Linear(width, y.shape[1]))
+    net = th.nn.Sequential(*mods).double()
+    opt = th.optim.Adam(net.parameters(), lr=cfg["learning_rate"], weight_decay=cfg["weight_decay"])
+    X, Y = th.from_numpy(xn), th.from_numpy(y)
+    gen = th.Generator().manual_seed(seed)
+    loss_fn = th.nn.HuberLoss(delta=1.0)
+    steps = cfg["epochs"] * max(1, math.ceil(len(X) / cfg["batch_size"]))
+    sched = th.optim.lr_scheduler.CosineAnnealingLR(opt, T_max=steps)
+    last = math.nan
+    for _ in range(cfg["epochs"]):
+        perm = th.randperm(len(X), generator=gen)
+        tot = 0.0
+        for i in range(0, len(X), cfg["batch_size"]):
+            b = perm[i:i + cfg["batch_size"]]
+            loss = loss_fn(net(X[b]), Y[b])
+            opt.zero_grad()
+            loss.backward()
+            opt.step()
+            sched.step()
+            tot += loss.item() * len(b)
+        last = tot / len(X)
+    lin = [m for m in net if isinstance(m, th.nn.Linear)]
+    layers = [(m.weight.detach().numpy().T.copy(), m.bias.detach().numpy().copy()) for m in lin]
+    return layers, mean, var, last
+
+
+# --------------------------------------------------------------------------
+# validation
+
+def validation_rows(cfg: Mapping):
+    from . import es
+    from .imitate import entries_of
+    entries = entries_of(cfg["validation_suite"], "validation_suite")[:cfg["validation_episodes"]]
+    return es.suite_rows(entries) if entries else None
+
+
+def score(folder, rows0, overrides: Mapping | None = None):
+    """(returns, peaks [N], share of window steps at best-passive's plan) of the policy in ``folder``."""
+    from terminal_entry.agents.plan_values import PlanValues
+    from . import es
+    from .evaluate import make_env
+    pol = PlanValues(folder, **dict(overrides or {})).bind(make_env())
+    counts = [0, 0]
+
+    def act(obs):
+        q = pol.view(obs)
+        w = pol.in_window(q)
+        if w.any():
+            b = pol.choose(obs[w])
+            counts[0] += int((b == pol.jp).sum())
+            counts[1] += int(w.sum())
+        return pol.predict(obs)[0].reshape(-1)
+    ret, peak, _ = es.rollout_rows(rows0, act, pol.view.obs_dim)
+    return ret, peak, counts[0] / max(1, counts[1])
+
+
+def default_run_dir(seed: int, root="runs") -> Path:
+    return Path(root) / "plan_values" / f"{ENV_ID}_{seed}"
+
+
+def _csv(rows) -> str:
+    buf = io.StringIO()
+    w = csv.DictWriter(buf, fieldnames=ITER_COLUMNS, extrasaction="ignore")
+    w.writeheader()
+    for r in rows:
+        w.writerow(r)
+    return buf.getvalue()
+
+
+def plan_values(cfg: Mapping, run_dir, seed: int = 0, workers: int = 1, progress: bool = True,
+                config_file: str | None = None) -> dict:
+    """Run the iterations with the resolved settings ``cfg`` into ``run_dir``; returns the status."""
+    import shutil
+    import torch as th
+    from terminal_entry.agents.plan_values import save_plan_values
+    from terminal_entry.envs import core as C
+    from . import es
+    from .stats import paired_difference_ci
+    run_dir = Path(run_dir)
+    run_dir.mkdir(parents=True, exist_ok=True)
+    atomic_write_text(run_dir / "config.yml", yaml.safe_dump({ENV_ID: dict(cfg)}, sort_keys=False))
+    atomic_write_text(run_dir / "args.json", json.dumps({"method": "plan-values", "env_id": ENV_ID, "seed": int(seed),
+                                                         "workers": int(workers), "config_file": config_file},
+                                                        indent=2) + "\n")
+    th.set_num_threads(1)
+    say = (lambda s: print(s, file=sys.stderr, flush=True)) if progress else (lambda s: None)
+    t_run = time.perf_counter()
+    pool_entries = train_pool(cfg)
+    lab = Labeller()
+    f_ref = lab.mpc.plant.f_ref
+    val = validation_rows(cfg)
+    ref = None
+    if val is not None:
+        ret, peak, _ = es.rollout_rows(val, lambda o: np.full(len(o), lab.passive_action, np.float32),
+                                       lab.mpc.view.obs_dim)
+        ref = {"returns": ret, "peaks": peak, "mean_return": float(ret.mean()),
+               "p95_peak": float(np.percentile(peak, 95))}
+    pool = None
+    if workers > 1:
+        import multiprocessing as mp
+        from concurrent.futures import ProcessPoolExecutor
+        pool = ProcessPoolExecutor(workers, mp_context=mp.get_context("spawn"))
+    data = {k: [] for k in DATA_KEYS}
+    rows, folder, start = [], None, 0
+
+    def fit_and_score(it: int, got: dict | None) -> str:
+        cat = {k: np.concatenate(v) for k, v in data.items()}
+        t_fit = time.perf_counter()
+        layers, mean, var, loss = fit(cat["obs"], cat["gain"], cat["rise"], cfg, seed, f_ref)
+        fit_s = time.perf_counter() - t_fit
+        meta = {"activation": cfg["activation"], "scale": float(cfg["scale"]), "lead": int(cfg["lead"]),
+                "passive_plan": int(lab.jp), "passive_action": lab.passive_action,
+                "min_gain": float(cfg["min_gain"]), "peak_margin": float(cfg["peak_margin"]),
+                "f_ref": float(f_ref), "plans": int(len(lab.first_action)),
+                "trained_by": "terminal-entry plan-values (training/plan_values.py)", "iteration": it,
+                "samples": int(len(cat["obs"])), "seed": int(seed), "distribution": cfg["distribution"]}
+        out = str(save_plan_values(run_dir / f"iter_{it}", layers, mean, var, lab.first_action, meta))
+        row = {"iteration": it, "episodes": len(got["returns"]) if got else 0, "samples": int(len(cat["obs"])),
+               "rollout_mean_return": float(got["returns"].mean()) if got else None,
+               "label_seconds": got["label_seconds"] if got else 0.0, "fit_seconds": fit_s, "loss_end": loss}
+        if val is not None:
+            ret, peak, share = score(out, val)
+            m, lo, hi = paired_difference_ci(ret, ref["returns"])
+            row.update(val_mean_return=float(ret.mean()), val_diff=m, val_ci_low=lo, val_ci_high=hi,
+                       val_p95_peak=float(np.percentile(peak, 95)), passive_p95_peak=ref["p95_peak"],
+                       window_share_passive=share)
+        rows.append(row)
+        np.savez_compressed(run_dir / "dataset.npz", **cat)
+        atomic_write_text(run_dir / "iterations.csv", _csv(rows))
+        atomic_write_text(run_dir / "iterations.json", json.dumps(rows, indent=2) + "\n")
+        say(f"plan-values: iteration {it}{'' if got else ' (init_data refitted)'}: {len(cat['obs'])} samples, "
+            + (f"rollouts {row['rollout_mean_return']:.4f}, " if got else "")
+            + (f"validation {row['val_mean_return']:.4f} ({row['val_diff']:+.4f} [{row['val_ci_low']:+.4f}, "
+               f"{row['val_ci_high']:+.4f}] vs best-passive, p95 {row['val_p95_peak'] / 1e3:.1f} kN), "
+               if val is not None else "") + f"fit {fit_s:.0f} s")
+        return out
+
+    try:
+        if cfg["init_data"] is not None:
+            old = load_dataset(cfg["init_data"], len(lab.first_action))
+            for k in DATA_KEYS:
+                data[k].append(old[k])
+            start = int(old["iteration"].max()) + 1
+            folder = fit_and_score(start - 1, None)
+        for it in range(start, cfg["iterations"]):
+            idx = [(it * cfg["episodes"] + j) % len(pool_entries) for j in range(cfg["episodes"])]
+            got = collect(pool, folder, idx, [pool_entries[i] for i in idx], cfg)
+            for k in ("obs", "gain", "rise", "entry", "step"):
+                data[k].append(got[k])
+            data["iteration"].append(np.full(len(got["obs"]), it, dtype=np.int64))
+            folder = fit_and_score(it, got)
+    finally:
+        if pool is not None:
+            pool.shutdown()
+    if val is not None:
+        ok = [r for r in rows if r["val_p95_peak"] <= r["passive_p95_peak"]] or rows
+        best_row = max(ok, key=lambda r: r["val_mean_return"])
+    else:
+        best_row = rows[-1]
+    best = best_row["iteration"]
+    shutil.rmtree(run_dir / "best", ignore_errors=True)
+    shutil.copytree(run_dir / f"iter_{best}", run_dir / "best")
+    status = {"finished": True, "iterations_done": len(rows), "best_iteration": int(best),
+              "best": best_row, "reference": {k: v for k, v in (ref or {}).items() if k in ("mean_return", "p95_peak")},
+              "wall_time_s": time.perf_counter() - t_run}
+    atomic_write_text(run_dir / "status.json", json.dumps(status, indent=2) + "\n")
+    return status
