@@ -3,14 +3,16 @@
 # training/plan_values.py, DEFAULTS; docs/training.md, "Learning mpc's plan values".
 TerminalEntry-v0:
   distribution: envelope        # train on envelope/train, select on envelope/validation
-  iterations: 4                 # 0: the privileged expert's rollouts; then the policy's, relabelled
-  episodes: 200                 # train entries per iteration (all 200 of envelope/train)
-  edge_episodes: 0              # extra train entries at the envelope's faces (training.es.edge_entries)
+  iterations: 5                 # 0: the privileged expert's rollouts; then the policy's, relabelled
+  episodes: 200                 # train entries per iteration, cycling through the pool (train suite, then edge entries)
+  edge_episodes: 200            # extra train entries (training.es.edge_entries); the pool of 400 cycles: iterations 0, 2, 4 the suite, 1, 3 these
+  edge_probability: 0.0         # 0: drawn uniformly from the distribution, phases of the train class (fresh entries)
   label_every: 4                # every 4th control step of the planning window is labelled
   lead: 10                      # the window opens 10 control steps before the mouth (mpc's)
   net_arch: [256, 256]
   activation: relu
   scale: 10.0                   # the targets (gain, peak rise / f_ref) times 10 for the fit
+  floor: 0.1                    # gains clipped below at -0.1, rises at +-0.1 f_ref (5 kN)
   epochs: 150
   batch_size: 512
   learning_rate: !!float 1e-3   # Adam, cosine-annealed to 0

@@ -236,3 +236,24 @@ def test_the_refit_script_scores_other_settings_on_the_runs_data(tiny_run, capsy
     meta = json.loads((tiny_run / "refits" / "floor=0.05_epochs=3" / "plan_values.json").read_text())
     assert meta["refit"] == {"floor": 0.05, "epochs": 3}
     assert "refit floor=0.05;epochs=3" in capsys.readouterr().out
+
+
+def test_the_committed_policy_reproduces_its_validation_score_and_held_out_episodes():
+    """models/plan_values/TerminalEntry-v0_0/best: its stage's validation
+    mean return (all 100 entries), and the committed held-out episodes of
+    its addition (a few test and grid entries, the evaluator's returns)."""
+    import csv
+    from terminal_entry.agents import MODELS_DIR, ROOT
+    from terminal_entry.training.evaluate import evaluate, suite_entries
+    model = MODELS_DIR / "plan_values" / "TerminalEntry-v0_0"
+    with open(model / "stages" / "stage3" / "iterations.csv") as f:
+        row = [r for r in csv.DictReader(f) if r["iteration"] == "4"][0]
+    val = es.suite_rows(suite_entries("validation"))
+    ret, _, _ = P.score(model / "best", val)
+    assert ret.mean() == pytest.approx(float(row["val_mean_return"]), abs=1e-12)
+    slug = "plans-models-plan_values-TerminalEntry-v0_0-best"
+    for suite in ("test", "envelope"):
+        with open(ROOT / "benchmarks" / "results" / "added" / suite / "episodes" / f"{slug}.csv") as f:
+            committed = [float(r["return"]) for r in csv.DictReader(f)][:4]
+        res = evaluate(f"plans:{model / 'best'}", suite, episodes=4, compare=False)
+        assert [r["return"] for r in res["rows"]] == pytest.approx(committed, abs=1e-12)

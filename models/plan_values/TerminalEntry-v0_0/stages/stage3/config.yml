@@ -1,0 +1,26 @@
+# stage 3 as run (written by the run; init_data's path made the runs/ folder of the stage before)
+TerminalEntry-v0:
+  distribution: envelope
+  iterations: 5
+  episodes: 200
+  edge_episodes: 200
+  edge_probability: 0.0
+  label_every: 4
+  lead: 10
+  net_arch:
+  - 256
+  - 256
+  activation: relu
+  scale: 10.0
+  floor: 0.1
+  epochs: 150
+  batch_size: 512
+  learning_rate: 0.001
+  weight_decay: 0.0
+  min_gain: 0.0
+  peak_margin: 0.0
+  validation_episodes: 100
+  block: 4
+  train_suite: envelope/train
+  validation_suite: envelope/validation
+  init_data: runs/plan_values/stage2/dataset.npz
