@@ -93,3 +93,33 @@ def check_contact_available(scenario) -> None:
     if scenario.data["contact"]["model"] == "rigid" and importlib.util.find_spec("terminal_entry.envs.physics.reference") is None:
         raise ScenarioError("contact.model", "the rigid mode is not available in this installation "
                                              "(envs/physics/reference.py is missing); use compliant")
+
+
+def add_iteration_arguments(parser, config: str, run_root: str, workers_help: str) -> None:
+    """The options shared by the iterated imitation commands (``imitate``,
+    ``plan-values``): config file, seed, run folder, workers, and the three
+    overrides of :func:`iteration_overrides`."""
+    parser.add_argument("--config", metavar="FILE", help=f"YAML keyed by TerminalEntry-v0 (default: {config})")
+    parser.add_argument("--seed", default="0", metavar="S", help="random seed (default 0)")
+    parser.add_argument("--out", metavar="DIR", help=f"run folder (default: {run_root}/TerminalEntry-v0_SEED/)")
+    parser.add_argument("--workers", default="1", metavar="K", help=f"{workers_help} (default 1)")
+    parser.add_argument("--iterations", metavar="N", help="iterations (overrides the config's)")
+    parser.add_argument("--episodes", metavar="N", help="training entries per iteration (overrides the config's)")
+    parser.add_argument("--validation-episodes", metavar="N", help="validation entries (0: none; overrides the config's)")
+
+
+def iteration_overrides(args) -> dict:
+    """The config keys that ``--iterations``, ``--episodes`` and
+    ``--validation-episodes`` override (None: not given)."""
+    return {"iterations": int_option("--iterations", 1)(args.iterations) if args.iterations else None,
+            "episodes": int_option("--episodes", 1)(args.episodes) if args.episodes else None,
+            "validation_episodes": (int_option("--validation-episodes", 0)(args.validation_episodes)
+                                    if args.validation_episodes is not None else None)}
+
+
+def fresh_run_dir(out, default) -> Path:
+    """``--out`` (or ``default``), checked writable and not holding a finished run."""
+    run_dir = check_output_dir(out if out else default, "--out")
+    if (run_dir / "status.json").is_file():
+        raise ScenarioError("--out", f"{str(run_dir)!r} already holds a run; choose another --out / --seed")
+    return run_dir

@@ -23,19 +23,13 @@ from __future__ import annotations
 
 from terminal_entry.envs.physics.params import ScenarioError
 
-from . import check_output_dir, int_option
+from . import add_iteration_arguments, fresh_run_dir, int_option, iteration_overrides
 
 HELP = "imitate the mpc expert (DAgger): a policy fitted to its relabelled actions, scored on validation"
 
 
 def add_arguments(p) -> None:
-    p.add_argument("--config", metavar="FILE", help="YAML keyed by TerminalEntry-v0 (default: configs/imitate.yml)")
-    p.add_argument("--seed", default="0", metavar="S", help="random seed (default 0)")
-    p.add_argument("--out", metavar="DIR", help="run folder (default: runs/imitate/TerminalEntry-v0_SEED/)")
-    p.add_argument("--workers", default="1", metavar="K", help="worker processes for labels and evaluations (default 1)")
-    p.add_argument("--iterations", metavar="N", help="DAgger iterations (overrides the config's)")
-    p.add_argument("--episodes", metavar="N", help="training entries per iteration (overrides the config's)")
-    p.add_argument("--validation-episodes", metavar="N", help="validation entries (0: none; overrides the config's)")
+    add_iteration_arguments(p, "configs/imitate.yml", "runs/imitate", "worker processes for labels and evaluations")
     p.add_argument("--resume", metavar="RUN_DIR", help="go on from this run's last finished iteration to "
                                                        "--iterations (its own settings otherwise)")
     p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
@@ -62,20 +56,14 @@ def run(args) -> int:
         st = I.imitate(cfg, run_dir, seed=int(targs["seed"]), workers=workers, progress=not args.quiet, resume=True)
         return _report(st, run_dir)
     seed = int_option("--seed", 0)(args.seed)
-    over = {"iterations": int_option("--iterations", 1)(args.iterations) if args.iterations else None,
-            "episodes": int_option("--episodes", 1)(args.episodes) if args.episodes else None,
-            "validation_episodes": (int_option("--validation-episodes", 0)(args.validation_episodes)
-                                    if args.validation_episodes is not None else None)}
-    cfg = I.resolve_config(I.load_config(args.config), over)
+    cfg = I.resolve_config(I.load_config(args.config), iteration_overrides(args))
     if cfg["validation_episodes"]:
         from ..evaluate import suite_entries
         try:
             suite_entries(cfg["validation_suite"], cfg["validation_episodes"])
         except ScenarioError as e:
             raise ScenarioError("config.validation_episodes", e.reason) from None
-    run_dir = check_output_dir(args.out if args.out else I.default_run_dir(seed), "--out")
-    if (run_dir / "status.json").is_file():
-        raise ScenarioError("--out", f"{str(run_dir)!r} already holds a run; choose another --out / --seed")
+    run_dir = fresh_run_dir(args.out, I.default_run_dir(seed))
     st = I.imitate(cfg, run_dir, seed=seed, workers=workers, progress=not args.quiet,
                    config_file=str(args.config or I.DEFAULT_CONFIG))
     return _report(st, run_dir)

@@ -21,21 +21,13 @@ line; an existing run folder); 1 a run that stopped; 130 interrupted.
 """
 from __future__ import annotations
 
-from terminal_entry.envs.physics.params import ScenarioError
-
-from . import check_output_dir, int_option
+from . import add_iteration_arguments, fresh_run_dir, int_option, iteration_overrides
 
 HELP = "learn every mpc plan's value from privileged rollouts (cost-sensitive DAgger), scored on validation"
 
 
 def add_arguments(p) -> None:
-    p.add_argument("--config", metavar="FILE", help="YAML keyed by TerminalEntry-v0 (default: configs/plan_values.yml)")
-    p.add_argument("--seed", default="0", metavar="S", help="random seed (default 0)")
-    p.add_argument("--out", metavar="DIR", help="run folder (default: runs/plan_values/TerminalEntry-v0_SEED/)")
-    p.add_argument("--workers", default="1", metavar="K", help="worker processes for the labels (default 1)")
-    p.add_argument("--iterations", metavar="N", help="iterations (overrides the config's)")
-    p.add_argument("--episodes", metavar="N", help="training entries per iteration (overrides the config's)")
-    p.add_argument("--validation-episodes", metavar="N", help="validation entries (0: none; overrides the config's)")
+    add_iteration_arguments(p, "configs/plan_values.yml", "runs/plan_values", "worker processes for the labels")
     p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
 
 
@@ -43,14 +35,8 @@ def run(args) -> int:
     from .. import plan_values as P
     seed = int_option("--seed", 0)(args.seed)
     workers = int_option("--workers", 1)(args.workers)
-    over = {"iterations": int_option("--iterations", 1)(args.iterations) if args.iterations else None,
-            "episodes": int_option("--episodes", 1)(args.episodes) if args.episodes else None,
-            "validation_episodes": (int_option("--validation-episodes", 0)(args.validation_episodes)
-                                    if args.validation_episodes is not None else None)}
-    cfg = P.resolve_config(P.load_config(args.config), over)
-    run_dir = check_output_dir(args.out if args.out else P.default_run_dir(seed), "--out")
-    if (run_dir / "status.json").is_file():
-        raise ScenarioError("--out", f"{str(run_dir)!r} already holds a run; choose another --out / --seed")
+    cfg = P.resolve_config(P.load_config(args.config), iteration_overrides(args))
+    run_dir = fresh_run_dir(args.out, P.default_run_dir(seed))
     st = P.plan_values(cfg, run_dir, seed=seed, workers=workers, progress=not args.quiet,
                        config_file=str(args.config or "configs/plan_values.yml"))
     b = st["best"]
