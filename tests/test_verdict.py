@@ -119,11 +119,22 @@ def test_an_added_controller_is_judged_beside_a_finished_run_on_the_same_entries
     assert "shield:x: not the same entries" in err and len(err.strip().splitlines()) == 1
 
 
+ALL_CRITERIA = ["interval_above_0_vs_best_passive", "interval_above_0_vs_scheduled_passive",
+                "interval_above_0_vs_best_classical_law", "headroom_at_least_50pct", "no_group_interval_below_0",
+                "every_group_p95_peak_not_higher"]
+
+
 @pytest.mark.parametrize("spec, compare, shares, unmet", [
     ("shield[loads=auto]:learned", "shield:learned,learned,mpc,scheduled-passive", (0.36, 0.37),
      ["headroom_at_least_50pct"]),
     ("mpc:mass=auto,loads=auto", "shield[loads=auto]:learned,shield:learned,learned,mpc,scheduled-passive",
      (0.64, 0.67), []),
+    ("plans:models/plan_values/TerminalEntry-v0_0/best",
+     "shield[loads=auto]:learned,shield:learned,learned,mpc,scheduled-passive", (0.39, 0.11),
+     (["headroom_at_least_50pct", "every_group_p95_peak_not_higher"], ALL_CRITERIA)),
+    ("shield[loads=auto]:plans:models/plan_values/TerminalEntry-v0_0/best",
+     "shield[loads=auto]:learned,shield:learned,learned,mpc,scheduled-passive", (0.49, 0.43),
+     ["headroom_at_least_50pct"]),
 ])
 def test_the_committed_added_verdicts_recompute_from_the_committed_episodes(tmp_path, capsys, spec, compare,
                                                                             shares, unmet):
@@ -144,4 +155,5 @@ def test_the_committed_added_verdicts_recompute_from_the_committed_episodes(tmp_
         j = new[suite][spec]
         assert j == old[suite][spec]
         assert j["headroom_share"]["share"] == pytest.approx(share, abs=0.005)
-        assert [k for k, ok in j["criteria"].items() if not ok] == unmet
+        want = unmet[("test", "envelope").index(suite)] if isinstance(unmet, tuple) else unmet
+        assert [k for k, ok in j["criteria"].items() if not ok] == want
