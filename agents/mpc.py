@@ -150,7 +150,8 @@ from terminal_entry.envs.scenarios import carrier_key, value_at
 from .base import Controller, damper_actions, find_core
 from .passive import positive
 
-__all__ = ["MPC", "parse_mpc", "parse_floor", "step_count", "error_floor", "MAX_PLAN"]
+__all__ = ["MPC", "parse_mpc", "parse_floor", "step_count", "error_floor", "planning_window", "episode_steps",
+           "MAX_PLAN"]
 
 LOAD_POINTS = 5                # mass=auto: the loads it tells apart, evenly across the load range
 PREDICTED = ("phi_1", "phi_2", "phi_3", "dphi_1", "dphi_2", "dphi_3", "phi_T", "dphi_T")
@@ -245,6 +246,19 @@ def step_count(ctrl, state, i: int, position: float) -> int:
         state[i] = ctrl.initial_state(1)[0]
     state[i, S_POS] = position
     return int(state[i, S_STEP])
+
+
+def planning_window(position, speed, trumpet_length: float, control_dt: float, lead: int):
+    """Whether the sheave at ``position`` (0 at the mouth, 1 at the hinge) and
+    line ``speed`` lies in the planning window: from ``lead`` control steps
+    before the mouth until the hinge (elementwise for arrays)."""
+    to_mouth = -np.asarray(position) * trumpet_length / np.maximum(np.asarray(speed) * control_dt, 1e-12)
+    return (np.asarray(position) < 1.0) & (to_mouth <= lead)      # to_mouth: control steps
+
+
+def episode_steps(p, control_dt: float) -> int:
+    """Control steps of an episode whose parameter vector is ``p`` (until the rail end)."""
+    return int(math.ceil(float(p[Lo.P_TEND]) / control_dt - 1e-9))
 
 
 def parse_floor(agent: str, v: str) -> float:
@@ -391,7 +405,7 @@ class MPC(Controller):
             v = C.row_views(row)
             v["p"][:], v["y"][:], v["aux"][:] = p, y0, aux
             C.row_reset(row)
-            n = int(math.ceil(float(p[Lo.P_TEND]) / self.core.control_dt - 1e-9))
+            n = episode_steps(p, self.core.control_dt)
             t = (row, n)
             if len(self._templates) > 256:
                 self._templates.clear()
@@ -604,8 +618,8 @@ class MPC(Controller):
         """Whether row ``i`` of ``q`` lies in the window where this controller
         plans (from ``lead`` control steps before the mouth until the hinge);
         outside it the command is ``best-passive``'s, a replan would change nothing."""
-        to_mouth = -q.position[i] * self.plant.trumpet_length / max(q.speed[i] * self.core.control_dt, 1e-12)
-        return bool(q.position[i] < 1.0 and to_mouth <= self.settings["lead"])     # to_mouth: control steps
+        return bool(planning_window(q.position[i], q.speed[i], self.plant.trumpet_length, self.core.control_dt,
+                                    self.settings["lead"]))
 
     def label(self, observation, steps) -> np.ndarray:
         """The expert's action (n,) at each observed state, a fresh replan:

@@ -40,8 +40,9 @@ from pathlib import Path
 import numpy as np
 
 from .base import Controller
+from .mpc import planning_window
 
-__all__ = ["PlanValues", "load_plan_values", "save_plan_values", "WEIGHTS", "META", "ACTIVATIONS",
+__all__ = ["PlanValues", "load_plan_values", "save_plan_values", "select_plans", "WEIGHTS", "META", "ACTIVATIONS",
            "parse_plans_spec"]
 
 WEIGHTS = "plan_values.npz"
@@ -49,6 +50,18 @@ META = "plan_values.json"
 ACTIVATIONS = ("tanh", "relu")
 SETTINGS = ("min_gain", "peak_margin")
 CLIP = 10.0                    # normalized observations are clipped to +-10 (VecNormalize's default)
+
+
+def select_plans(gain, rise, passive_plan: int, min_gain: float = 0.0, peak_margin: float = 0.0) -> np.ndarray:
+    """The plan per row of ``gain`` / ``rise`` (n, plans): the highest gain
+    among the plans that gain more than ``min_gain`` and raise the peak by at
+    most ``peak_margin`` [N]; else ``passive_plan`` (holding best-passive,
+    always allowed, rated 0). The policy's rule, and with the true values
+    the privileged expert's (training/plan_values.py)."""
+    ok = (np.asarray(rise) <= peak_margin) & (np.asarray(gain) > min_gain)
+    score = np.where(ok, gain, -np.inf)
+    score[:, passive_plan] = 0.0
+    return np.argmax(score, axis=1)
 
 
 def save_plan_values(folder, layers, obs_mean, obs_var, first_action, meta: dict) -> Path:
@@ -129,6 +142,7 @@ class PlanValues(Controller):
         self.settings = {k: float(self.meta[k]) for k in SETTINGS}
         self.settings.update(overrides)
         self.act = np.tanh if self.meta["activation"] == "tanh" else (lambda x: np.maximum(x, 0.0))
+        self.stats = {"window_steps": 0, "passive_choices": 0}      # counters over predict's calls
 
     def values(self, raw) -> tuple[np.ndarray, np.ndarray]:
         """(predicted gain over holding best-passive, predicted peak rise [N]),
@@ -145,22 +159,23 @@ class PlanValues(Controller):
         return gain, rise
 
     def choose(self, raw) -> np.ndarray:
-        """The chosen plan per row (the selection rule of the module doc)."""
+        """The chosen plan per row (:func:`select_plans` on the predicted values)."""
         gain, rise = self.values(raw)
-        ok = (rise <= self.settings["peak_margin"]) & (gain > self.settings["min_gain"])
-        ok[:, self.jp] = True
-        return np.argmax(np.where(ok, gain, -np.inf), axis=1)
+        return select_plans(gain, rise, self.jp, self.settings["min_gain"], self.settings["peak_margin"])
 
     def in_window(self, q) -> np.ndarray:
-        """Rows in ``mpc``'s planning window (``agents.mpc.MPC.replans_at``)."""
-        to_mouth = -q.position * self.plant.trumpet_length / np.maximum(q.speed * self.plant.control_dt, 1e-12)
-        return (q.position < 1.0) & (to_mouth <= float(self.meta["lead"]))
+        """Rows in ``mpc``'s planning window (``agents.mpc.planning_window``)."""
+        return planning_window(q.position, q.speed, self.plant.trumpet_length, self.plant.control_dt,
+                               float(self.meta["lead"]))
 
     def predict_actions(self, q, state):
         a = np.full(q.n, float(self.meta["passive_action"]))
         w = self.in_window(q)
         if w.any():
-            a[w] = self.first_action[self.choose(q.raw[w])]
+            b = self.choose(q.raw[w])
+            a[w] = self.first_action[b]
+            self.stats["window_steps"] += int(w.sum())
+            self.stats["passive_choices"] += int((b == self.jp).sum())
         return a, state
 
     def params(self) -> dict:

@@ -29,7 +29,6 @@ import yaml
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
 
 from terminal_entry.agents.plan_values import save_plan_values  # noqa: E402
-from terminal_entry.training import es  # noqa: E402
 from terminal_entry.training import plan_values as P  # noqa: E402
 from terminal_entry.training.stats import paired_difference_ci  # noqa: E402
 
@@ -65,7 +64,7 @@ def main(argv=None) -> int:
     cfg = P.resolve_config({**cfg0, "init_data": None})
     val = P.validation_rows(cfg)
     lab = P.Labeller()
-    r, pk, _ = es.rollout_rows(val, lambda o: np.full(len(o), lab.passive_action, np.float32), lab.mpc.view.obs_dim)
+    r, pk = P.passive_reference(val, lab)
     ref = {"returns": r, "p95": float(np.percentile(pk, 95)) / 1e3}
     rows = []
     ret, peak, _ = P.score(run / "best", val)

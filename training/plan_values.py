@@ -47,8 +47,6 @@ step, iteration), ``status.json``.
 """
 from __future__ import annotations
 
-import csv
-import io
 import json
 import math
 import sys
@@ -100,25 +98,17 @@ ITER_COLUMNS = ("iteration", "episodes", "samples", "rollout_mean_return", "labe
 # configuration
 
 def load_config(path=None, env_id: str = ENV_ID) -> dict:
-    p = Path(path) if path is not None else DEFAULT_CONFIG
-    try:
-        data = yaml.safe_load(p.read_text())
-    except (OSError, yaml.YAMLError) as e:
-        raise ScenarioError("--config", f"{str(p)!r}: {e}") from None
-    if not isinstance(data, dict) or not isinstance(data.get(env_id), dict):
-        raise ScenarioError("--config", f"{str(p)!r} has no mapping under {env_id!r}")
-    return dict(data[env_id])
+    """The settings of ``env_id`` in the YAML file ``path`` (default
+    ``configs/plan_values.yml``), as written."""
+    from .train import config_section
+    return config_section(path if path is not None else DEFAULT_CONFIG, env_id)
 
 
 def resolve_config(config: Mapping, overrides: Mapping | None = None) -> dict:
     """The settings with their defaults, checked (ScenarioError naming ``config.KEY``)."""
     from terminal_entry.agents.plan_values import ACTIVATIONS
-    from terminal_entry.envs import scenarios as sc
-    cfg = dict(DEFAULTS)
-    for k, v in {**dict(config), **{k: v for k, v in (overrides or {}).items() if v is not None}}.items():
-        if k not in DEFAULTS:
-            raise ScenarioError(f"config.{k}", f"unknown setting (known: {', '.join(DEFAULTS)})")
-        cfg[k] = v
+    from .imitate import check_net_arch_and_distribution, merged_settings, resolve_suites
+    cfg = merged_settings(DEFAULTS, config, overrides)
     for k in _POSITIVE_INTS:
         if not isinstance(cfg[k], int) or isinstance(cfg[k], bool) or cfg[k] < 1:
             raise ScenarioError(f"config.{k}", f"expected an integer >= 1, got {cfg[k]!r}")
@@ -138,14 +128,7 @@ def resolve_config(config: Mapping, overrides: Mapping | None = None) -> dict:
         raise ScenarioError("config.weight_decay", f"expected a number >= 0, got {cfg['weight_decay']!r}")
     if cfg["activation"] not in ACTIVATIONS:
         raise ScenarioError("config.activation", f"expected one of {', '.join(ACTIVATIONS)}, got {cfg['activation']!r}")
-    arch = cfg["net_arch"]
-    if not isinstance(arch, list) or not arch or not all(isinstance(x, int) and not isinstance(x, bool)
-                                                          and 1 <= x <= 4096 for x in arch):
-        raise ScenarioError("config.net_arch", f"expected a list of layer widths 1 to 4096, got {arch!r}")
-    if cfg["distribution"] not in sc.DISTRIBUTIONS:
-        raise ScenarioError("config.distribution", f"expected one of {', '.join(sc.DISTRIBUTIONS)}, "
-                                                   f"got {cfg['distribution']!r}")
-    from .imitate import resolve_suites
+    check_net_arch_and_distribution(cfg)
     resolve_suites(cfg)
     if cfg["init_data"] is not None:
         cfg["init_data"] = str(init_data_path(cfg["init_data"]))
@@ -212,9 +195,9 @@ class Labeller:
         return c
 
     def steps_of(self, row) -> int:
+        from terminal_entry.agents.mpc import episode_steps
         from terminal_entry.envs import core as C
-        from terminal_entry.envs.physics import layout as Lo
-        return int(math.ceil(float(row[C.O_P + Lo.P_TEND]) / self.mpc.core.control_dt - 1e-9))
+        return episode_steps(row[C.O_P:C.O_AUX], self.mpc.core.control_dt)
 
     def label(self, row, step: int, n_steps: int):
         """(plans (B, H), gain (B,), peak rise [N] (B,)) from ``row`` at control step ``step``."""
@@ -227,15 +210,17 @@ class Labeller:
         return A, R - R[self.jp], PK - PK[self.jp]
 
     def in_window(self, obs: np.ndarray, lead: int) -> bool:
+        from terminal_entry.agents.mpc import planning_window
         q = self.mpc.view(obs.reshape(1, -1))
-        to_mouth = -q.position[0] * self.mpc.plant.trumpet_length / max(q.speed[0] * self.mpc.core.control_dt, 1e-12)
-        return bool(q.position[0] < 1.0 and to_mouth <= lead)
+        return bool(planning_window(q.position[0], q.speed[0], self.mpc.plant.trumpet_length,
+                                    self.mpc.core.control_dt, lead))
 
 
 def expert_choice(gain: np.ndarray, rise: np.ndarray, jp: int) -> int:
-    """The privileged expert's plan: the best gain above 0 with no peak rise, else best-passive's."""
-    ok = (rise <= 0.0) & (gain > 0.0)
-    return int(np.argmax(np.where(ok, gain, -np.inf))) if ok.any() else jp
+    """The privileged expert's plan (the policy's rule on the true values:
+    the best gain above 0 with no peak rise, else best-passive's)."""
+    from terminal_entry.agents.plan_values import select_plans
+    return int(select_plans(np.asarray(gain)[None], np.asarray(rise)[None], jp)[0])
 
 
 def collect_block(policy_folder: str | None, indices, entries, label_every: int, lead: int) -> dict:
@@ -361,37 +346,26 @@ def validation_rows(cfg: Mapping):
     return es.suite_rows(entries) if entries else None
 
 
+def passive_reference(rows0, lab: "Labeller"):
+    """(returns, peaks [N]) of holding best-passive on ``rows0``: the reference of every score."""
+    from . import es
+    ret, peak, _ = es.rollout_rows(rows0, lambda o: np.full(len(o), lab.passive_action, np.float32),
+                                   lab.mpc.view.obs_dim)
+    return ret, peak
+
+
 def score(folder, rows0, overrides: Mapping | None = None):
     """(returns, peaks [N], share of window steps at best-passive's plan) of the policy in ``folder``."""
     from terminal_entry.agents.plan_values import PlanValues
     from . import es
     from .evaluate import make_env
     pol = PlanValues(folder, **dict(overrides or {})).bind(make_env())
-    counts = [0, 0]
-
-    def act(obs):
-        q = pol.view(obs)
-        w = pol.in_window(q)
-        if w.any():
-            b = pol.choose(obs[w])
-            counts[0] += int((b == pol.jp).sum())
-            counts[1] += int(w.sum())
-        return pol.predict(obs)[0].reshape(-1)
-    ret, peak, _ = es.rollout_rows(rows0, act, pol.view.obs_dim)
-    return ret, peak, counts[0] / max(1, counts[1])
+    ret, peak, _ = es.rollout_rows(rows0, lambda obs: pol.predict(obs)[0].reshape(-1), pol.view.obs_dim)
+    return ret, peak, pol.stats["passive_choices"] / max(1, pol.stats["window_steps"])
 
 
 def default_run_dir(seed: int, root="runs") -> Path:
     return Path(root) / "plan_values" / f"{ENV_ID}_{seed}"
-
-
-def _csv(rows) -> str:
-    buf = io.StringIO()
-    w = csv.DictWriter(buf, fieldnames=ITER_COLUMNS, extrasaction="ignore")
-    w.writeheader()
-    for r in rows:
-        w.writerow(r)
-    return buf.getvalue()
 
 
 def plan_values(cfg: Mapping, run_dir, seed: int = 0, workers: int = 1, progress: bool = True,
@@ -400,8 +374,7 @@ def plan_values(cfg: Mapping, run_dir, seed: int = 0, workers: int = 1, progress
     import shutil
     import torch as th
     from terminal_entry.agents.plan_values import save_plan_values
-    from terminal_entry.envs import core as C
-    from . import es
+    from .evaluate import csv_text
     from .stats import paired_difference_ci
     run_dir = Path(run_dir)
     run_dir.mkdir(parents=True, exist_ok=True)
@@ -418,8 +391,7 @@ def plan_values(cfg: Mapping, run_dir, seed: int = 0, workers: int = 1, progress
     val = validation_rows(cfg)
     ref = None
     if val is not None:
-        ret, peak, _ = es.rollout_rows(val, lambda o: np.full(len(o), lab.passive_action, np.float32),
-                                       lab.mpc.view.obs_dim)
+        ret, peak = passive_reference(val, lab)
         ref = {"returns": ret, "peaks": peak, "mean_return": float(ret.mean()),
                "p95_peak": float(np.percentile(peak, 95))}
     pool = None
@@ -453,7 +425,8 @@ def plan_values(cfg: Mapping, run_dir, seed: int = 0, workers: int = 1, progress
                        window_share_passive=share)
         rows.append(row)
         np.savez_compressed(run_dir / "dataset.npz", **cat)
-        atomic_write_text(run_dir / "iterations.csv", _csv(rows))
+        atomic_write_text(run_dir / "iterations.csv",        # a refit's rollout return: an empty cell
+                          csv_text([{k: v for k, v in r.items() if v is not None} for r in rows], ITER_COLUMNS))
         atomic_write_text(run_dir / "iterations.json", json.dumps(rows, indent=2) + "\n")
         say(f"plan-values: iteration {it}{'' if got else ' (init_data refitted)'}: {len(cat['obs'])} samples, "
             + (f"rollouts {row['rollout_mean_return']:.4f}, " if got else "")
