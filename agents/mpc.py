@@ -151,9 +151,10 @@ from .base import Controller, damper_actions, find_core
 from .passive import positive
 
 __all__ = ["MPC", "parse_mpc", "parse_floor", "step_count", "error_floor", "planning_window", "episode_steps",
-           "MAX_PLAN"]
+           "MAX_PLAN", "LOAD_POINTS", "LOAD_FEATURES"]
 
 LOAD_POINTS = 5                # mass=auto: the loads it tells apart, evenly across the load range
+LOAD_FEATURES = LOAD_POINTS + 1  # MPC.load_evidence: per load its relative fit, and whether it is trusted
 PREDICTED = ("phi_1", "phi_2", "phi_3", "dphi_1", "dphi_2", "dphi_3", "phi_T", "dphi_T")
 _PRED = np.array([C.FULL_NAMES.index(c) for c in PREDICTED])
 _FORCE = C.FULL_NAMES.index("contact_force")
@@ -578,6 +579,29 @@ class MPC(Controller):
         lo, hi = self.carrier_range
         return m, tuple(sorted({max(lo, m - self.band), m, min(hi, m + self.band)}))
 
+    @staticmethod
+    def remember(q, i: int, state, k: int, action: float) -> None:
+        """After row ``i``'s ``k``-th control step: its count, the action as the
+        environment gets it (float32) and the observation, for the next
+        step's one-step predictions (:meth:`estimate`)."""
+        state[i, S_STEP] = k + 1
+        state[i, S_PREV_A] = np.float32(action)
+        state[i, S_PREV_OBS:S_PLAN] = q.raw[i]
+
+    def load_evidence(self, state, i: int) -> np.ndarray:
+        """Row ``i``'s load estimate as ``LOAD_FEATURES`` numbers (the inputs of
+        a plan-value policy that reads it): per load of :attr:`mass_grid` the
+        smallest summed prediction error over this load's (1 at the best
+        load, smaller for loads that explain the motion worse), then 1 if the
+        estimate is :meth:`trusted`; all 0 before the first contact step."""
+        out = np.zeros(LOAD_FEATURES)
+        if self.estimated(state, i):
+            err = state[i, S_ERR:S_ERR + LOAD_POINTS]
+            tiny = 1e-12 * float(err.max()) + 1e-300      # a load that predicts exactly still reads 1
+            out[:LOAD_POINTS] = (err.min() + tiny) / (err + tiny)
+            out[LOAD_POINTS] = float(self.trusted(state, i))
+        return out
+
     def _passive_actions(self, q) -> np.ndarray:
         """best-passive's action for every row of ``q`` (the command outside the
         planning window), after checking the observed hanger is the model's."""
@@ -607,9 +631,7 @@ class MPC(Controller):
                 state[i, S_PLAN0] = k0 = k
             if k0 >= 0:
                 a[i] = state[i, S_PLAN + min(k - k0, MAX_PLAN - 1)]
-            state[i, S_STEP] = k + 1
-            state[i, S_PREV_A] = np.float32(a[i])
-            state[i, S_PREV_OBS:S_PLAN] = q.raw[i]
+            self.remember(q, i, state, k, a[i])
         self.stats["control_steps"] += q.n
         return a, state
 

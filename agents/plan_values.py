@@ -30,6 +30,15 @@ observation statistics ``obs_mean``, ``obs_var``, each plan's first command
 scale, ``lead``, ``passive_plan``, ``passive_action``, ``min_gain``,
 ``peak_margin``, ``f_ref`` and what trained it). ``plans:FOLDER,min_gain=G,peak_margin=N``
 overrides the two selection settings.
+
+With ``"load_inputs": true`` in the JSON the network reads, beside the
+observation, ``mpc``'s online load estimate (``agents.mpc.MPC.estimate``,
+``mass=auto``: from the sheave's first contact, the summed one-step
+prediction errors of five carrier loads across the range, from the last
+observation and action) as ``LOAD_FEATURES`` numbers
+(``MPC.load_evidence``). The policy then has memory (the estimate's
+state, one row per environment) and costs five one-step model predictions
+per control step in contact besides the forward pass.
 """
 from __future__ import annotations
 
@@ -40,7 +49,7 @@ from pathlib import Path
 import numpy as np
 
 from .base import Controller
-from .mpc import planning_window
+from .mpc import LOAD_FEATURES, MPC, S_PLAN, S_PLAN0, S_POS, S_STEP, planning_window, step_count
 
 __all__ = ["PlanValues", "load_plan_values", "save_plan_values", "select_plans", "WEIGHTS", "META", "ACTIVATIONS",
            "parse_plans_spec"]
@@ -143,6 +152,36 @@ class PlanValues(Controller):
         self.settings.update(overrides)
         self.act = np.tanh if self.meta["activation"] == "tanh" else (lambda x: np.maximum(x, 0.0))
         self.stats = {"window_steps": 0, "passive_choices": 0}      # counters over predict's calls
+        self.load_inputs = bool(self.meta.get("load_inputs", False))
+        self.estimator = None
+        if self.load_inputs:
+            self.state_size = S_PLAN                # mpc's state up to its plan: the estimate's memory
+
+    def bind(self, env):
+        super().bind(env)
+        if self.load_inputs:
+            self.estimator = MPC("mass=auto").bind(env)
+        return self
+
+    def initial_state(self, n: int):
+        st = super().initial_state(n)
+        if st is not None:
+            st[:, S_POS] = -np.inf                  # as mpc's: no step seen yet
+            st[:, S_PLAN0] = -1.0
+        return st
+
+    def inputs(self, q, state) -> np.ndarray:
+        """The network's inputs for every row of ``q``: the observation, and
+        with ``load_inputs`` the load estimate after this step's evidence
+        (updating ``state``)."""
+        if not self.load_inputs:
+            return q.raw
+        ev = np.empty((q.n, LOAD_FEATURES))
+        for i in range(q.n):
+            step_count(self, state, i, q.position[i])
+            self.estimator.estimate(q, i, state)
+            ev[i] = self.estimator.load_evidence(state, i)
+        return np.concatenate([q.raw, ev], axis=1)
 
     def values(self, raw) -> tuple[np.ndarray, np.ndarray]:
         """(predicted gain over holding best-passive, predicted peak rise [N]),
@@ -170,12 +209,16 @@ class PlanValues(Controller):
 
     def predict_actions(self, q, state):
         a = np.full(q.n, float(self.meta["passive_action"]))
+        x = self.inputs(q, state)
         w = self.in_window(q)
         if w.any():
-            b = self.choose(q.raw[w])
+            b = self.choose(x[w])
             a[w] = self.first_action[b]
             self.stats["window_steps"] += int(w.sum())
             self.stats["passive_choices"] += int((b == self.jp).sum())
+        if self.load_inputs:
+            for i in range(q.n):
+                MPC.remember(q, i, state, int(state[i, S_STEP]), a[i])
         return a, state
 
     def params(self) -> dict:

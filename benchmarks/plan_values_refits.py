@@ -77,10 +77,12 @@ def main(argv=None) -> int:
     for text in a.refit:
         over = settings(text)
         c = P.resolve_config({**cfg0, "init_data": None}, over)
-        layers, mean, var, loss = P.fit(data["obs"], data["gain"], data["rise"], c, seed, lab.mpc.plant.f_ref)
+        layers, mean, var, loss = P.fit(P.fit_inputs(data, c), data["gain"], data["rise"], c, seed,
+                                        lab.mpc.plant.f_ref)
         meta = json.loads((run / "best" / "plan_values.json").read_text())
         meta.update(activation=c["activation"], scale=float(c["scale"]), min_gain=float(c["min_gain"]),
-                    peak_margin=float(c["peak_margin"]), refit=over, samples=int(len(data["obs"])))
+                    peak_margin=float(c["peak_margin"]), refit=over, samples=int(len(data["obs"])),
+                    load_inputs=bool(c["load_inputs"]), ensemble=int(c["ensemble"]))
         name = re.sub(r"[^A-Za-z0-9_.=-]+", "_", text)
         folder = save_plan_values(run / "refits" / name, layers, mean, var, lab.first_action, meta)
         ret, peak, _ = P.score(folder, val)

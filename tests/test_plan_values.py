@@ -19,6 +19,12 @@ from terminal_entry.training import plan_values as P
 from terminal_entry.training.cli import main
 from terminal_entry.training.evaluate import make_env
 
+def _carried(mass, speed=6.5):
+    """An entry of the suites' model class (the carrier's inertia scales with its mass)."""
+    return {"speed": speed, "swing.amplitude": 0.2, "swing.phase": 1.0, "vehicle.bodies.1.masses.0.mass": mass,
+            "vehicle.bodies.1.masses.0.inertia": 0.85 * mass}
+
+
 ENTRIES = [{"speed": 7.0, "swing.amplitude": 0.2, "swing.phase": 1.0, "vehicle.bodies.1.masses.0.mass": 900},
            {"speed": 6.5, "swing.amplitude": 0.12, "swing.phase": 4.0, "vehicle.bodies.1.masses.0.mass": 500}]
 
@@ -112,6 +118,88 @@ def test_the_policy_plays_the_first_command_of_the_best_plan_that_keeps_the_peak
     assert make_agent(f"plans:{folder},min_gain=0.04", env).predict(obs)[0][0] == np.float32(0.5)
 
 
+def test_the_load_evidence_is_zero_before_contact_and_picks_the_carried_load_after():
+    """MPC.load_evidence: what a load-input policy reads. Before the
+    sheave's first contact nothing is known (all 0); from it on, for a
+    carrier of the model class, the grid load carried reads 1, the others
+    far less, and the estimate is trusted."""
+    env = make_env()
+    est = make_agent("mpc:mass=auto", env)
+    from terminal_entry.agents.mpc import step_count
+    assert est.mass_grid == (400.0, 600.0, 800.0, 1000.0, 1200.0)
+    for mass, nearest in ((400, 0), (800, 2), (1200, 4)):
+        obs, _ = env.reset(seed=0, options=_carried(mass))
+        st, contact, k = est.initial_state(1), False, 0
+        while True:
+            q = est.view(obs)
+            step_count(est, st, 0, q.position[0])
+            est.estimate(q, 0, st)
+            ev = est.load_evidence(st, 0)
+            contact = contact or q.contact_force[0] > 0.0        # this step's contact is evidence already
+            if not contact:
+                assert not ev.any()
+            est.remember(q, 0, st, k, 0.5)
+            obs, _, term, _, _ = env.step(np.array([0.5], np.float32))
+            k += 1
+            if term:
+                break
+        assert contact and ev.shape == (6,) and ev[nearest] == 1.0 and ev[5] == 1.0
+        assert np.delete(ev[:5], nearest).max() < 0.01
+
+
+def _load_folder(tmp_path, heavy_gain=0.05):
+    """A load-input model (16 + 6 inputs) whose plan 1 is predicted to gain
+    ``heavy_gain`` * (evidence for the 1200 kg load - 0.9), plan 2 nothing."""
+    from terminal_entry.agents.mpc import LOAD_FEATURES
+    d = 16 + LOAD_FEATURES
+    w = np.zeros((d, 6))
+    w[16 + 4, 1] = 10.0 * heavy_gain
+    b = np.zeros(6)
+    b[1] = -10.0 * heavy_gain * 0.9
+    m = {"activation": "relu", "scale": 10.0, "lead": 10, "passive_plan": 0, "passive_action": 0.5,
+         "min_gain": 0.0, "peak_margin": 0.0, "f_ref": C.DEFAULT_F_REF, "load_inputs": True}
+    return save_plan_values(tmp_path / "pv_load", [(w, b)], np.zeros(d), np.ones(d) - 1e-8, [0.5, 1.0, -1.0], m)
+
+
+def test_a_load_input_policy_acts_on_the_estimate_with_one_memory_row_per_entry(tmp_path):
+    """With load_inputs the policy keeps mpc's estimate per environment row:
+    the heavy carrier's evidence switches it to plan 1 after the first
+    contact, the light one's does not; a batch of two entries plays as each
+    alone; episode_start starts a row afresh."""
+    folder = _load_folder(tmp_path)
+    heavy = _carried(1200)
+    env = make_env()
+    pol = make_agent(f"plans:{folder}", env)
+    assert pol.state_size > 0
+
+    def play(entry):
+        obs, _ = env.reset(seed=0, options=entry)
+        st, acts, seen = None, [], []
+        while True:
+            a, st = pol.predict(obs, state=st)
+            acts.append(float(a[0]))
+            seen.append(obs)
+            obs, _, term, _, _ = env.step(a)
+            if term:
+                return np.array(acts), np.array(seen), st
+    a_heavy, obs_heavy, st = play(heavy)
+    a_light, obs_light, _ = play(_carried(400))
+    assert (a_heavy == 1.0).any() and not (a_light == 1.0).any()
+    assert set(np.unique(a_light)) == {0.5}
+    n = min(len(obs_heavy), len(obs_light))
+    st2, got = None, []
+    for k in range(n):
+        a, st2 = pol.predict(np.stack([obs_heavy[k], obs_light[k]]), state=st2)
+        got.append(a[:, 0])
+    got = np.array(got)
+    assert np.array_equal(got[:, 0], a_heavy[:n]) and np.array_equal(got[:, 1], a_light[:n])
+    restarted = pol.predict(obs_heavy[-1], state=st, episode_start=np.array([True]))
+    fresh = pol.predict(obs_heavy[-1])
+    assert np.array_equal(restarted[1], fresh[1]) and not np.array_equal(st, fresh[1])
+    with pytest.raises(ValueError, match="keeps a memory"):
+        make_agent(f"shield:plans:{folder}", env)
+
+
 @pytest.mark.parametrize("spec, words", [
     ("plans:", "give the model folder"),
     ("plans:{f},gain=1", "expected min_gain or peak_margin=VALUE"),
@@ -130,9 +218,9 @@ def test_a_folder_whose_layers_do_not_fit_is_refused(tmp_path):
         load_plan_values(folder)
 
 
-def _config(tmp_path, **over):
+def _config(tmp_path, entries=ENTRIES, **over):
     suite = tmp_path / "entries.yaml"
-    suite.write_text(yaml.safe_dump(ENTRIES))
+    suite.write_text(yaml.safe_dump(entries))
     cfg = {"iterations": 2, "episodes": 2, "train_suite": str(suite), "validation_suite": str(suite),
            "validation_episodes": 2, "epochs": 20, "label_every": 6, "net_arch": [32], "batch_size": 16, **over}
     path = tmp_path / "plan_values.yml"
@@ -166,6 +254,25 @@ def test_tiny_run_writes_a_policy_whose_validation_score_is_the_evaluators(tiny_
     assert rows[st["best_iteration"]]["val_mean_return"] == st["best"]["val_mean_return"]
 
 
+@pytest.mark.parametrize("depth", [1, 2, 3])
+def test_an_ensemble_merges_into_one_network_whose_output_is_the_members_mean(depth):
+    rng = np.random.default_rng(depth)
+    sizes = [16] + [8] * (depth - 1) + [6]
+    members = [[(rng.normal(size=(i, o)), rng.normal(size=o)) for i, o in zip(sizes[:-1], sizes[1:])]
+               for _ in range(3)]
+
+    def forward(layers, x):
+        for j, (w, b) in enumerate(layers):
+            x = x @ w + b
+            x = np.maximum(x, 0.0) if j < len(layers) - 1 else x
+        return x
+    x = rng.normal(size=(5, 16))
+    merged = P.merge_ensemble(members)
+    assert len(merged) == depth
+    assert np.allclose(forward(merged, x), np.mean([forward(m, x) for m in members], axis=0), atol=1e-12)
+    assert P.merge_ensemble(members[:1]) is members[0]
+
+
 def test_the_fit_is_deterministic_under_a_seed(tiny_run):
     data = np.load(tiny_run / "dataset.npz")
     cfg = P.resolve_config({"epochs": 5, "net_arch": [16], "batch_size": 32})
@@ -173,6 +280,9 @@ def test_the_fit_is_deterministic_under_a_seed(tiny_run):
     assert all(np.array_equal(a[0], b[0]) for a, b in zip(fits[0][0], fits[1][0]))
     assert not np.array_equal(fits[0][0][0][0], fits[2][0][0][0])
     assert fits[0][3] == fits[1][3]
+    pair = P.fit(data["obs"], data["gain"], data["rise"], {**cfg, "ensemble": 2}, 1, C.DEFAULT_F_REF)
+    want = P.merge_ensemble([fits[0][0], fits[2][0]])          # seeds 1 and 2, averaged
+    assert all(np.array_equal(a[0], b[0]) and np.array_equal(a[1], b[1]) for a, b in zip(pair[0], want))
 
 
 @pytest.mark.parametrize("key, value, words", [
@@ -185,6 +295,8 @@ def test_the_fit_is_deterministic_under_a_seed(tiny_run):
     ("peak_margin", "high", "config.peak_margin: expected a finite number"),
     ("floor", 0, "config.floor: expected a number > 0"),
     ("init_data", "no/such/dataset.npz", "config.init_data: 'no/such/dataset.npz': no such dataset file"),
+    ("load_inputs", "yes", "config.load_inputs: expected true or false, got 'yes'"),
+    ("init_policy", "no/such", "config.init_policy: agent 'plans': 'no/such' holds no plan_values.npz"),
 ])
 def test_bad_config_keys_are_refused(tmp_path, capsys, key, value, words):
     out = tmp_path / "run"
@@ -257,3 +369,49 @@ def test_the_committed_policy_reproduces_its_validation_score_and_held_out_episo
             committed = [float(r["return"]) for r in csv.DictReader(f)][:4]
         res = evaluate(f"plans:{model / 'best'}", suite, episodes=4, compare=False)
         assert [r["return"] for r in res["rows"]] == pytest.approx(committed, abs=1e-12)
+
+
+@pytest.fixture(scope="module")
+def tiny_load_run(tiny_run):
+    """A load-input run rolled in by the tiny run's policy (init_policy)."""
+    out, here = tiny_run.parent / "load_run", tiny_run.parent / "load"
+    here.mkdir()
+    cfg = _config(here, [_carried(1200), _carried(400)], load_inputs=True, init_policy=str(tiny_run / "best"),
+                  iterations=1, label_every=2)
+    assert main(["plan-values", "--config", str(cfg), "--out", str(out), "--seed", "3", "--quiet"]) == 0
+    return out
+
+
+def test_a_load_input_run_is_rolled_in_by_init_policy_and_scores_as_the_evaluator(tiny_run, tiny_load_run):
+    """init_policy's rollouts make the first iteration (its returns are that
+    policy's on the train entries); every sample carries the load evidence;
+    the load-input policy's validation score is the evaluator's."""
+    from terminal_entry.training.evaluate import evaluate
+    entries = str(tiny_run.parent / "load" / "entries.yaml")
+    row = json.loads((tiny_load_run / "iterations.json").read_text())[0]
+    init = evaluate(f"plans:{tiny_run / 'best'}", entries, compare=False)
+    assert row["rollout_mean_return"] == pytest.approx(np.mean([r["return"] for r in init["rows"]]), abs=1e-12)
+    data = np.load(tiny_load_run / "dataset.npz")
+    assert data["load"].shape == (len(data["obs"]), 6) and (data["load"][:, 5] == 1.0).any()
+    assert (~data["load"].any(axis=1)).any()              # window states before the first contact
+    meta = json.loads((tiny_load_run / "best" / "plan_values.json").read_text())
+    assert meta["load_inputs"] is True
+    _, arrays, _ = load_plan_values(tiny_load_run / "best")
+    assert len(arrays["obs_mean"]) == 22
+    res = evaluate(f"plans:{tiny_load_run / 'best'}", entries, compare=False)
+    assert np.mean([r["return"] for r in res["rows"]]) == pytest.approx(row["val_mean_return"], abs=1e-12)
+
+
+def test_init_policy_and_init_data_together_are_refused(tiny_run, tmp_path, capsys):
+    cfg = _config(tmp_path, init_policy=str(tiny_run / "best"), init_data=str(tiny_run / "dataset.npz"))
+    assert main(["plan-values", "--config", str(cfg), "--out", str(tmp_path / "run")]) == 2
+    assert "config.init_policy: give init_data" in capsys.readouterr().err
+
+
+def test_a_label_rollout_that_blows_up_is_reported(monkeypatch):
+    """collect_block raises (naming the train entry) instead of keeping a row
+    whose state turned non-finite, as the evaluator does."""
+    from terminal_entry.envs.physics.run import SimulationError
+    monkeypatch.setattr(C, "row_step", lambda row, a: C.CODE_NONFINITE)
+    with pytest.raises(SimulationError, match="train entry 7 blew up"):
+        P.collect_block(None, [7], ENTRIES[:1], 4, 10)

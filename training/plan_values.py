@@ -23,9 +23,13 @@ Bagnell 2014) learns from:
   plan the labels rate best (peak no higher than best-passive's, gain
   above 0), and follows it until the next. Iteration ``i >= 1`` rolls the
   policy of iteration ``i - 1`` out and labels the states it visits
-  (DAgger's aggregation: every iteration's data is kept).
+  (DAgger's aggregation: every iteration's data is kept). ``init_policy``
+  (a plans folder) rolls iteration 0 out instead of the expert.
+  Every sample also records ``mpc``'s online load estimate at that state
+  (``agents.mpc.MPC.load_evidence``, run along the roll-in: all 0 before
+  the sheave's first contact).
 * **Fit.** An MLP ``observation -> (gain_b, peak rise_b / f_ref)`` for all
-  plans, scaled by ``scale``, Huber loss, Adam, on observations normalized
+  plans (with ``load_inputs`` the load evidence beside the observation), scaled by ``scale``, Huber loss, Adam, on observations normalized
   by the data's statistics; torch on one thread with a seeded generator
   (the same seed, the same weights).
 * **Acting** (``agents.plan_values.PlanValues``, ``plans:FOLDER``): the plan
@@ -42,8 +46,8 @@ Bagnell 2014) learns from:
 
 Run folder (default ``runs/plan_values/TerminalEntry-v0_SEED/``):
 ``config.yml``, ``args.json``, ``iter_K/`` (model folders), ``best/``,
-``iterations.csv`` / ``.json``, ``dataset.npz`` (obs, gain, rise, entry,
-step, iteration), ``status.json``.
+``iterations.csv`` / ``.json``, ``dataset.npz`` (obs, load, gain, rise,
+entry, step, iteration; written before each fit), ``status.json``.
 """
 from __future__ import annotations
 
@@ -73,6 +77,7 @@ DEFAULTS = {
     "lead": 10,                    # the window starts this many control steps before the mouth (mpc's)
     "net_arch": [256, 256],
     "activation": "relu",
+    "ensemble": 1,                 # networks fitted (seeds seed, seed + 1, ...) and averaged: one wider MLP
     "scale": 10.0,                 # targets are multiplied by this for the fit
     "floor": 0.1,                  # gains clipped below at -floor, peak rises at +-floor * f_ref (module doc)
     "epochs": 150,
@@ -86,9 +91,11 @@ DEFAULTS = {
     "train_suite": None,           # default DIST/train
     "validation_suite": None,      # default DIST/validation; never a held-out suite
     "init_data": None,             # dataset.npz of an earlier run: its samples are kept, the iterations go on
+    "init_policy": None,           # a plans folder that rolls the first iteration out instead of the expert
+    "load_inputs": False,          # the network also reads mpc's online load estimate (agents.plan_values)
 }
-_POSITIVE_INTS = ("iterations", "episodes", "label_every", "epochs", "batch_size", "block")
-DATA_KEYS = ("obs", "gain", "rise", "entry", "step", "iteration")
+_POSITIVE_INTS = ("iterations", "episodes", "label_every", "epochs", "batch_size", "block", "ensemble")
+DATA_KEYS = ("obs", "load", "gain", "rise", "entry", "step", "iteration")
 ITER_COLUMNS = ("iteration", "episodes", "samples", "rollout_mean_return", "label_seconds", "fit_seconds",
                 "loss_end", "val_mean_return", "val_diff", "val_ci_low", "val_ci_high", "val_p95_peak",
                 "passive_p95_peak", "window_share_passive")
@@ -130,9 +137,29 @@ def resolve_config(config: Mapping, overrides: Mapping | None = None) -> dict:
         raise ScenarioError("config.activation", f"expected one of {', '.join(ACTIVATIONS)}, got {cfg['activation']!r}")
     check_net_arch_and_distribution(cfg)
     resolve_suites(cfg)
+    if not isinstance(cfg["load_inputs"], bool):
+        raise ScenarioError("config.load_inputs", f"expected true or false, got {cfg['load_inputs']!r}")
     if cfg["init_data"] is not None:
         cfg["init_data"] = str(init_data_path(cfg["init_data"]))
+    if cfg["init_policy"] is not None:
+        if cfg["init_data"] is not None:
+            raise ScenarioError("config.init_policy", "give init_data (its refit rolls out next) or "
+                                                      "init_policy, not both")
+        cfg["init_policy"] = str(init_policy_path(cfg["init_policy"]))
     return cfg
+
+
+def init_policy_path(path) -> Path:
+    """``init_policy`` as given, else under the project: a plans folder (ScenarioError naming it)."""
+    from terminal_entry.agents.plan_values import load_plan_values
+    p = Path(str(path))
+    if not p.is_dir() and not p.is_absolute() and (ROOT / p).is_dir():
+        p = ROOT / p
+    try:
+        load_plan_values(p)
+    except (OSError, ValueError) as e:
+        raise ScenarioError("config.init_policy", str(e)) from None
+    return p
 
 
 def init_data_path(path) -> Path:
@@ -229,30 +256,39 @@ def collect_block(policy_folder: str | None, indices, entries, label_every: int,
     samples and per-entry returns."""
     from terminal_entry.envs import core as C
     from . import es
+    from terminal_entry.agents.mpc import MPC, step_count
+    from .evaluate import make_env
     lab = Labeller()
     policy = None
     if policy_folder is not None:
         from terminal_entry.agents.plan_values import PlanValues
-        from .evaluate import make_env
         policy = PlanValues(policy_folder).bind(make_env())
+    estimator = MPC("mass=auto").bind(make_env())          # the load evidence at every labelled state
     rows0 = es.suite_rows(entries)
     obs_dim = lab.mpc.view.obs_dim
-    out = {k: [] for k in ("obs", "gain", "rise", "entry", "step")}
+    out = {k: [] for k in ("obs", "load", "gain", "rise", "entry", "step")}
     returns = np.zeros(len(entries))
     t_label = 0.0
     for r, idx in enumerate(indices):
         row = rows0[r].copy()
         n = lab.steps_of(row)
         k, seen, plan, k0 = 0, 0, None, 0
+        est, pstate = estimator.initial_state(1), None
         while True:
             obs = row[C.O_OBS:C.O_OBS + obs_dim].astype(np.float32)
+            q = estimator.view(obs)
+            step_count(estimator, est, 0, q.position[0])
+            estimator.estimate(q, 0, est)
             a = lab.passive_action
+            if policy is not None:       # every step: a policy with memory sees the whole entry
+                act, pstate = policy.predict(obs, state=pstate)
             if lab.in_window(obs, lead):
                 if seen % label_every == 0:
                     t0 = time.perf_counter()
                     A, gain, rise = lab.label(row, k, n)
                     t_label += time.perf_counter() - t0
-                    for key, v in (("obs", obs), ("gain", gain), ("rise", rise), ("entry", idx), ("step", k)):
+                    for key, v in (("obs", obs), ("load", estimator.load_evidence(est, 0)), ("gain", gain),
+                                   ("rise", rise), ("entry", idx), ("step", k)):
                         out[key].append(v)
                     if policy is None:
                         plan, k0 = A[expert_choice(gain, rise, lab.jp)], k
@@ -260,13 +296,18 @@ def collect_block(policy_folder: str | None, indices, entries, label_every: int,
                 if policy is None:
                     a = plan[k - k0] if plan is not None else a
                 else:
-                    a = float(policy.predict(obs)[0][0])
+                    a = float(act[0])
+            estimator.remember(q, 0, est, k, float(np.float32(a)))
             code = C.row_step(row, float(np.float32(a)))
             returns[r] += row[C.O_TERMS + C.T_REWARD]
             k += 1
+            if code == C.CODE_NONFINITE:
+                from terminal_entry.envs.physics.run import SimulationError
+                raise SimulationError(f"plan-values: the rollout of train entry {idx} blew up (non-finite state)")
             if code != C.CODE_RUNNING:
                 break
     res = {"obs": np.array(out["obs"], dtype=np.float32).reshape(-1, obs_dim),
+           "load": np.array(out["load"]).reshape(len(out["obs"]), -1),
            "gain": np.array(out["gain"]).reshape(len(out["obs"]), -1),
            "rise": np.array(out["rise"]).reshape(len(out["obs"]), -1),
            "entry": np.array(out["entry"], dtype=np.int64), "step": np.array(out["step"], dtype=np.int64)}
@@ -282,7 +323,7 @@ def collect(pool, policy_folder, indices, entries, cfg) -> dict:
         parts = [collect_block(policy_folder, *j, *args) for j in jobs]
     else:
         parts = [f.result() for f in [pool.submit(collect_block, policy_folder, *j, *args) for j in jobs]]
-    res = {k: np.concatenate([p[k] for p in parts]) for k in ("obs", "gain", "rise", "entry", "step")}
+    res = {k: np.concatenate([p[k] for p in parts]) for k in ("obs", "load", "gain", "rise", "entry", "step")}
     srt = np.lexsort((res["step"], res["entry"]))      # sorted by (entry, step): independent of the workers
     res = {k: v[srt] for k, v in res.items()}
     order = np.argsort(np.concatenate([p["indices"] for p in parts]), kind="stable")
@@ -294,10 +335,51 @@ def collect(pool, policy_folder, indices, entries, cfg) -> dict:
 # --------------------------------------------------------------------------
 # the fit
 
+def fit_inputs(data: Mapping, cfg: Mapping) -> np.ndarray:
+    """The network's inputs of the samples: the observation, and with
+    ``load_inputs`` the load evidence beside it (``agents.mpc.MPC.load_evidence``)."""
+    return np.concatenate([data["obs"], data["load"]], axis=1) if cfg["load_inputs"] else data["obs"]
+
+
+def merge_ensemble(members: list) -> list:
+    """One MLP whose output is the mean of ``members``' (each [(W, b)] of the
+    same shapes, on the same inputs): the first layers side by side, the
+    hidden ones block-diagonal, the last stacked and divided by their number.
+    So an ensemble acts as one network, in the same folder format."""
+    k = len(members)
+    if k == 1:
+        return members[0]
+    out = []
+    for j in range(len(members[0])):
+        ws, bs = [m[j][0] for m in members], [m[j][1] for m in members]
+        if j == 0 and j == len(members[0]) - 1:
+            out.append((sum(ws) / k, sum(bs) / k))
+        elif j == 0:
+            out.append((np.concatenate(ws, axis=1), np.concatenate(bs)))
+        elif j == len(members[0]) - 1:
+            out.append((np.concatenate(ws, axis=0) / k, sum(bs) / k))
+        else:
+            w = np.zeros((sum(x.shape[0] for x in ws), sum(x.shape[1] for x in ws)))
+            r = c = 0
+            for x in ws:
+                w[r:r + x.shape[0], c:c + x.shape[1]] = x
+                r, c = r + x.shape[0], c + x.shape[1]
+            out.append((w, np.concatenate(bs)))
+    return out
+
+
 def fit(obs, gain, rise, cfg: Mapping, seed: int, f_ref: float):
     """(layers [(W, b)], mean, var, final loss) of the MLP fitted to the labels
     (clipped at ``floor``: a plan that loses more than that is not chosen
-    whatever its exact loss, and the fit's capacity goes to the plans that can be)."""
+    whatever its exact loss, and the fit's capacity goes to the plans that can be).
+    With ``ensemble`` K > 1: K networks on seeds ``seed .. seed + K - 1``,
+    merged into one (:func:`merge_ensemble`); the loss is their mean."""
+    fits = [_fit_one(obs, gain, rise, cfg, seed + j, f_ref) for j in range(cfg["ensemble"])]
+    return (merge_ensemble([f[0] for f in fits]), fits[0][1], fits[0][2],
+            float(np.mean([f[3] for f in fits])))
+
+
+def _fit_one(obs, gain, rise, cfg: Mapping, seed: int, f_ref: float):
     import torch as th
     x = np.asarray(obs, dtype=np.float64)
     mean, var = x.mean(axis=0), x.var(axis=0)
@@ -360,7 +442,12 @@ def score(folder, rows0, overrides: Mapping | None = None):
     from . import es
     from .evaluate import make_env
     pol = PlanValues(folder, **dict(overrides or {})).bind(make_env())
-    ret, peak, _ = es.rollout_rows(rows0, lambda obs: pol.predict(obs)[0].reshape(-1), pol.view.obs_dim)
+    mem = [None]                                  # the policy's memory, one row per entry (rows keep their places)
+
+    def act(obs):
+        a, mem[0] = pol.predict(obs, state=mem[0])
+        return a.reshape(-1)
+    ret, peak, _ = es.rollout_rows(rows0, act, pol.view.obs_dim)
     return ret, peak, pol.stats["passive_choices"] / max(1, pol.stats["window_steps"])
 
 
@@ -404,15 +491,17 @@ def plan_values(cfg: Mapping, run_dir, seed: int = 0, workers: int = 1, progress
 
     def fit_and_score(it: int, got: dict | None) -> str:
         cat = {k: np.concatenate(v) for k, v in data.items()}
+        np.savez_compressed(run_dir / "dataset.npz", **cat)          # before the fit: the labels are the cost
         t_fit = time.perf_counter()
-        layers, mean, var, loss = fit(cat["obs"], cat["gain"], cat["rise"], cfg, seed, f_ref)
+        layers, mean, var, loss = fit(fit_inputs(cat, cfg), cat["gain"], cat["rise"], cfg, seed, f_ref)
         fit_s = time.perf_counter() - t_fit
         meta = {"activation": cfg["activation"], "scale": float(cfg["scale"]), "lead": int(cfg["lead"]),
                 "passive_plan": int(lab.jp), "passive_action": lab.passive_action,
                 "min_gain": float(cfg["min_gain"]), "peak_margin": float(cfg["peak_margin"]),
                 "f_ref": float(f_ref), "plans": int(len(lab.first_action)),
                 "trained_by": "terminal-entry plan-values (training/plan_values.py)", "iteration": it,
-                "samples": int(len(cat["obs"])), "seed": int(seed), "distribution": cfg["distribution"]}
+                "samples": int(len(cat["obs"])), "seed": int(seed), "distribution": cfg["distribution"],
+                "load_inputs": bool(cfg["load_inputs"]), "ensemble": int(cfg["ensemble"])}
         out = str(save_plan_values(run_dir / f"iter_{it}", layers, mean, var, lab.first_action, meta))
         row = {"iteration": it, "episodes": len(got["returns"]) if got else 0, "samples": int(len(cat["obs"])),
                "rollout_mean_return": float(got["returns"].mean()) if got else None,
@@ -424,7 +513,6 @@ def plan_values(cfg: Mapping, run_dir, seed: int = 0, workers: int = 1, progress
                        val_p95_peak=float(np.percentile(peak, 95)), passive_p95_peak=ref["p95_peak"],
                        window_share_passive=share)
         rows.append(row)
-        np.savez_compressed(run_dir / "dataset.npz", **cat)
         atomic_write_text(run_dir / "iterations.csv",        # a refit's rollout return: an empty cell
                           csv_text([{k: v for k, v in r.items() if v is not None} for r in rows], ITER_COLUMNS))
         atomic_write_text(run_dir / "iterations.json", json.dumps(rows, indent=2) + "\n")
@@ -442,10 +530,11 @@ def plan_values(cfg: Mapping, run_dir, seed: int = 0, workers: int = 1, progress
                 data[k].append(old[k])
             start = int(old["iteration"].max()) + 1
             folder = fit_and_score(start - 1, None)
+        folder = cfg["init_policy"] or folder
         for it in range(start, cfg["iterations"]):
             idx = [(it * cfg["episodes"] + j) % len(pool_entries) for j in range(cfg["episodes"])]
             got = collect(pool, folder, idx, [pool_entries[i] for i in idx], cfg)
-            for k in ("obs", "gain", "rise", "entry", "step"):
+            for k in ("obs", "load", "gain", "rise", "entry", "step"):
                 data[k].append(got[k])
             data["iteration"].append(np.full(len(got["obs"]), it, dtype=np.int64))
             folder = fit_and_score(it, got)
