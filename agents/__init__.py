@@ -49,7 +49,7 @@ from .base import Controller, ObservationView, Plant, plant_of
 from .passive import AsymmetricPassive, Passive
 from .semi_active import BalanceLogic, ForceLimit, Skyhook
 
-__all__ = ["make_agent", "known_agents", "load_tuned", "tuned_params", "learned_model", "MODELS_DIR", "TUNED_PATH",
+__all__ = ["make_agent", "known_agents", "load_tuned", "tuned_params", "learned_model", "learned_spec", "MODELS_DIR", "TUNED_PATH",
            "LEARNED_PATH", "Controller",
            "ObservationView", "Plant", "Passive", "AsymmetricPassive", "BalanceLogic", "ForceLimit",
            "Skyhook", "TUNED_LAWS"]
@@ -105,10 +105,12 @@ def tuned_params(name: str, path=None) -> dict:
 
 
 def learned_model(path=None) -> Path:
-    """The ``model.zip`` of the ``learned`` spec: ``models/learned.json``'s
-    ``model``, a model folder relative to the models folder (so it resolves
-    from any working directory and in an installed package). The file also
-    records what chose it (``chosen_by``, ``chosen_on``)."""
+    """The model of the ``learned`` spec: ``models/learned.json``'s ``model``,
+    a model folder relative to the models folder (so it resolves from any
+    working directory and in an installed package): its ``model.zip`` (an
+    SB3 or ES policy), else the folder itself if it holds a plan-value
+    policy (``plan_values.npz``). The file also records what chose it
+    (``chosen_by``, ``chosen_on``)."""
     p = Path(path) if path is not None else LEARNED_PATH
     try:
         data = json.loads(p.read_text())
@@ -120,10 +122,19 @@ def learned_model(path=None) -> Path:
     if not isinstance(rel, str) or not rel or Path(rel).is_absolute() or ".." in Path(rel).parts:
         raise ValueError(f"learned: {p} must name the model folder relative to {p.parent} in 'model', "
                          f"got {rel!r}")
-    zip_path = p.parent / rel / "model.zip"
-    if not zip_path.is_file():
-        raise FileNotFoundError(f"learned: {p} names {rel}, but {zip_path} does not exist")
-    return zip_path
+    folder = p.parent / rel
+    if (folder / "model.zip").is_file():
+        return folder / "model.zip"
+    from .plan_values import WEIGHTS
+    if (folder / WEIGHTS).is_file():
+        return folder
+    raise FileNotFoundError(f"learned: {p} names {rel}, but {folder} holds neither model.zip nor {WEIGHTS}")
+
+
+def learned_spec(path=None) -> str:
+    """The spec ``learned`` stands for: ``sb3:.../model.zip`` or ``plans:FOLDER``."""
+    m = learned_model(path)
+    return f"sb3:{m}" if m.name == "model.zip" else f"plans:{m}"
 
 
 def _parse_args(name, arg, names):
@@ -181,8 +192,7 @@ def make_agent(spec: str, env: Any = None, *, tuned_path: str | Path | None = No
     if name == "learned":
         if arg:
             raise ValueError("agent 'learned' takes no arguments (models/learned.json names the policy)")
-        from .policy import load_sb3_agent
-        return load_sb3_agent(learned_model(), env)
+        return make_agent(learned_spec(), env, tuned_path=tuned_path)
     if name == "shield" or name.startswith("shield["):
         from .shield import Shield, parse_shield
         settings, inner = parse_shield(spec)

@@ -2,7 +2,8 @@
 
     python benchmarks/select_policy.py [--models models] [--workers 2] [--out benchmarks/results] [--write-learned]
 
-Every models/**/model.zip is run on all 100 entries of the default
+Every trained model of models/ (each models/**/model.zip, SB3 or ES, and
+each plan-value folder, models/**/plan_values.npz) is run on all 100 entries of the default
 distribution's ``validation`` suite (the evaluator of training/evaluate.py,
 deterministic actions), beside best-passive on the same entries. The chosen
 policy is the one with the highest mean return among those whose
@@ -24,7 +25,7 @@ import numpy as np
 
 from terminal_entry.envs.physics.run import atomic_write_text
 from terminal_entry.envs.scenarios import DEFAULT_DISTRIBUTION_NAME
-from terminal_entry.training.benchmark import model_files
+from terminal_entry.training.benchmark import model_files, model_folder
 from terminal_entry.training.evaluate import Evaluator, suite_entries
 from terminal_entry.training.stats import paired_difference_ci
 
@@ -54,17 +55,18 @@ def main(argv=None) -> int:
     a = ap.parse_args(argv)
     files = model_files(a.models)
     if not files:
-        print(f"no model.zip under {a.models or 'the shipped models'}", file=sys.stderr)
+        print(f"no model.zip or plan_values.npz under {a.models or 'the shipped models'}", file=sys.stderr)
         return 1
     val = suite_entries(SUITE)
     with Evaluator(a.workers, progress=False) as ev:
         r_bp, p_bp = _run(ev, REFERENCE, val)
         scores = {}
-        for label, p in files:
-            r, pk = _run(ev, f"sb3:{p}", val)
+        for label, spec in files:
+            r, pk = _run(ev, spec, val)
             d, lo, hi = paired_difference_ci(r, r_bp)
             scores[label] = {"mean_return": float(r.mean()), "diff": d, "ci_low": lo, "ci_high": hi,
-                             "peak_p95": float(np.percentile(pk, 95)), "path": str(p)}
+                             "peak_p95": float(np.percentile(pk, 95)), "spec": spec,
+                             "path": str(model_folder(spec))}
     ref_p95 = float(np.percentile(p_bp, 95))
     chosen, eligible = choose(scores, ref_p95)
     res = {"suite": SUITE, "distribution": DEFAULT_DISTRIBUTION_NAME, "entries": len(val),
@@ -91,7 +93,7 @@ def main(argv=None) -> int:
     atomic_write_text(out / "policy_selection.json", json.dumps(res, indent=2) + "\n")
     if a.write_learned:
         from terminal_entry.agents import LEARNED_PATH, MODELS_DIR
-        rel = Path(scores[chosen]["path"]).resolve().parent.relative_to(MODELS_DIR.resolve())
+        rel = Path(scores[chosen]["path"]).resolve().relative_to(MODELS_DIR.resolve())
         learned = {"model": rel.as_posix(), "chosen_on": SUITE,
                    "chosen_by": "benchmarks/select_policy.py: " + res["rule"] + " on the "
                                 f"{len(val)} validation entries (benchmarks/results/policy_selection.json)",

@@ -252,11 +252,15 @@ def test_shipped_models_are_found_from_any_folder(tmp_path, monkeypatch, capsys)
     from terminal_entry.training.benchmark import controller_list
     monkeypatch.chdir(tmp_path)
     learned = [c for c in controller_list(oracle=False) if c.group == "learned"]
-    shipped = sorted((Path(__file__).resolve().parents[1] / "models").glob("*/*/model.zip"))
-    assert len(learned) == len(shipped) >= 18
-    assert {c.label.split("/")[1] for c in learned} == {p.parts[-3] for p in shipped} >= {
+    models = Path(__file__).resolve().parents[1] / "models"
+    shipped = sorted(models.glob("*/*/model.zip"))
+    plans = sorted(models.glob("plan_values/*/best/plan_values.npz"))
+    assert len(learned) == len(shipped) + len(plans) and len(shipped) >= 18 and len(plans) >= 1
+    assert {c.label.split("/")[1] for c in learned} == {p.parts[-3] for p in shipped} | {"plan_values"} >= {
         "ppo", "ppo_cv", "sac", "td3", "ppo_env", "sac_env", "es_env", "es_edges"}
-    assert all(c.label.startswith("models/") and Path(c.spec[4:]).is_file() for c in learned)
+    assert all(c.label.startswith("models/") for c in learned)
+    assert all(Path(c.spec[4:]).is_file() for c in learned if c.spec.startswith("sb3:"))
+    assert [c.spec for c in learned if c.spec.startswith("plans:")] == [f"plans:{p.parent}" for p in plans]
     ppo0 = next(c for c in learned if c.label == "models/ppo/TerminalEntry-v0_0")
     assert E.shipped_model_spec("sb3:models/ppo/TerminalEntry-v0_0/model.zip") == f"sb3:{ppo0.spec[4:]}"
     assert E.shipped_model_spec("sb3:elsewhere/model.zip") == "sb3:elsewhere/model.zip"

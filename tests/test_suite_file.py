@@ -143,14 +143,15 @@ def test_learned_names_the_selected_policy_once():
     assert not Path(data["model"]).is_absolute() and data["chosen_on"] == "validation"
     sel = json.loads((MODELS_DIR.parent / "benchmarks" / "results" / "policy_selection.json").read_text())
     assert sel["chosen"] == f"models/{data['model']}"        # the policy the selection chose
-    assert learned_model() == MODELS_DIR / data["model"] / "model.zip"
+    folder = MODELS_DIR / data["model"]
+    assert learned_model() == (folder / "model.zip" if (folder / "model.zip").is_file() else folder)
 
 
 @pytest.mark.parametrize("text, what", [
     ('{"model": "/abs/path"}', "relative"),
     ('{"model": "../outside"}', "relative"),
     ('{"chosen_by": "x"}', "relative"),
-    ('{"model": "ppo/nonesuch"}', "does not exist"),
+    ('{"model": "ppo/nonesuch"}', "holds neither model.zip nor plan_values.npz"),
     ("not json", "not valid JSON"),
 ])
 def test_learned_file_errors(tmp_path, text, what):
@@ -160,6 +161,23 @@ def test_learned_file_errors(tmp_path, text, what):
     with pytest.raises((ValueError, FileNotFoundError)) as e:
         learned_model(p)
     assert what in str(e.value)
+
+
+def test_learned_may_name_a_plan_value_policy(tmp_path, monkeypatch):
+    """A learned.json whose folder holds plan_values.npz: ``learned`` is that
+    plan-value policy (the selection may choose one), its spec ``plans:FOLDER``."""
+    import shutil
+    import terminal_entry.agents as A
+    from terminal_entry.agents.plan_values import PlanValues
+    from terminal_entry.training.evaluate import make_env
+    shutil.copytree(A.MODELS_DIR / "plan_values" / "TerminalEntry-v0_0" / "best", tmp_path / "pv" / "best")
+    p = tmp_path / "learned.json"
+    p.write_text(json.dumps({"model": "pv/best", "chosen_on": "validation"}))
+    assert A.learned_model(p) == tmp_path / "pv" / "best"
+    assert A.learned_spec(p) == f"plans:{tmp_path / 'pv' / 'best'}"
+    monkeypatch.setattr(A, "LEARNED_PATH", p)
+    pol = A.make_agent("learned", make_env())
+    assert isinstance(pol, PlanValues) and pol.folder == tmp_path / "pv" / "best"
 
 
 @pytest.mark.slow

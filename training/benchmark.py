@@ -131,18 +131,27 @@ def law_specs() -> list[str]:
     return [E.REFERENCE] + out
 
 
-def model_files(models_dir: str | Path | None = None) -> list[tuple[str, Path]]:
-    """(label, model.zip) of every trained model under ``models_dir`` (None:
-    the shipped models, agents.MODELS_DIR, labelled ``models/...`` from
-    whatever folder the benchmark runs in)."""
+def model_files(models_dir: str | Path | None = None) -> list[tuple[str, str]]:
+    """(label, spec) of every trained model under ``models_dir`` (None: the
+    shipped models, agents.MODELS_DIR, labelled ``models/...`` from whatever
+    folder the benchmark runs in): ``sb3:.../model.zip`` for an SB3 (or ES)
+    folder, ``plans:FOLDER`` for a plan-value folder (``plan_values.npz``)."""
     from terminal_entry.agents import MODELS_DIR
+    from terminal_entry.agents.plan_values import WEIGHTS
     root = Path(models_dir) if models_dir is not None else MODELS_DIR
     if not root.is_dir():
         return []
-    found = sorted(p for p in root.glob("**/model.zip") if p.is_file())
+    found = sorted([(p.parent, f"sb3:{p}") for p in root.glob("**/model.zip") if p.is_file()]
+                   + [(p.parent, f"plans:{p.parent}") for p in root.glob(f"**/{WEIGHTS}") if p.is_file()])
     if models_dir is None:
-        return [(Path("models", p.parent.relative_to(root)).as_posix(), p) for p in found]
-    return [(str(p.parent), p) for p in found]
+        return [(Path("models", d.relative_to(root)).as_posix(), spec) for d, spec in found]
+    return [(str(d), spec) for d, spec in found]
+
+
+def model_folder(spec: str) -> Path:
+    """The model folder of a :func:`model_files` spec."""
+    kind, _, path = spec.partition(":")
+    return Path(path).parent if kind == "sb3" else Path(path)
 
 
 def controller_list(env_kwargs: Mapping | None = None, quick: bool = False, oracle: bool = True,
@@ -170,8 +179,8 @@ def controller_list(env_kwargs: Mapping | None = None, quick: bool = False, orac
             out.append(Entry("oracle (quick)", CheapOracle(), "oracle", dict(kw)))
         else:
             out.append(Entry("oracle", "oracle", "oracle", dict(kw)))
-    for label, p in model_files(models_dir):
-        out.append(Entry(label, f"sb3:{p}", "learned", dict(kw)))
+    for label, spec in model_files(models_dir):
+        out.append(Entry(label, spec, "learned", dict(kw)))
     return out
 
 

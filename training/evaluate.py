@@ -792,7 +792,8 @@ def evaluate(spec, suite: str = "test", episodes: int | None = None, workers: in
     if statistics is not False:
         summary["statistics"] = statistics
     if isinstance(spec, str) and spec.strip().lower() == "learned":
-        summary["model"] = getattr(ctrl, "name", None)       # what `learned` resolved to
+        from terminal_entry.agents import learned_spec
+        summary["model"] = learned_spec()                     # what `learned` resolved to
     if compare:
         summary["reference_from_cache"] = cached
     if out is not None:
@@ -808,6 +809,10 @@ def _statistics_of(spec, ctrl):
     on stderr: the policy then sees raw observations); False: not a model."""
     if not (isinstance(spec, str) and (spec.strip().lower().startswith("sb3:") or spec.strip().lower() == "learned")):
         return False
+    if spec.strip().lower() == "learned":
+        from terminal_entry.agents import learned_spec
+        if not learned_spec().startswith("sb3:"):
+            return False                                      # a plan-value policy normalizes its own inputs
     from terminal_entry.agents.policy import normalization_candidates
     path = ctrl.params().get("statistics")
     if path is None:

@@ -84,7 +84,8 @@ def run(args) -> int:
     from ..benchmark import model_files
     models_dir = args.models
     if models_dir is not None and not model_files(models_dir):
-        raise ScenarioError("--models", f"no trained model folders (DIR/**/model.zip) under {models_dir!r}")
+        raise ScenarioError("--models", f"no trained model folders (DIR/**/model.zip or DIR/**/plan_values.npz) "
+                                         f"under {models_dir!r}")
     if args.retrain:
         models_dir = retrain_all(args.models or MODELS_DIR, out, progress=not args.quick)
     command = "terminal-entry benchmark " + " ".join(shlex.quote(a) for a in sys.argv[2:]) \
