@@ -81,7 +81,7 @@ def save_plan_values(folder, layers, obs_mean, obs_var, first_action, meta: dict
               "first_action": np.asarray(first_action, float)}
     for j, (w, b) in enumerate(layers):
         arrays[f"W{j}"], arrays[f"b{j}"] = np.asarray(w, float), np.asarray(b, float)
-    np.savez(folder / WEIGHTS, **arrays)
+    np.savez_compressed(folder / WEIGHTS, **arrays)      # an ensemble's block-diagonal zeros compress away
     (folder / META).write_text(json.dumps(meta, indent=2) + "\n")
     return folder
 

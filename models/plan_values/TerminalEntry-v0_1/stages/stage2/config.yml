@@ -1,0 +1,28 @@
+# stage 2 as run (written by the run; stopped in iteration 4, after iteration 3's row)
+TerminalEntry-v0:
+  distribution: envelope
+  iterations: 5
+  episodes: 200
+  edge_episodes: 200
+  edge_probability: 0.5
+  label_every: 4
+  lead: 10
+  net_arch:
+  - 256
+  - 256
+  activation: relu
+  scale: 10.0
+  floor: 0.1
+  epochs: 150
+  batch_size: 512
+  learning_rate: 0.001
+  weight_decay: 0.0
+  min_gain: 0.0
+  peak_margin: 0.0
+  validation_episodes: 100
+  block: 4
+  train_suite: envelope/train
+  validation_suite: envelope/validation
+  init_data: runs/plan_values/load1/dataset.npz
+  init_policy: null
+  load_inputs: false
