@@ -579,6 +579,15 @@ class MPC(Controller):
         lo, hi = self.carrier_range
         return m, tuple(sorted({max(lo, m - self.band), m, min(hi, m + self.band)}))
 
+    def update_estimate(self, q, i: int, state, owner=None) -> np.ndarray:
+        """This step's evidence into row ``i``'s estimate (after starting the row
+        afresh on a new episode, with ``owner``'s memory layout, default this
+        controller's: :func:`step_count`); returns :meth:`load_evidence`. The
+        step for a controller that reads the estimate without planning."""
+        step_count(owner or self, state, i, q.position[i])
+        self.estimate(q, i, state)
+        return self.load_evidence(state, i)
+
     @staticmethod
     def remember(q, i: int, state, k: int, action: float) -> None:
         """After row ``i``'s ``k``-th control step: its count, the action as the

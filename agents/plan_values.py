@@ -49,7 +49,7 @@ from pathlib import Path
 import numpy as np
 
 from .base import Controller
-from .mpc import LOAD_FEATURES, MPC, S_PLAN, S_PLAN0, S_POS, S_STEP, planning_window, step_count
+from .mpc import MPC, S_PLAN, S_PLAN0, S_POS, S_STEP, planning_window
 
 __all__ = ["PlanValues", "load_plan_values", "save_plan_values", "select_plans", "WEIGHTS", "META", "ACTIVATIONS",
            "parse_plans_spec"]
@@ -176,11 +176,7 @@ class PlanValues(Controller):
         (updating ``state``)."""
         if not self.load_inputs:
             return q.raw
-        ev = np.empty((q.n, LOAD_FEATURES))
-        for i in range(q.n):
-            step_count(self, state, i, q.position[i])
-            self.estimator.estimate(q, i, state)
-            ev[i] = self.estimator.load_evidence(state, i)
+        ev = np.stack([self.estimator.update_estimate(q, i, state, owner=self) for i in range(q.n)])
         return np.concatenate([q.raw, ev], axis=1)
 
     def values(self, raw) -> tuple[np.ndarray, np.ndarray]:

@@ -62,8 +62,7 @@ from terminal_entry.envs.physics import layout as Lo
 
 from .base import Controller, damper_actions
 from .mpc import DEFAULTS as MPC_DEFAULTS
-from .mpc import (LOADS, MPC, S_PLAN, S_PLAN0, S_POS, S_PREV_A, S_PREV_OBS, S_STEP, _row_return, parse_floor,
-                  step_count)
+from .mpc import LOADS, MPC, S_PLAN, S_PLAN0, S_POS, _row_return, parse_floor, step_count
 
 __all__ = ["Shield", "parse_shield"]
 
@@ -231,9 +230,6 @@ class Shield(Controller):
                     state[i, S_CHECK] = k
                 if not state[i, S_OK]:
                     a[i] = self.a_passive
-            state[i, S_STEP] = k + 1
-            if auto:                                # what the next step's estimate predicts from
-                state[i, S_PREV_A] = np.float32(a[i])
-                state[i, S_PREV_OBS:S_PLAN] = q.raw[i]
+            MPC.remember(q, i, state, k, a[i])      # loads=auto: what the next step's estimate predicts from
         self.stats["control_steps"] += q.n
         return a, state

@@ -809,11 +809,9 @@ def _statistics_of(spec, ctrl):
     on stderr: the policy then sees raw observations); False: not a model."""
     if not (isinstance(spec, str) and (spec.strip().lower().startswith("sb3:") or spec.strip().lower() == "learned")):
         return False
-    if spec.strip().lower() == "learned":
-        from terminal_entry.agents import learned_spec
-        if not learned_spec().startswith("sb3:"):
-            return False                                      # a plan-value policy normalizes its own inputs
-    from terminal_entry.agents.policy import normalization_candidates
+    from terminal_entry.agents.policy import SB3Agent, normalization_candidates
+    if not isinstance(ctrl, SB3Agent):
+        return False                      # learned resolved to a plan-value policy: it normalizes its own inputs
     path = ctrl.params().get("statistics")
     if path is None:
         model = Path(str(getattr(ctrl, "name", spec)).strip()[4:])     # "sb3:PATH" (learned: resolved)

@@ -96,6 +96,7 @@ DEFAULTS = {
 }
 _POSITIVE_INTS = ("iterations", "episodes", "label_every", "epochs", "batch_size", "block", "ensemble")
 DATA_KEYS = ("obs", "load", "gain", "rise", "entry", "step", "iteration")
+SAMPLE_KEYS = DATA_KEYS[:-1]       # what a collection returns per sample (the iteration is the run's)
 ITER_COLUMNS = ("iteration", "episodes", "samples", "rollout_mean_return", "label_seconds", "fit_seconds",
                 "loss_end", "val_mean_return", "val_diff", "val_ci_low", "val_ci_high", "val_p95_peak",
                 "passive_p95_peak", "window_share_passive")
@@ -149,12 +150,18 @@ def resolve_config(config: Mapping, overrides: Mapping | None = None) -> dict:
     return cfg
 
 
+def _under_project(path, exists) -> Path:
+    """``path`` as given, else under the project if it is there (``exists``: Path.is_file / is_dir)."""
+    p = Path(str(path))
+    if not exists(p) and not p.is_absolute() and exists(ROOT / p):
+        p = ROOT / p
+    return p
+
+
 def init_policy_path(path) -> Path:
     """``init_policy`` as given, else under the project: a plans folder (ScenarioError naming it)."""
     from terminal_entry.agents.plan_values import load_plan_values
-    p = Path(str(path))
-    if not p.is_dir() and not p.is_absolute() and (ROOT / p).is_dir():
-        p = ROOT / p
+    p = _under_project(path, Path.is_dir)
     try:
         load_plan_values(p)
     except (OSError, ValueError) as e:
@@ -164,9 +171,7 @@ def init_policy_path(path) -> Path:
 
 def init_data_path(path) -> Path:
     """``init_data`` as given, else under the project (ScenarioError naming it)."""
-    p = Path(str(path))
-    if not p.is_file() and not p.is_absolute() and (ROOT / p).is_file():
-        p = ROOT / p
+    p = _under_project(path, Path.is_file)
     if not p.is_file():
         raise ScenarioError("config.init_data", f"{str(path)!r}: no such dataset file")
     return p
@@ -256,7 +261,7 @@ def collect_block(policy_folder: str | None, indices, entries, label_every: int,
     samples and per-entry returns."""
     from terminal_entry.envs import core as C
     from . import es
-    from terminal_entry.agents.mpc import MPC, step_count
+    from terminal_entry.agents.mpc import MPC
     from .evaluate import make_env
     lab = Labeller()
     policy = None
@@ -266,7 +271,7 @@ def collect_block(policy_folder: str | None, indices, entries, label_every: int,
     estimator = MPC("mass=auto").bind(make_env())          # the load evidence at every labelled state
     rows0 = es.suite_rows(entries)
     obs_dim = lab.mpc.view.obs_dim
-    out = {k: [] for k in ("obs", "load", "gain", "rise", "entry", "step")}
+    out = {k: [] for k in SAMPLE_KEYS}
     returns = np.zeros(len(entries))
     t_label = 0.0
     for r, idx in enumerate(indices):
@@ -277,8 +282,7 @@ def collect_block(policy_folder: str | None, indices, entries, label_every: int,
         while True:
             obs = row[C.O_OBS:C.O_OBS + obs_dim].astype(np.float32)
             q = estimator.view(obs)
-            step_count(estimator, est, 0, q.position[0])
-            estimator.estimate(q, 0, est)
+            evidence = estimator.update_estimate(q, 0, est)
             a = lab.passive_action
             if policy is not None:       # every step: a policy with memory sees the whole entry
                 act, pstate = policy.predict(obs, state=pstate)
@@ -287,8 +291,8 @@ def collect_block(policy_folder: str | None, indices, entries, label_every: int,
                     t0 = time.perf_counter()
                     A, gain, rise = lab.label(row, k, n)
                     t_label += time.perf_counter() - t0
-                    for key, v in (("obs", obs), ("load", estimator.load_evidence(est, 0)), ("gain", gain),
-                                   ("rise", rise), ("entry", idx), ("step", k)):
+                    for key, v in (("obs", obs), ("load", evidence), ("gain", gain), ("rise", rise),
+                                   ("entry", idx), ("step", k)):
                         out[key].append(v)
                     if policy is None:
                         plan, k0 = A[expert_choice(gain, rise, lab.jp)], k
@@ -323,7 +327,7 @@ def collect(pool, policy_folder, indices, entries, cfg) -> dict:
         parts = [collect_block(policy_folder, *j, *args) for j in jobs]
     else:
         parts = [f.result() for f in [pool.submit(collect_block, policy_folder, *j, *args) for j in jobs]]
-    res = {k: np.concatenate([p[k] for p in parts]) for k in ("obs", "load", "gain", "rise", "entry", "step")}
+    res = {k: np.concatenate([p[k] for p in parts]) for k in SAMPLE_KEYS}
     srt = np.lexsort((res["step"], res["entry"]))      # sorted by (entry, step): independent of the workers
     res = {k: v[srt] for k, v in res.items()}
     order = np.argsort(np.concatenate([p["indices"] for p in parts]), kind="stable")
@@ -534,7 +538,7 @@ def plan_values(cfg: Mapping, run_dir, seed: int = 0, workers: int = 1, progress
         for it in range(start, cfg["iterations"]):
             idx = [(it * cfg["episodes"] + j) % len(pool_entries) for j in range(cfg["episodes"])]
             got = collect(pool, folder, idx, [pool_entries[i] for i in idx], cfg)
-            for k in ("obs", "load", "gain", "rise", "entry", "step"):
+            for k in SAMPLE_KEYS:
                 data[k].append(got[k])
             data["iteration"].append(np.full(len(got["obs"]), it, dtype=np.int64))
             folder = fit_and_score(it, got)
