@@ -51,7 +51,7 @@ import numpy as np
 from .base import Controller
 from .mpc import MPC, S_PLAN, S_PLAN0, S_POS, S_STEP, planning_window
 
-__all__ = ["PlanValues", "load_plan_values", "save_plan_values", "select_plans", "WEIGHTS", "META", "ACTIVATIONS",
+__all__ = ["PlanValues", "load_plan_values", "save_plan_values", "select_plans", "split_ensemble", "WEIGHTS", "META", "ACTIVATIONS",
            "parse_plans_spec"]
 
 WEIGHTS = "plan_values.npz"
@@ -114,6 +114,34 @@ def load_plan_values(folder) -> tuple[list, dict, dict]:
     return layers, arrays, meta
 
 
+def split_ensemble(layers, k: int):
+    """The members of a merged ensemble (``training.plan_values.merge_ensemble``)
+    as stacked layers [(W (K, in, out), b)], the first W (K, in, h) on the
+    shared input, the hidden ones (K, h, h), the last (K, h, out) with the
+    merged bias (the mean, added once); or None where ``k`` is 1, there is a
+    single layer, or a hidden layer is not block-diagonal (then the merged
+    layers are used as stored). The same output to rounding, 1/K of the
+    hidden layers' multiply-adds: the stored dense blocks are mostly zeros."""
+    if k <= 1 or len(layers) < 2 or any(w.shape[1] % k for w, _ in layers[:-1]):
+        return None
+    out = []
+    for j, (w, b) in enumerate(layers):
+        h_out = w.shape[1] // k
+        if j == 0:
+            out.append((w.reshape(w.shape[0], k, h_out).transpose(1, 0, 2).copy(), b.reshape(k, 1, h_out)))
+            continue
+        h_in = w.shape[0] // k
+        blocks = w.reshape(k, h_in, -1)                  # member i's rows
+        if j == len(layers) - 1:
+            out.append((blocks.copy(), b))
+            continue
+        diag = np.stack([blocks[i, :, i * h_out:(i + 1) * h_out] for i in range(k)])
+        if np.count_nonzero(w) != np.count_nonzero(diag):
+            return None                                  # not block-diagonal: not a merged ensemble
+        out.append((diag, b.reshape(k, 1, h_out)))
+    return out
+
+
 def parse_plans_spec(arg: str) -> tuple[str, dict]:
     """``FOLDER[,min_gain=G][,peak_margin=N]`` -> (folder, overrides)."""
     parts = [p.strip() for p in arg.split(",")]
@@ -151,6 +179,7 @@ class PlanValues(Controller):
         self.settings = {k: float(self.meta[k]) for k in SETTINGS}
         self.settings.update(overrides)
         self.act = np.tanh if self.meta["activation"] == "tanh" else (lambda x: np.maximum(x, 0.0))
+        self.members = split_ensemble(self.layers, int(self.meta.get("ensemble", 1)))
         self.stats = {"window_steps": 0, "passive_choices": 0}      # counters over predict's calls
         self.load_inputs = bool(self.meta.get("load_inputs", False))
         self.estimator = None
@@ -183,10 +212,19 @@ class PlanValues(Controller):
         """(predicted gain over holding best-passive, predicted peak rise [N]),
         each (n, plans), for normalized observations ``raw`` (n, obs_dim)."""
         x = np.clip((np.asarray(raw, dtype=np.float64) - self.mean) / self.std, -CLIP, CLIP)
-        for j, (w, b) in enumerate(self.layers):
-            x = x @ w + b
-            if j < len(self.layers) - 1:
-                x = self.act(x)
+        if self.members is None:
+            for j, (w, b) in enumerate(self.layers):
+                x = x @ w + b
+                if j < len(self.layers) - 1:
+                    x = self.act(x)
+        else:                                       # K members side by side: (K, n, width)
+            last = len(self.members) - 1
+            for j, (w, b) in enumerate(self.members):
+                x = np.matmul(x, w)
+                if j < last:
+                    x = self.act(x + b)
+                else:
+                    x = x.sum(axis=0) + b           # the merged last layer holds each member's share / K
         x = x / float(self.meta["scale"])
         gain, rise = x[:, :self.nb].copy(), x[:, self.nb:] * float(self.meta["f_ref"])
         gain[:, self.jp] = 0.0

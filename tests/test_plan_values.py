@@ -12,7 +12,7 @@ import pytest
 import yaml
 
 from terminal_entry.agents import make_agent
-from terminal_entry.agents.plan_values import PlanValues, load_plan_values, save_plan_values
+from terminal_entry.agents.plan_values import PlanValues, load_plan_values, save_plan_values, split_ensemble
 from terminal_entry.envs import core as C
 from terminal_entry.training import es
 from terminal_entry.training import plan_values as P
@@ -260,17 +260,41 @@ def test_an_ensemble_merges_into_one_network_whose_output_is_the_members_mean(de
     sizes = [16] + [8] * (depth - 1) + [6]
     members = [[(rng.normal(size=(i, o)), rng.normal(size=o)) for i, o in zip(sizes[:-1], sizes[1:])]
                for _ in range(3)]
-
-    def forward(layers, x):
-        for j, (w, b) in enumerate(layers):
-            x = x @ w + b
-            x = np.maximum(x, 0.0) if j < len(layers) - 1 else x
-        return x
     x = rng.normal(size=(5, 16))
     merged = P.merge_ensemble(members)
     assert len(merged) == depth
-    assert np.allclose(forward(merged, x), np.mean([forward(m, x) for m in members], axis=0), atol=1e-12)
+    assert np.allclose(_forward(merged, x), np.mean([_forward(m, x) for m in members], axis=0), atol=1e-12)
     assert P.merge_ensemble(members[:1]) is members[0]
+    assert (split_ensemble(merged, 3) is None) == (depth == 1)
+
+
+@pytest.mark.parametrize("depth", [2, 3])
+def test_the_policy_evaluates_an_ensembles_members_apart_with_the_merged_output(depth, tmp_path):
+    rng = np.random.default_rng(depth)
+    sizes = [16] + [8] * (depth - 1) + [6]             # 6 outputs: gain and rise of 3 plans
+    members = [[(rng.normal(size=(i, o)), rng.normal(size=o)) for i, o in zip(sizes[:-1], sizes[1:])]
+               for _ in range(3)]
+    meta = {"activation": "relu", "scale": 1.0, "lead": 10, "passive_plan": 0, "passive_action": 0.0,
+            "min_gain": 0.0, "peak_margin": 0.0, "f_ref": 1.0, "ensemble": 3}
+    save_plan_values(tmp_path, P.merge_ensemble(members), np.zeros(16), np.ones(16), np.zeros(3), meta)
+    pol = PlanValues(tmp_path)
+    assert pol.members is not None and len(pol.members) == depth
+    x = rng.normal(size=(5, 16))
+    gain, rise = pol.values(x)
+    pol.members = None                                 # the stored dense layers
+    dense = pol.values(x)
+    assert np.allclose(gain, dense[0], atol=1e-12) and np.allclose(rise, dense[1], atol=1e-12)
+    want = np.mean([_forward(m, x / np.sqrt(1 + 1e-8)) for m in members], axis=0)
+    assert np.allclose(gain[:, 1:], want[:, 1:3], atol=1e-12)
+    # a hidden layer that is not block-diagonal is no merged ensemble: used as stored
+    assert depth == 2 or split_ensemble([(w + 0.1, b) for w, b in P.merge_ensemble(members)], 3) is None
+
+
+def _forward(layers, x):
+    for j, (w, b) in enumerate(layers):
+        x = x @ w + b
+        x = np.maximum(x, 0.0) if j < len(layers) - 1 else x
+    return x
 
 
 def test_the_fit_is_deterministic_under_a_seed(tiny_run):
