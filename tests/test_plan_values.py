@@ -6,6 +6,7 @@ refused. Fast entries (6.5 to 7 m/s, about 70 control steps) keep it short."""
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -441,3 +442,57 @@ def test_a_label_rollout_that_blows_up_is_reported(monkeypatch):
     monkeypatch.setattr(C, "row_step", lambda row, a: C.CODE_NONFINITE)
     with pytest.raises(SimulationError, match="train entry 7 blew up"):
         P.collect_block(None, [7], ENTRIES[:1], 4, 10)
+
+
+def _spawned_children(pid: int) -> list[int]:
+    """The pids of ``pid``'s multiprocessing (spawn) workers, from /proc."""
+    out = []
+    for d in Path("/proc").iterdir():
+        if not d.name.isdigit():
+            continue
+        try:
+            ppid = int((d / "stat").read_text().rsplit(")", 1)[1].split()[1])
+            cmd = (d / "cmdline").read_bytes()
+        except (OSError, IndexError, ValueError):
+            continue
+        if ppid == pid and b"spawn_main" in cmd:
+            out.append(int(d.name))
+    return out
+
+
+def _alive(pid: int) -> bool:
+    try:
+        return (Path("/proc") / str(pid) / "stat").read_text().rsplit(")", 1)[1].split()[0] != "Z"
+    except OSError:
+        return False
+
+
+@pytest.mark.skipif(not Path("/proc/self/stat").is_file(), reason="reads the process table from /proc")
+def test_a_killed_plan_values_run_ends_its_label_workers(tmp_path):
+    """SIGTERM interrupts the command as Ctrl-C does (exit 130), and its
+    label workers end with it instead of running on, orphaned."""
+    import signal
+    import subprocess
+    import sys
+    import time
+    cfg = _config(tmp_path, iterations=3, episodes=2, block=1)
+    proc = subprocess.Popen([sys.executable, "-m", "terminal_entry.training.cli", "plan-values", "--config",
+                             str(cfg), "--out", str(tmp_path / "run"), "--workers", "2", "--quiet"],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    try:
+        kids, deadline = [], time.monotonic() + 120
+        while len(kids) < 2 and proc.poll() is None and time.monotonic() < deadline:
+            time.sleep(0.1)
+            kids = _spawned_children(proc.pid)
+        assert len(kids) == 2, "the run's two label workers did not start"
+        proc.send_signal(signal.SIGTERM)
+        assert proc.wait(60) == 130
+        assert "interrupted" in proc.stderr.read()
+        deadline = time.monotonic() + 20
+        while any(_alive(k) for k in kids) and time.monotonic() < deadline:
+            time.sleep(0.1)
+        assert not any(_alive(k) for k in kids)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+

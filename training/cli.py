@@ -86,6 +86,7 @@ def main(argv=None) -> int:
     except _ParserExit as e:
         return e.status
     prog = f"{parser.prog} {args.command}"
+    restore = _interrupt_on_sigterm()
     try:
         return int(args._run(args) or 0)
     except ScenarioError as e:
@@ -101,6 +102,24 @@ def main(argv=None) -> int:
     except KeyboardInterrupt:
         _say(f"{prog}: interrupted")
         return EXIT_INTERRUPTED
+    finally:
+        restore()
+
+
+def _interrupt_on_sigterm():
+    """Make SIGTERM (``kill``, a scheduler's stop) interrupt the command as
+    Ctrl-C does, so its clean-up runs (worker pools end with it, not after
+    it). Returns what restores the previous handler; outside the main
+    thread, where no handler can be set, nothing changes."""
+    import signal
+    import threading
+
+    def interrupt(signum, frame):
+        raise KeyboardInterrupt
+    if threading.current_thread() is not threading.main_thread():
+        return lambda: None
+    old = signal.signal(signal.SIGTERM, interrupt)
+    return lambda: signal.signal(signal.SIGTERM, old)
 
 
 if __name__ == "__main__":

@@ -396,6 +396,20 @@ def rollout_single(controller, env, index, entry, seed, record: bool = False):
 _CACHE: dict = {}
 
 
+def stop_workers(pool) -> None:
+    """End a process pool now: cancel its queued jobs and terminate its
+    workers (an interrupted run; ``shutdown`` alone lets every worker finish
+    the job it holds, minutes of labels or rollouts nobody will read, and a
+    parent killed meanwhile leaves them running)."""
+    procs = list((getattr(pool, "_processes", None) or {}).values())    # CPython's executor keeps them there
+    pool.shutdown(wait=False, cancel_futures=True)
+    for p in procs:
+        if p.is_alive():
+            p.terminate()
+    for p in procs:
+        p.join(5)
+
+
 def _worker_init(single_thread: bool):
     """A worker process is one CPU's worth of work: one thread for torch (read
     at its import, which comes later, with an sb3 model) and OpenMP/MKL."""
@@ -531,12 +545,16 @@ class Evaluator:
     def __enter__(self):
         return self
 
-    def __exit__(self, *exc):
-        self.close()
+    def __exit__(self, kind, *_):
+        self.close(interrupted=kind is not None)
 
-    def close(self):
+    def close(self, interrupted: bool = False):
+        """Shut the workers down (after their jobs; ``interrupted``: now, :func:`stop_workers`)."""
         if self._pool is not None:
-            self._pool.shutdown(wait=True, cancel_futures=True)
+            if interrupted:
+                stop_workers(self._pool)
+            else:
+                self._pool.shutdown(wait=True, cancel_futures=True)
             self._pool = None
 
     def _executor(self):
@@ -785,7 +803,7 @@ def evaluate(spec, suite: str = "test", episodes: int | None = None, workers: in
                 ref, cached = reference_rows(ev, suite, entries, seed, env_kwargs, out, reference)
     finally:
         if own:
-            ev.close()
+            ev.close(interrupted=sys.exc_info()[0] is not None)
     summary = {"agent": agent_label(spec), "suite": str(suite), "seed": int(seed), "workers": ev.workers,
                "env_kwargs": json.loads(json.dumps(env_kwargs, default=str)),
                "wall_time_s": wall, **summarize(rows, ref, reference)}

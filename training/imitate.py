@@ -588,7 +588,7 @@ def imitate(cfg: Mapping, run_dir, seed: int = 0, workers: int = 1, progress: bo
             atomic_write_bytes(run_dir / "dataset.npz", buf.getvalue())
             _status(run_dir, rows, best_it, finished=False, wall=time.perf_counter() - t_run)
     finally:
-        ev.close()
+        ev.close(interrupted=sys.exc_info()[0] is not None)
     save_policy(run_dir, model, stats)
     step_s = per_step_seconds(run_dir / "model.zip")
     refs_summary = None

@@ -527,6 +527,7 @@ def plan_values(cfg: Mapping, run_dir, seed: int = 0, workers: int = 1, progress
                if val is not None else "") + f"fit {fit_s:.0f} s")
         return out
 
+    done = False
     try:
         if cfg["init_data"] is not None:
             old = load_dataset(cfg["init_data"], len(lab.first_action))
@@ -542,9 +543,11 @@ def plan_values(cfg: Mapping, run_dir, seed: int = 0, workers: int = 1, progress
                 data[k].append(got[k])
             data["iteration"].append(np.full(len(got["obs"]), it, dtype=np.int64))
             folder = fit_and_score(it, got)
+        done = True
     finally:
         if pool is not None:
-            pool.shutdown()
+            from .evaluate import stop_workers
+            pool.shutdown() if done else stop_workers(pool)      # an error or a kill: no label job runs on
     if val is not None:
         ok = [r for r in rows if r["val_p95_peak"] <= r["passive_p95_peak"]] or rows
         best_row = max(ok, key=lambda r: r["val_mean_return"])
