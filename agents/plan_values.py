@@ -39,6 +39,20 @@ observation and action) as ``LOAD_FEATURES`` numbers
 (``MPC.load_evidence``). The policy then has memory (the estimate's
 state, one row per environment) and costs five one-step model predictions
 per control step in contact besides the forward pass.
+
+With ``"mass_input": true`` the network reads the carrier mass [kg] beside
+the observation (trained on each entry's true one: the value of a plan
+*given* the load) and the policy asks it under ``mpc``'s loads, as
+``mpc:mass=auto,loads=auto`` plans and checks: a plan is rated by its
+predicted gain at the rated load (the estimate once it is trusted, before
+that the load range's middle) and kept only if it is predicted to gain
+more than ``min_gain`` there, to lose nothing under every checked load
+(the estimate's neighbours one grid step away once trusted, before that
+the range's ends) and to raise the peak by at most ``peak_margin`` under
+each (:meth:`PlanValues.choose_under_loads`). The mean over the loads a
+plain fit learns can hide a plan that pays on light carriers and loads
+the full one; this names the load it is asked about. Memory and cost as
+with ``load_inputs``, and 3 forward passes per row in the window.
 """
 from __future__ import annotations
 
@@ -49,7 +63,7 @@ from pathlib import Path
 import numpy as np
 
 from .base import Controller
-from .mpc import MPC, S_PLAN, S_PLAN0, S_POS, S_STEP, planning_window
+from .mpc import MPC, S_PLAN, S_PLAN0, S_POS, S_STEP, planning_window, step_count
 
 __all__ = ["PlanValues", "load_plan_values", "save_plan_values", "select_plans", "split_ensemble", "WEIGHTS", "META", "ACTIVATIONS",
            "parse_plans_spec"]
@@ -182,13 +196,14 @@ class PlanValues(Controller):
         self.members = split_ensemble(self.layers, int(self.meta.get("ensemble", 1)))
         self.stats = {"window_steps": 0, "passive_choices": 0}      # counters over predict's calls
         self.load_inputs = bool(self.meta.get("load_inputs", False))
+        self.mass_input = bool(self.meta.get("mass_input", False))
         self.estimator = None
-        if self.load_inputs:
+        if self.load_inputs or self.mass_input:
             self.state_size = S_PLAN                # mpc's state up to its plan: the estimate's memory
 
     def bind(self, env):
         super().bind(env)
-        if self.load_inputs:
+        if self.state_size:
             self.estimator = MPC("mass=auto").bind(env)
         return self
 
@@ -236,6 +251,36 @@ class PlanValues(Controller):
         gain, rise = self.values(raw)
         return select_plans(gain, rise, self.jp, self.settings["min_gain"], self.settings["peak_margin"])
 
+    def loads_of(self, q, i: int, state) -> tuple:
+        """mass_input: the carrier masses row ``i`` is rated and checked under
+        (after this step's evidence), the rated one first: ``mpc``'s online
+        estimate and its neighbours once it is trusted (``mpc:mass=auto,loads=auto``),
+        before that the model's middle load and the load range's ends."""
+        step_count(self, state, i, q.position[i])
+        m, near = self.estimator.estimate_loads(q, i, state)
+        checks = near if near is not None else self.estimator.check_masses
+        return (m,) + tuple(x for x in checks if x != m)
+
+    def choose_under_loads(self, q, state, rows) -> np.ndarray:
+        """mass_input: the chosen plan of each of ``rows``: the highest gain
+        predicted under the rated load among the plans predicted to gain
+        more than ``min_gain`` there, to lose nothing (gain >= 0) under every
+        checked load, and to raise the peak by at most ``peak_margin`` under
+        every one; else best-passive's. ``mpc``'s rating and load check, on
+        the learned values instead of model rollouts."""
+        sets = [self.loads_of(q, i, state) for i in range(q.n)]      # the estimate sees every step
+        if not len(rows):
+            return np.zeros(0, dtype=np.int64)
+        x = np.concatenate([np.column_stack([np.repeat(q.raw[i][None], len(sets[i]), axis=0), sets[i]])
+                            for i in rows])
+        gain, rise = self.values(x)
+        cut = np.cumsum([0] + [len(sets[i]) for i in rows])
+        rated = gain[cut[:-1]]
+        worst_gain = np.minimum.reduceat(gain, cut[:-1], axis=0)
+        worst_rise = np.maximum.reduceat(rise, cut[:-1], axis=0)
+        return select_plans(np.where(worst_gain >= 0.0, rated, -np.inf), worst_rise, self.jp,
+                            self.settings["min_gain"], self.settings["peak_margin"])
+
     def in_window(self, q) -> np.ndarray:
         """Rows in ``mpc``'s planning window (``agents.mpc.planning_window``)."""
         return planning_window(q.position, q.speed, self.plant.trumpet_length, self.plant.control_dt,
@@ -243,14 +288,17 @@ class PlanValues(Controller):
 
     def predict_actions(self, q, state):
         a = np.full(q.n, float(self.meta["passive_action"]))
-        x = self.inputs(q, state)
         w = self.in_window(q)
+        if self.mass_input:
+            b = self.choose_under_loads(q, state, np.flatnonzero(w))
+        else:
+            x = self.inputs(q, state)
+            b = self.choose(x[w]) if w.any() else None
         if w.any():
-            b = self.choose(x[w])
             a[w] = self.first_action[b]
             self.stats["window_steps"] += int(w.sum())
             self.stats["passive_choices"] += int((b == self.jp).sum())
-        if self.load_inputs:
+        if self.estimator is not None:
             for i in range(q.n):
                 MPC.remember(q, i, state, int(state[i, S_STEP]), a[i])
         return a, state

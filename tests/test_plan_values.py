@@ -201,6 +201,54 @@ def test_a_load_input_policy_acts_on_the_estimate_with_one_memory_row_per_entry(
         make_agent(f"shield:plans:{folder}", env)
 
 
+def _mass_folder(tmp_path):
+    """A mass-input model (16 + 1 inputs, the mass normalized to (m - 800) / 400):
+    plan 1 gains 0.02 whatever the load, plan 2 0.05 + 0.1 (m - 800) / 400
+    (more at 800 kg, a loss below 600 kg)."""
+    w, b = np.zeros((17, 6)), np.zeros(6)
+    b[1], b[2], w[16, 2] = 10.0 * 0.02, 10.0 * 0.05, 10.0 * 0.1
+    mean, var = np.zeros(17), np.ones(17) - 1e-8
+    mean[16], var[16] = 800.0, 400.0 ** 2 - 1e-8
+    m = {"activation": "relu", "scale": 10.0, "lead": 10, "passive_plan": 0, "passive_action": 0.5,
+         "min_gain": 0.0, "peak_margin": 0.0, "f_ref": C.DEFAULT_F_REF, "mass_input": True}
+    return save_plan_values(tmp_path / "pv_mass", [(w, b)], mean, var, [0.5, 1.0, -1.0], m)
+
+
+def test_a_mass_input_policy_rates_under_the_estimate_and_checks_every_load(tmp_path):
+    """mass_input: before the load estimate is trusted the policy rates a
+    plan at the middle load and keeps it only if no load of the range's
+    ends is predicted to lose (plan 2 loses at 400 kg: plan 1); once the
+    heavy carrier's estimate is trusted it rates and checks under 1200 and
+    1000 kg (plan 2); the light carrier's estimate keeps plan 2 out."""
+    folder = _mass_folder(tmp_path)
+    env = make_env()
+    pol = make_agent(f"plans:{folder}", env)
+    assert pol.state_size > 0
+
+    def play(entry):
+        obs, _ = env.reset(seed=0, options=entry)
+        st, acts, loads = None, [], []
+        while True:
+            a, st = pol.predict(obs, state=st)
+            q = pol.view(obs.reshape(1, -1))
+            if pol.in_window(q)[0]:
+                acts.append(float(a[0]))
+                loads.append(pol.estimator.trusted(st, 0))
+            obs, _, term, _, _ = env.step(a)
+            if term:
+                return np.array(acts), np.array(loads)
+    a_heavy, trusted = play(_carried(1200))
+    assert (~trusted).any() and trusted.any()
+    assert set(a_heavy[~trusted]) == {1.0} and set(a_heavy[trusted]) == {-1.0}
+    a_light, trusted = play(_carried(400))
+    assert trusted.any() and set(a_light) == {1.0}
+    st = pol.initial_state(1)
+    obs, _ = env.reset(seed=0, options=_carried(1200))
+    assert pol.loads_of(pol.view(obs.reshape(1, -1)), 0, st) == (800.0, 400.0, 1200.0)
+    with pytest.raises(ValueError, match="keeps a memory"):
+        make_agent(f"shield:plans:{folder}", env)
+
+
 @pytest.mark.parametrize("spec, words", [
     ("plans:", "give the model folder"),
     ("plans:{f},gain=1", "expected min_gain or peak_margin=VALUE"),
@@ -321,6 +369,7 @@ def test_the_fit_is_deterministic_under_a_seed(tiny_run):
     ("floor", 0, "config.floor: expected a number > 0"),
     ("init_data", "no/such/dataset.npz", "config.init_data: 'no/such/dataset.npz': no such dataset file"),
     ("load_inputs", "yes", "config.load_inputs: expected true or false, got 'yes'"),
+    ("mass_input", 1, "config.mass_input: expected true or false, got 1"),
     ("init_policy", "no/such", "config.init_policy: agent 'plans': 'no/such' holds no plan_values.npz"),
 ])
 def test_bad_config_keys_are_refused(tmp_path, capsys, key, value, words):
@@ -427,6 +476,38 @@ def test_a_load_input_run_is_rolled_in_by_init_policy_and_scores_as_the_evaluato
     assert len(arrays["obs_mean"]) == 22
     res = evaluate(f"plans:{tiny_load_run / 'best'}", entries, compare=False)
     assert np.mean([r["return"] for r in res["rows"]]) == pytest.approx(row["val_mean_return"], abs=1e-12)
+
+
+def test_a_mass_input_run_records_each_entrys_carrier_and_fills_an_older_data_sets(tiny_run, tmp_path, capsys):
+    """Every sample carries its entry's carrier mass; a data set written
+    before masses were recorded gets them from the pool its entries name
+    (init_data); the mass-input policy's validation score is the
+    evaluator's; an entry index outside the pool is refused."""
+    from terminal_entry.training.evaluate import evaluate
+    data = dict(np.load(tiny_run / "dataset.npz"))
+    assert np.array_equal(data["mass"], np.array([900.0, 500.0])[data["entry"]])
+    old = tmp_path / "old.npz"
+    np.savez(old, **{k: v for k, v in data.items() if k != "mass"})
+    out = tmp_path / "run"                     # iterations 2, the data's next: a refit of it
+    assert main(["plan-values", "--config", str(_config(tmp_path, init_data=str(old), mass_input=True)),
+                 "--out", str(out), "--seed", "3", "--quiet"]) == 0
+    assert np.array_equal(np.load(out / "dataset.npz")["mass"], data["mass"])
+    meta = json.loads((out / "best" / "plan_values.json").read_text())
+    assert meta["mass_input"] is True and len(load_plan_values(out / "best")[1]["obs_mean"]) == 17
+    row = json.loads((out / "iterations.json").read_text())[0]
+    res = evaluate(f"plans:{out / 'best'}", str(tmp_path / "entries.yaml"), compare=False)
+    assert np.mean([r["return"] for r in res["rows"]]) == pytest.approx(row["val_mean_return"], abs=1e-12)
+    one = tmp_path / "one"
+    one.mkdir()
+    cfg = _config(one, ENTRIES[:1], init_data=str(old), mass_input=True, validation_episodes=0)
+    assert main(["plan-values", "--config", str(cfg), "--out", str(one / "run")]) == 2
+    assert "config.init_data: its samples name train entry 1, the pool has 1" in capsys.readouterr().err
+
+
+def test_load_inputs_and_mass_input_together_are_refused(tmp_path, capsys):
+    cfg = _config(tmp_path, load_inputs=True, mass_input=True)
+    assert main(["plan-values", "--config", str(cfg), "--out", str(tmp_path / "run")]) == 2
+    assert "config.mass_input: give load_inputs (the estimate's evidence) or mass_input" in capsys.readouterr().err
 
 
 def test_init_policy_and_init_data_together_are_refused(tiny_run, tmp_path, capsys):

@@ -27,9 +27,14 @@ Bagnell 2014) learns from:
   (a plans folder) rolls iteration 0 out instead of the expert.
   Every sample also records ``mpc``'s online load estimate at that state
   (``agents.mpc.MPC.load_evidence``, run along the roll-in: all 0 before
-  the sheave's first contact).
+  the sheave's first contact) and its entry's carrier mass (``mass``; an
+  ``init_data`` set written before masses were recorded gets them from the
+  train pool its entry indices name, :func:`fill_masses`).
 * **Fit.** An MLP ``observation -> (gain_b, peak rise_b / f_ref)`` for all
-  plans (with ``load_inputs`` the load evidence beside the observation), scaled by ``scale``, Huber loss, Adam, on observations normalized
+  plans (with ``load_inputs`` the load evidence beside the observation;
+  with ``mass_input`` the entry's true carrier mass, so the fit is each
+  plan's value *given* the load instead of its mean over the loads behind
+  an observation), scaled by ``scale``, Huber loss, Adam, on observations normalized
   by the data's statistics; torch on one thread with a seeded generator
   (the same seed, the same weights).
 * **Acting** (``agents.plan_values.PlanValues``, ``plans:FOLDER``): the plan
@@ -46,7 +51,7 @@ Bagnell 2014) learns from:
 
 Run folder (default ``runs/plan_values/TerminalEntry-v0_SEED/``):
 ``config.yml``, ``args.json``, ``iter_K/`` (model folders), ``best/``,
-``iterations.csv`` / ``.json``, ``dataset.npz`` (obs, load, gain, rise,
+``iterations.csv`` / ``.json``, ``dataset.npz`` (obs, load, mass, gain, rise,
 entry, step, iteration; written before each fit), ``status.json``.
 """
 from __future__ import annotations
@@ -93,9 +98,10 @@ DEFAULTS = {
     "init_data": None,             # dataset.npz of an earlier run: its samples are kept, the iterations go on
     "init_policy": None,           # a plans folder that rolls the first iteration out instead of the expert
     "load_inputs": False,          # the network also reads mpc's online load estimate (agents.plan_values)
+    "mass_input": False,           # the network also reads the carrier mass: the true one here, asked under loads acting
 }
 _POSITIVE_INTS = ("iterations", "episodes", "label_every", "epochs", "batch_size", "block", "ensemble")
-DATA_KEYS = ("obs", "load", "gain", "rise", "entry", "step", "iteration")
+DATA_KEYS = ("obs", "load", "mass", "gain", "rise", "entry", "step", "iteration")
 SAMPLE_KEYS = DATA_KEYS[:-1]       # what a collection returns per sample (the iteration is the run's)
 ITER_COLUMNS = ("iteration", "episodes", "samples", "rollout_mean_return", "label_seconds", "fit_seconds",
                 "loss_end", "val_mean_return", "val_diff", "val_ci_low", "val_ci_high", "val_p95_peak",
@@ -138,8 +144,12 @@ def resolve_config(config: Mapping, overrides: Mapping | None = None) -> dict:
         raise ScenarioError("config.activation", f"expected one of {', '.join(ACTIVATIONS)}, got {cfg['activation']!r}")
     check_net_arch_and_distribution(cfg)
     resolve_suites(cfg)
-    if not isinstance(cfg["load_inputs"], bool):
-        raise ScenarioError("config.load_inputs", f"expected true or false, got {cfg['load_inputs']!r}")
+    for k in ("load_inputs", "mass_input"):
+        if not isinstance(cfg[k], bool):
+            raise ScenarioError(f"config.{k}", f"expected true or false, got {cfg[k]!r}")
+    if cfg["load_inputs"] and cfg["mass_input"]:
+        raise ScenarioError("config.mass_input", "give load_inputs (the estimate's evidence) or mass_input "
+                                                 "(the carrier mass), not both")
     if cfg["init_data"] is not None:
         cfg["init_data"] = str(init_data_path(cfg["init_data"]))
     if cfg["init_policy"] is not None:
@@ -181,13 +191,43 @@ def load_dataset(path, plans: int) -> dict:
     """An earlier run's ``dataset.npz`` (ScenarioError naming ``config.init_data``)."""
     try:
         with np.load(path) as d:
-            data = {k: d[k] for k in DATA_KEYS}
+            data = {k: d[k] for k in DATA_KEYS if k != "mass"}
+            # datasets written before the mass was recorded: unknown (plan_values fills it from the pool)
+            data["mass"] = d["mass"] if "mass" in d.files else np.full(len(data["obs"]), np.nan)
     except (OSError, ValueError, KeyError) as e:
         raise ScenarioError("config.init_data", f"{str(path)!r} is not a plan-values data set ({e})") from None
     if data["gain"].ndim != 2 or data["gain"].shape[1] != plans:
         raise ScenarioError("config.init_data", f"{str(path)!r} holds {data['gain'].shape[1:]} plan values, "
                                                 f"the plan set has {plans}")
     return data
+
+
+def entry_masses(entries) -> np.ndarray:
+    """The carrier mass [kg] of every entry (its carrier key, else the base
+    scenario's): what ``mass_input`` trains on."""
+    from terminal_entry.envs.scenarios import carrier_key, value_at
+    from .evaluate import make_env
+    base = make_env().unwrapped.core.base
+    ck = carrier_key(base)
+    m0 = float(value_at(base.data, ck))
+    return np.array([float(e.get(ck, m0)) for e in entries])
+
+
+def fill_masses(data: dict, pool_entries) -> None:
+    """Fill the unknown carrier masses of ``data`` (an ``init_data`` set
+    written before they were recorded) from the entries its ``entry``
+    indices name in this run's train pool: the pool that set was drawn
+    from when the run continues one (ScenarioError naming ``config.init_data``
+    where an index lies outside it)."""
+    miss = np.isnan(data["mass"])
+    if not miss.any():
+        return
+    idx = data["entry"][miss]
+    if idx.min() < 0 or idx.max() >= len(pool_entries):
+        raise ScenarioError("config.init_data", f"its samples name train entry {int(idx.max())}, the pool has "
+                                                f"{len(pool_entries)}: not this configuration's pool")
+    data["mass"] = data["mass"].copy()
+    data["mass"][miss] = entry_masses(pool_entries)[idx]
 
 
 def train_pool(cfg: Mapping) -> list[dict]:
@@ -270,6 +310,7 @@ def collect_block(policy_folder: str | None, indices, entries, label_every: int,
         policy = PlanValues(policy_folder).bind(make_env())
     estimator = MPC("mass=auto").bind(make_env())          # the load evidence at every labelled state
     rows0 = es.suite_rows(entries)
+    masses = entry_masses(entries)
     obs_dim = lab.mpc.view.obs_dim
     out = {k: [] for k in SAMPLE_KEYS}
     returns = np.zeros(len(entries))
@@ -291,8 +332,8 @@ def collect_block(policy_folder: str | None, indices, entries, label_every: int,
                     t0 = time.perf_counter()
                     A, gain, rise = lab.label(row, k, n)
                     t_label += time.perf_counter() - t0
-                    for key, v in (("obs", obs), ("load", evidence), ("gain", gain), ("rise", rise),
-                                   ("entry", idx), ("step", k)):
+                    for key, v in (("obs", obs), ("load", evidence), ("mass", masses[r]), ("gain", gain),
+                                   ("rise", rise), ("entry", idx), ("step", k)):
                         out[key].append(v)
                     if policy is None:
                         plan, k0 = A[expert_choice(gain, rise, lab.jp)], k
@@ -312,6 +353,7 @@ def collect_block(policy_folder: str | None, indices, entries, label_every: int,
                 break
     res = {"obs": np.array(out["obs"], dtype=np.float32).reshape(-1, obs_dim),
            "load": np.array(out["load"]).reshape(len(out["obs"]), -1),
+           "mass": np.array(out["mass"], dtype=np.float64),
            "gain": np.array(out["gain"]).reshape(len(out["obs"]), -1),
            "rise": np.array(out["rise"]).reshape(len(out["obs"]), -1),
            "entry": np.array(out["entry"], dtype=np.int64), "step": np.array(out["step"], dtype=np.int64)}
@@ -341,8 +383,13 @@ def collect(pool, policy_folder, indices, entries, cfg) -> dict:
 
 def fit_inputs(data: Mapping, cfg: Mapping) -> np.ndarray:
     """The network's inputs of the samples: the observation, and with
-    ``load_inputs`` the load evidence beside it (``agents.mpc.MPC.load_evidence``)."""
-    return np.concatenate([data["obs"], data["load"]], axis=1) if cfg["load_inputs"] else data["obs"]
+    ``load_inputs`` the load evidence beside it (``agents.mpc.MPC.load_evidence``),
+    with ``mass_input`` the entry's carrier mass [kg]."""
+    if cfg["load_inputs"]:
+        return np.concatenate([data["obs"], data["load"]], axis=1)
+    if cfg["mass_input"]:
+        return np.concatenate([data["obs"], np.asarray(data["mass"], dtype=np.float64)[:, None]], axis=1)
+    return data["obs"]
 
 
 def merge_ensemble(members: list) -> list:
@@ -505,7 +552,8 @@ def plan_values(cfg: Mapping, run_dir, seed: int = 0, workers: int = 1, progress
                 "f_ref": float(f_ref), "plans": int(len(lab.first_action)),
                 "trained_by": "terminal-entry plan-values (training/plan_values.py)", "iteration": it,
                 "samples": int(len(cat["obs"])), "seed": int(seed), "distribution": cfg["distribution"],
-                "load_inputs": bool(cfg["load_inputs"]), "ensemble": int(cfg["ensemble"])}
+                "load_inputs": bool(cfg["load_inputs"]), "mass_input": bool(cfg["mass_input"]),
+                "ensemble": int(cfg["ensemble"])}
         out = str(save_plan_values(run_dir / f"iter_{it}", layers, mean, var, lab.first_action, meta))
         row = {"iteration": it, "episodes": len(got["returns"]) if got else 0, "samples": int(len(cat["obs"])),
                "rollout_mean_return": float(got["returns"].mean()) if got else None,
@@ -531,6 +579,7 @@ def plan_values(cfg: Mapping, run_dir, seed: int = 0, workers: int = 1, progress
     try:
         if cfg["init_data"] is not None:
             old = load_dataset(cfg["init_data"], len(lab.first_action))
+            fill_masses(old, pool_entries)
             for k in DATA_KEYS:
                 data[k].append(old[k])
             start = int(old["iteration"].max()) + 1
