@@ -25,7 +25,10 @@ spec                        controller
 ``sb3:PATH.zip``            ``agents.policy.load_sb3_agent(PATH, env)``
 ``plans:FOLDER``            ``agents.plan_values.PlanValues``: a learned
                             plan-value policy (``terminal-entry plan-values``;
-                            ``plans:FOLDER,min_gain=G,peak_margin=N``)
+                            ``plans:FOLDER,min_gain=G,peak_margin=N``);
+                            ``plans:FOLDER,search=K``:
+                            ``agents.plan_search.PlanSearch``: ``mpc``
+                            searching only the K plans it rates best
 ``learned``                 the shipped policy chosen on validation: the model
                             folder named in ``models/learned.json`` (the one
                             place that says which; :func:`learned_model`)
@@ -188,7 +191,13 @@ def make_agent(spec: str, env: Any = None, *, tuned_path: str | Path | None = No
     if name == "plans":
         from .plan_values import PlanValues, parse_plans_spec
         folder, over = parse_plans_spec(arg)
-        return PlanValues(folder, **over).bind(env if env is not None else Plant.reference("full"))
+        search = over.pop("search", 0)
+        if search:
+            from .plan_search import PlanSearch
+            ctrl = PlanSearch(folder, search, d_passive=_best_passive(tuned_path), **over)
+        else:
+            ctrl = PlanValues(folder, **over)
+        return ctrl.bind(env if env is not None else Plant.reference("full"))
     if name == "learned":
         if arg:
             raise ValueError("agent 'learned' takes no arguments (models/learned.json names the policy)")

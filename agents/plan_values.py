@@ -157,15 +157,22 @@ def split_ensemble(layers, k: int):
 
 
 def parse_plans_spec(arg: str) -> tuple[str, dict]:
-    """``FOLDER[,min_gain=G][,peak_margin=N]`` -> (folder, overrides)."""
+    """``FOLDER[,min_gain=G][,peak_margin=N][,search=K]`` -> (folder, overrides;
+    ``search`` an integer >= 0: the best-rated plans ``mpc`` searches, agents.plan_search)."""
     parts = [p.strip() for p in arg.split(",")]
     folder, over = parts[0], {}
     if not folder:
         raise ValueError("agent 'plans': give the model folder, plans:FOLDER")
     for part in parts[1:]:
         k, sep, v = (x.strip() for x in part.partition("="))
-        if not sep or k not in SETTINGS:
-            raise ValueError(f"agent 'plans': expected {' or '.join(SETTINGS)}=VALUE after the folder, got {part!r}")
+        if not sep or k not in SETTINGS + ("search",):
+            raise ValueError(f"agent 'plans': expected {', '.join(SETTINGS)} or search=VALUE after the folder, "
+                             f"got {part!r}")
+        if k == "search":
+            if not v.isdigit():
+                raise ValueError(f"agent 'plans': search={v!r} is not valid (the number of plans to search, >= 0)")
+            over[k] = int(v)
+            continue
         try:
             x = float(v)
         except ValueError:

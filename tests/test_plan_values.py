@@ -251,7 +251,9 @@ def test_a_mass_input_policy_rates_under_the_estimate_and_checks_every_load(tmp_
 
 @pytest.mark.parametrize("spec, words", [
     ("plans:", "give the model folder"),
-    ("plans:{f},gain=1", "expected min_gain or peak_margin=VALUE"),
+    ("plans:{f},gain=1", "expected min_gain, peak_margin or search=VALUE"),
+    ("plans:{f},search=-1", "search='-1' is not valid"),
+    ("plans:{f},search=2.5", "search='2.5' is not valid"),
     ("plans:{f},min_gain=x", "min_gain='x' is not a finite number"),
     ("plans:{f}/nothing", "holds no plan_values.npz"),
 ])
@@ -577,3 +579,75 @@ def test_a_killed_plan_values_run_ends_its_label_workers(tmp_path):
         if proc.poll() is None:
             proc.kill()
 
+
+def _rated_folder(tmp_path, ratings: dict):
+    """A network over mpc's own plan set rating plan b at ``ratings[b]`` (all others at -0.1), no peak rise."""
+    lab = P.Labeller()
+    nb = len(lab.first_action)
+    gains = np.full(nb, -0.1)
+    for b, g in ratings.items():
+        gains[b] = g
+    gains[lab.jp] = 0.0
+    return _folder(tmp_path, gains, np.zeros(nb), lab.first_action, jp=lab.jp,
+                   passive_action=lab.passive_action), lab
+
+
+def _swung(mass, speed, amplitude):
+    return {**_carried(mass, speed), "swing.amplitude": amplitude}
+
+
+@pytest.mark.parametrize("entry, adopted", [(_swung(500, 1.0, 0.05), 0), (_swung(1200, 7.0, 0.2), 5),
+                                            (_swung(800, 5.0, 0.2), None)])
+def test_plan_search_choose_as_mpc_among_the_best_rated_plans(tmp_path, entry, adopted):
+    """plans:FOLDER,search=2 with plans 0 (the softest constant) and 5 (the
+    stiffest) rated to gain, all others not: at the first replan (before
+    contact: the middle load rated, the range's ends checked) it adopts,
+    played out on mpc's model row, the one of the two with the higher
+    return at 800 kg among those that beat holding best-passive there (a
+    higher return, no higher peak) and lose nothing with no higher peak at
+    400 and 1200 kg; else best-passive's plan (None). A small slow swing
+    takes the softest, a large fast one the stiffest, at 5 m/s neither holds."""
+    folder, lab = _rated_folder(tmp_path, {0: 0.05, 5: 0.04})
+    adopted = lab.jp if adopted is None else adopted
+    env = make_env()
+    ctrl = make_agent(f"plans:{folder},search=2", env)
+    assert type(ctrl).__name__ == "PlanSearch" and ctrl.state_size > 0
+    obs, _ = env.reset(seed=0, options=entry)
+    st, k = None, 0
+    while not ctrl.replans_at(ctrl.view(obs.reshape(1, -1)), 0):
+        a, st = ctrl.predict(obs, state=st)
+        obs, *_ = env.step(a)
+        k += 1
+    q = ctrl.view(obs.reshape(1, -1))
+    a, st = ctrl.predict(obs, state=st)
+    plans = ctrl.candidates(200, None)[0]
+
+    def play(b, m):
+        return _play(ctrl.model_row(q, 0, k, m)[0], plans[b])
+    ok = {}
+    for b in (0, 5):
+        (r, pk), (r0, pk0) = play(b, 800.0), play(lab.jp, 800.0)
+        ok[b] = r > r0 and pk <= pk0 and all(x[0] >= y[0] and x[1] <= y[1] for x, y in
+                                             ((play(b, m), play(lab.jp, m)) for m in (400.0, 1200.0)))
+    passing = [b for b in (0, 5) if ok[b]]
+    want = max(passing, key=lambda b: play(b, 800.0)[0]) if passing else lab.jp
+    assert want == adopted
+    assert a[0] == np.float32(plans[want, 0])
+
+
+def test_plan_search_without_a_rated_gain_play_best_passive_and_refuse_another_plan_set(tmp_path):
+    folder, lab = _rated_folder(tmp_path, {})
+    env = make_env()
+    ctrl = make_agent(f"plans:{folder},search=3", env)
+    obs, _ = env.reset(seed=0, options=ENTRIES[0])
+    st = None
+    while True:
+        a, st = ctrl.predict(obs, state=st)
+        assert a[0] == np.float32(lab.passive_action)
+        obs, _, term, _, _ = env.step(a)
+        if term:
+            break
+    assert ctrl.stats["replans"] > 0 and ctrl.stats["checked"] == 0     # nothing rated to gain: no check
+    other = _folder(tmp_path / "other", [0.0, 0.1], [0.0, 0.0], [0.5, 1.0])
+    with pytest.raises(ValueError, match="trained on another plan set"):
+        make_agent(f"plans:{other},search=3", env)

@@ -1,0 +1,118 @@
+"""``mpc`` searching the plans a plan-value network rates best (``plans:FOLDER,search=K``).
+
+Why: ``mpc:mass=auto,loads=auto`` meets issue 12's bar on both held-out
+suites, but it rates its ~80 candidate plans by rolling every one out on
+its model each replan (about 4 times slower than real time on the 2-core
+machine). A plan-value policy (``agents.plan_values``) rates the same plans
+in one forward pass, but its ratings are a fit: it misses gains ``mpc``
+finds and, in the entries its training saw least, picks plans that add
+load. This keeps ``mpc``'s loop (its planning window, replanning every
+``replan`` steps, its online load estimate, its plan memory) and its rule,
+and narrows only its search: the network's predicted gains pick the
+``search`` plans worth rating (predicted to gain, with no predicted peak
+rise, best first); those, best-passive's and the plan in force are rolled
+out on the model under the rated load, and ``mpc``'s rule chooses among
+them: the best model return that, under each of the check's loads too,
+returns at least holding best-passive with a peak contact force no higher,
+else best-passive's. So about ``K + 2`` plans are rated per replan instead
+of ~80, and what is adopted has passed ``mpc``'s own test; where the
+network's top K hold ``mpc``'s choice, it is ``mpc``'s choice.
+
+The loads are those of ``mpc:mass=auto,loads=auto``: before the estimate is
+trusted the rated load is the range's middle and the check's loads its
+ends; then the estimate, and its neighbours one grid step away. A network
+trained with ``mass_input`` is asked at the rated load.
+
+What it is not: a policy that runs without the model. Each replan costs up
+to ``K + 2`` rollouts of the rest of the episode under the rated load and
+``K + 1`` under each checked one (``stats``: model steps and their wall
+time); ``benchmarks/controller_cost.py`` measures it.
+"""
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from terminal_entry.envs import core as C
+
+from .mpc import MPC, _plan_returns
+from .plan_values import PlanValues
+
+__all__ = ["PlanSearch"]
+
+MPC_SETTINGS = {"mass": "auto", "loads": "auto"}
+
+
+class PlanSearch(MPC):
+    """``mpc`` searching only the plans the network rates best (module doc)."""
+
+    def __init__(self, folder, search: int, d_passive: float | None = None, **overrides):
+        if not isinstance(search, int) or search < 1:
+            raise ValueError(f"agent 'plans': search={search!r} is not valid (the number of plans to search, >= 1)")
+        # mpc's check verifies every searched plan that beats best-passive at the rated load
+        super().__init__({**MPC_SETTINGS, "check": search}, d_passive=d_passive)
+        self.policy = PlanValues(folder, **overrides)
+        self.name = "plans"
+        self.stats.update(rated=0, checked=0)
+
+    def bind(self, env):
+        super().bind(env)
+        self.policy.bind(env)
+        self.min_horizon = max(self.settings["switches"]) + 1       # every switch inside: the network's plan set
+        first = self.candidates(self.min_horizon, None)[0][:, 0]
+        if len(first) != self.policy.nb or not np.allclose(first, self.policy.first_action, atol=1e-6):
+            raise ValueError(f"agent 'plans': {self.policy.folder} was trained on another plan set "
+                             f"({self.policy.nb} plans) than mpc's ({len(first)}) with this damper range")
+        return self
+
+    def rate(self, q, i: int, mass: float) -> np.ndarray:
+        """The network's predicted gain of every plan of its set from row
+        ``i``'s state (at carrier ``mass`` for a mass-input network), -inf
+        where it predicts no gain above ``min_gain`` or a peak rise above
+        ``peak_margin``; best-passive's plan 0."""
+        p = self.policy
+        x = q.raw[i:i + 1]
+        if p.mass_input:
+            x = np.column_stack([x, [mass]])
+        gain, rise = p.values(x)
+        r = np.where((gain[0] > p.settings["min_gain"]) & (rise[0] <= p.settings["peak_margin"]), gain[0], -np.inf)
+        r[self.passive_plan] = 0.0
+        self.stats["rated"] += 1
+        return r
+
+    def best_plan(self, q, i: int, step: int, tail, mass: float | None = None, loads=None):
+        """``mpc``'s choice among the ``search`` plans the network rates best,
+        best-passive's and the plan in force (module doc)."""
+        m = self.model_mass if mass is None else mass
+        row, n = self.model_row(q, i, step, m)
+        A = self.candidates(max(n - step, self.min_horizon), tail)[0]
+        t0 = time.perf_counter()
+        r = self.rate(q, i, m)
+        jp = self.passive_plan
+        top = [int(b) for b in np.argsort(-r, kind="stable")[:self.settings["check"]]
+               if np.isfinite(r[b]) and b != jp]
+        self.stats["replans"] += 1
+        if not top and tail is None:                  # nothing is predicted to gain: hold best-passive
+            self.stats["plan_seconds"] += time.perf_counter() - t0
+            return A[jp], 0.0
+        rows = [jp] + top + list(range(len(r), len(A)))       # the plan in force (tail) is the last candidate
+        sub = A[rows]
+        B = len(sub)
+        none = -np.ones(B, dtype=np.int64)
+        ret, peak = np.empty(B), np.empty(B)
+        self.stats["model_steps"] += int(_plan_returns(row, sub, none, none, np.zeros(B, np.int64),
+                                                       np.zeros(B + 1, np.int64), np.zeros(0, np.int64),
+                                                       np.empty((1, C.ROW_SIZE)), ret, peak))
+        R, PK = np.full(len(A), -np.inf), np.full(len(A), np.inf)
+        R[rows], PK[rows] = ret, peak
+        b = int(np.argmax(R))
+        if b != jp:
+            self.stats["checked"] += 1
+            b = self.checked(q, i, step, A, R, PK, loads)
+        self.stats["plan_seconds"] += time.perf_counter() - t0
+        return A[b], float(R[b])
+
+    def params(self):
+        return {"folder": str(self.policy.folder), "search": self.settings["check"], **self.policy.settings,
+                "mass": "auto", "loads": "auto"}
