@@ -9,12 +9,11 @@ finds and, in the entries its training saw least, picks plans that add
 load. This keeps ``mpc``'s loop (its planning window, replanning every
 ``replan`` steps, its online load estimate, its plan memory) and its rule,
 and narrows only its search: the network's predicted gains pick the
-``search`` plans worth rating (predicted to gain, with no predicted peak
-rise, best first); those, best-passive's and the plan in force are rolled
-out on the model under the rated load, and ``mpc``'s rule chooses among
-them: the best model return that, under each of the check's loads too,
-returns at least holding best-passive with a peak contact force no higher,
-else best-passive's. So about ``K + 2`` plans are rated per replan instead
+``search`` plans worth rating (the K highest); those, best-passive's and
+the plan in force are rolled out on the model under the rated load, and
+``mpc``'s rule chooses among them: the best model return that, under each
+of the check's loads too, returns at least holding best-passive with a
+peak contact force no higher, else best-passive's. So about ``K + 2`` plans are rated per replan instead
 of ~80, and what is adopted has passed ``mpc``'s own test; where the
 network's top K hold ``mpc``'s choice, it is ``mpc``'s choice.
 
@@ -50,9 +49,12 @@ class PlanSearch(MPC):
     def __init__(self, folder, search: int, d_passive: float | None = None, **overrides):
         if not isinstance(search, int) or search < 1:
             raise ValueError(f"agent 'plans': search={search!r} is not valid (the number of plans to search, >= 1)")
+        if overrides:
+            raise ValueError(f"agent 'plans': {', '.join(sorted(overrides))} set the policy's own choice; "
+                             "with search=K mpc's rule chooses (give one or the other)")
         # mpc's check verifies every searched plan that beats best-passive at the rated load
         super().__init__({**MPC_SETTINGS, "check": search}, d_passive=d_passive)
-        self.policy = PlanValues(folder, **overrides)
+        self.policy = PlanValues(folder)
         self.name = "plans"
         self.stats.update(rated=0, checked=0)
 
@@ -68,18 +70,18 @@ class PlanSearch(MPC):
 
     def rate(self, q, i: int, mass: float) -> np.ndarray:
         """The network's predicted gain of every plan of its set from row
-        ``i``'s state (at carrier ``mass`` for a mass-input network), -inf
-        where it predicts no gain above ``min_gain`` or a peak rise above
-        ``peak_margin``; best-passive's plan 0."""
+        ``i``'s state (at carrier ``mass`` for a mass-input network); the
+        search order. Its predicted peak rises are not used: the model's
+        rollouts test every searched plan's peak (on validation, filtering
+        by them first searched fewer plans for less: +0.0490 against +0.0498
+        at K = 8)."""
         p = self.policy
         x = q.raw[i:i + 1]
         if p.mass_input:
             x = np.column_stack([x, [mass]])
-        gain, rise = p.values(x)
-        r = np.where((gain[0] > p.settings["min_gain"]) & (rise[0] <= p.settings["peak_margin"]), gain[0], -np.inf)
-        r[self.passive_plan] = 0.0
+        gain, _ = p.values(x)
         self.stats["rated"] += 1
-        return r
+        return gain[0]
 
     def best_plan(self, q, i: int, step: int, tail, mass: float | None = None, loads=None):
         """``mpc``'s choice among the ``search`` plans the network rates best,
@@ -90,12 +92,8 @@ class PlanSearch(MPC):
         t0 = time.perf_counter()
         r = self.rate(q, i, m)
         jp = self.passive_plan
-        top = [int(b) for b in np.argsort(-r, kind="stable")[:self.settings["check"]]
-               if np.isfinite(r[b]) and b != jp]
+        top = [int(b) for b in np.argsort(-r, kind="stable") if b != jp][:self.settings["check"]]
         self.stats["replans"] += 1
-        if not top and tail is None:                  # nothing is predicted to gain: hold best-passive
-            self.stats["plan_seconds"] += time.perf_counter() - t0
-            return A[jp], 0.0
         rows = [jp] + top + list(range(len(r), len(A)))       # the plan in force (tail) is the last candidate
         sub = A[rows]
         B = len(sub)
@@ -114,5 +112,4 @@ class PlanSearch(MPC):
         return A[b], float(R[b])
 
     def params(self):
-        return {"folder": str(self.policy.folder), "search": self.settings["check"], **self.policy.settings,
-                "mass": "auto", "loads": "auto"}
+        return {"folder": str(self.policy.folder), "search": self.settings["check"], "mass": "auto", "loads": "auto"}

@@ -635,19 +635,23 @@ def test_plan_search_choose_as_mpc_among_the_best_rated_plans(tmp_path, entry, a
     assert a[0] == np.float32(plans[want, 0])
 
 
-def test_plan_search_without_a_rated_gain_play_best_passive_and_refuse_another_plan_set(tmp_path):
-    folder, lab = _rated_folder(tmp_path, {})
+def test_plan_search_searches_only_the_best_rated_plans_and_refuses_what_does_not_fit(tmp_path):
+    """search=1 on the entry where the first-rated plan fails the check and
+    the second passes (above): only the first is searched, so best-passive's
+    plan is adopted. The policy's own acting settings and a network of
+    another plan set are refused."""
+    folder, lab = _rated_folder(tmp_path, {0: 0.05, 5: 0.04})
     env = make_env()
-    ctrl = make_agent(f"plans:{folder},search=3", env)
-    obs, _ = env.reset(seed=0, options=ENTRIES[0])
+    ctrl = make_agent(f"plans:{folder},search=1", env)
+    obs, _ = env.reset(seed=0, options=_swung(1200, 7.0, 0.2))
     st = None
-    while True:
+    while not ctrl.replans_at(ctrl.view(obs.reshape(1, -1)), 0):
         a, st = ctrl.predict(obs, state=st)
-        assert a[0] == np.float32(lab.passive_action)
-        obs, _, term, _, _ = env.step(a)
-        if term:
-            break
-    assert ctrl.stats["replans"] > 0 and ctrl.stats["checked"] == 0     # nothing rated to gain: no check
+        obs, *_ = env.step(a)
+    a, st = ctrl.predict(obs, state=st)
+    assert a[0] == np.float32(lab.passive_action) and ctrl.stats["replans"] == 1
+    with pytest.raises(ValueError, match="min_gain set the policy's own choice"):
+        make_agent(f"plans:{folder},search=2,min_gain=0.01", env)
     other = _folder(tmp_path / "other", [0.0, 0.1], [0.0, 0.0], [0.5, 1.0])
     with pytest.raises(ValueError, match="trained on another plan set"):
         make_agent(f"plans:{other},search=3", env)
