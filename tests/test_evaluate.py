@@ -264,6 +264,10 @@ def test_shipped_models_are_found_from_any_folder(tmp_path, monkeypatch, capsys)
     ppo0 = next(c for c in learned if c.label == "models/ppo/TerminalEntry-v0_0")
     assert E.shipped_model_spec("sb3:models/ppo/TerminalEntry-v0_0/model.zip") == f"sb3:{ppo0.spec[4:]}"
     assert E.shipped_model_spec("sb3:elsewhere/model.zip") == "sb3:elsewhere/model.zip"
+    v01 = models / "plan_values" / "TerminalEntry-v0_1" / "best"        # a plans folder, with its settings kept
+    assert E.shipped_model_spec("plans:models/plan_values/TerminalEntry-v0_1/best,search=8") == f"plans:{v01},search=8"
+    assert E.shipped_model_spec("plans:models/plan_values/TerminalEntry-v0_1/best") == f"plans:{v01}"
+    assert E.shipped_model_spec("plans:models/none,search=8") == "plans:models/none,search=8"
     rc, stdout, err = cli(capsys, "evaluate", "sb3:models/ppo/TerminalEntry-v0_0/model.zip", "--episodes", 2,
                           "--workers", 1, "--out", tmp_path / "ev")
     assert rc == 0, err

@@ -197,17 +197,20 @@ def _agent_error_text(e: BaseException) -> str:
 
 
 def shipped_model_spec(spec: str) -> str:
-    """``sb3:models/...`` names a shipped model from any folder: a relative
-    path that does not exist here but does under the installed package's
-    ``models/`` (agents.MODELS_DIR) is resolved there."""
-    if not spec.startswith("sb3:"):
+    """``sb3:models/...`` and ``plans:models/...[,settings]`` name a shipped
+    model from any folder: a relative path that does not exist here but does
+    under the installed package's ``models/`` (agents.MODELS_DIR) is
+    resolved there."""
+    kind, sep, rest = spec.partition(":")
+    if not sep or kind not in ("sb3", "plans"):
         return spec
-    path = Path(spec[4:])
+    where, comma, settings = rest.partition(",") if kind == "plans" else (rest, "", "")
+    path = Path(where)
     if path.is_absolute() or path.exists() or not path.parts or path.parts[0] != "models":
         return spec
     from terminal_entry.agents import MODELS_DIR
     shipped = MODELS_DIR.joinpath(*path.parts[1:])
-    return f"sb3:{shipped}" if shipped.exists() else spec
+    return f"{kind}:{shipped}{comma}{settings}" if shipped.exists() else spec
 
 
 def load_agent(spec, env):
