@@ -138,6 +138,9 @@ ALL_CRITERIA = ["interval_above_0_vs_best_passive", "interval_above_0_vs_schedul
     ("shield[loads=auto]:plans:models/plan_values/TerminalEntry-v0_0/best",
      "shield[loads=auto]:learned,shield:learned,learned,mpc,scheduled-passive", (0.49, 0.43),
      ["headroom_at_least_50pct"]),
+    ("plans:models/plan_values/TerminalEntry-v0_1/best,search=16",
+     "shield[loads=auto]:plans:models/plan_values/TerminalEntry-v0_0/best,plans:models/plan_values/TerminalEntry-v0_1/best,"
+     "learned,mpc,scheduled-passive", (0.64, 0.63), []),
 ])
 def test_the_committed_added_verdicts_recompute_from_the_committed_episodes(tmp_path, capsys, spec, compare,
                                                                             shares, unmet):
