@@ -162,6 +162,21 @@ def _load_folder(tmp_path, heavy_gain=0.05):
     return save_plan_values(tmp_path / "pv_load", [(w, b)], np.zeros(d), np.ones(d) - 1e-8, [0.5, 1.0, -1.0], m)
 
 
+def _play_memory(pol, env, entry):
+    """(actions, observations, in-window flags, trusted-estimate flags, final
+    memory) of a policy with memory playing ``entry`` to its end."""
+    obs, _ = env.reset(seed=0, options=entry)
+    st, out = None, {"a": [], "obs": [], "window": [], "trusted": []}
+    while True:
+        a, st = pol.predict(obs, state=st)
+        for k, v in (("a", float(a[0])), ("obs", obs), ("window", bool(pol.in_window(pol.view(obs.reshape(1, -1)))[0])),
+                     ("trusted", pol.estimator.trusted(st, 0))):
+            out[k].append(v)
+        obs, _, term, _, _ = env.step(a)
+        if term:
+            return tuple(np.array(out[k]) for k in ("a", "obs", "window", "trusted")) + (st,)
+
+
 def test_a_load_input_policy_acts_on_the_estimate_with_one_memory_row_per_entry(tmp_path):
     """With load_inputs the policy keeps mpc's estimate per environment row:
     the heavy carrier's evidence switches it to plan 1 after the first
@@ -172,19 +187,8 @@ def test_a_load_input_policy_acts_on_the_estimate_with_one_memory_row_per_entry(
     env = make_env()
     pol = make_agent(f"plans:{folder}", env)
     assert pol.state_size > 0
-
-    def play(entry):
-        obs, _ = env.reset(seed=0, options=entry)
-        st, acts, seen = None, [], []
-        while True:
-            a, st = pol.predict(obs, state=st)
-            acts.append(float(a[0]))
-            seen.append(obs)
-            obs, _, term, _, _ = env.step(a)
-            if term:
-                return np.array(acts), np.array(seen), st
-    a_heavy, obs_heavy, st = play(heavy)
-    a_light, obs_light, _ = play(_carried(400))
+    a_heavy, obs_heavy, _, _, st = _play_memory(pol, env, heavy)
+    a_light, obs_light, *_ = _play_memory(pol, env, _carried(400))
     assert (a_heavy == 1.0).any() and not (a_light == 1.0).any()
     assert set(np.unique(a_light)) == {0.5}
     n = min(len(obs_heavy), len(obs_light))
@@ -224,24 +228,12 @@ def test_a_mass_input_policy_rates_under_the_estimate_and_checks_every_load(tmp_
     env = make_env()
     pol = make_agent(f"plans:{folder}", env)
     assert pol.state_size > 0
-
-    def play(entry):
-        obs, _ = env.reset(seed=0, options=entry)
-        st, acts, loads = None, [], []
-        while True:
-            a, st = pol.predict(obs, state=st)
-            q = pol.view(obs.reshape(1, -1))
-            if pol.in_window(q)[0]:
-                acts.append(float(a[0]))
-                loads.append(pol.estimator.trusted(st, 0))
-            obs, _, term, _, _ = env.step(a)
-            if term:
-                return np.array(acts), np.array(loads)
-    a_heavy, trusted = play(_carried(1200))
+    a, _, window, trusted, _ = _play_memory(pol, env, _carried(1200))
+    a, trusted = a[window], trusted[window]
     assert (~trusted).any() and trusted.any()
-    assert set(a_heavy[~trusted]) == {1.0} and set(a_heavy[trusted]) == {-1.0}
-    a_light, trusted = play(_carried(400))
-    assert trusted.any() and set(a_light) == {1.0}
+    assert set(a[~trusted]) == {1.0} and set(a[trusted]) == {-1.0}
+    a, _, window, trusted, _ = _play_memory(pol, env, _carried(400))
+    assert trusted[window].any() and set(a[window]) == {1.0}
     st = pol.initial_state(1)
     obs, _ = env.reset(seed=0, options=_carried(1200))
     assert pol.loads_of(pol.view(obs.reshape(1, -1)), 0, st) == (800.0, 400.0, 1200.0)
