@@ -55,6 +55,9 @@ class PlanSearch(MPC):
         # mpc's check verifies every searched plan that beats best-passive at the rated load
         super().__init__({**MPC_SETTINGS, "check": search}, d_passive=d_passive)
         self.policy = PlanValues(folder)
+        if self.policy.load_inputs:
+            raise ValueError(f"agent 'plans': {folder} reads the load estimate's evidence (load_inputs); "
+                             "search=K asks a network of the observation, or of it and the carrier mass")
         self.name = "plans"
         self.stats.update(rated=0, checked=0)
 

@@ -65,8 +65,8 @@ import numpy as np
 from .base import Controller
 from .mpc import MPC, S_PLAN, S_PLAN0, S_POS, S_STEP, planning_window, step_count
 
-__all__ = ["PlanValues", "load_plan_values", "save_plan_values", "select_plans", "split_ensemble", "WEIGHTS", "META", "ACTIVATIONS",
-           "parse_plans_spec"]
+__all__ = ["PlanValues", "load_plan_values", "save_plan_values", "select_plans", "split_ensemble", "WEIGHTS", "META",
+           "ACTIVATIONS", "parse_plans_spec"]
 
 WEIGHTS = "plan_values.npz"
 META = "plan_values.json"

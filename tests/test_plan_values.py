@@ -663,3 +663,5 @@ def test_plan_search_searches_only_the_best_rated_plans_and_refuses_what_does_no
     other = _folder(tmp_path / "other", [0.0, 0.1], [0.0, 0.0], [0.5, 1.0])
     with pytest.raises(ValueError, match="trained on another plan set"):
         make_agent(f"plans:{other},search=3", env)
+    with pytest.raises(ValueError, match="reads the load estimate's evidence"):
+        make_agent(f"plans:{_load_folder(tmp_path)},search=3", env)
