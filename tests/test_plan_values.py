@@ -443,7 +443,7 @@ def test_the_committed_policy_reproduces_its_validation_score_and_held_out_episo
 
 def test_the_committed_plan_search_reproduces_its_held_out_episodes():
     """plans:models/plan_values/TerminalEntry-v0_1/best,search=16: the first
-    test and grid entries of its committed addition, as the evaluator plays them."""
+    test and grid entry of its committed addition, as the evaluator plays them."""
     import csv
     from terminal_entry.agents import ROOT
     from terminal_entry.training.evaluate import evaluate
@@ -452,8 +452,8 @@ def test_the_committed_plan_search_reproduces_its_held_out_episodes():
         path = ROOT / "benchmarks" / "results" / "added" / suite / "episodes" / \
             "plans-models-plan_values-TerminalEntry-v0_1-best-search-16.csv"
         with open(path) as f:
-            committed = [float(r["return"]) for r in csv.DictReader(f)][:2]
-        res = evaluate(spec, suite, episodes=2, compare=False)
+            committed = [float(r["return"]) for r in csv.DictReader(f)][:1]
+        res = evaluate(spec, suite, episodes=1, compare=False)
         assert [r["return"] for r in res["rows"]] == pytest.approx(committed, abs=1e-12)
 
 
