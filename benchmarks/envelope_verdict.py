@@ -133,6 +133,16 @@ def judge(rows: dict, label: str) -> dict:
     return out
 
 
+def paired(rows: dict, label: str, other: str) -> dict:
+    """``label``'s paired difference in return to ``other`` on one suite
+    (``rows`` already checked to be the same entries), and on how many
+    entries the two returns agree to 1e-9 (the same actions, up to float rounding in the plans' rollouts)."""
+    r, o = column(rows[label], "return"), column(rows[other], "return")
+    d, lo, hi = paired_difference_ci(r, o)
+    same = int(np.sum(np.abs(r - o) <= 1e-9))
+    return {"diff": d, "ci_low": lo, "ci_high": hi, "equal_entries": same, "entries": len(r)}
+
+
 def _f(v, fmt="{:+.4f}"):
     return "n/a" if v is None or not math.isfinite(v) else fmt.format(v)
 
@@ -173,6 +183,9 @@ def markdown(rep: dict) -> str:
             lines.append(f"| {g['speed_range']} | {g['mass_range']} | {g['amplitude_range']} | {g['entries']} | "
                          f"{_f(g['diff'])} [{_f(g['ci_low'])}, {_f(g['ci_high'])}] | {g['peak_p95'] / 1e3:.1f} "
                          f"({g['peak_p95_bp'] / 1e3:.1f}) |")
+        for other, x in rep.get("paired", {}).get(suite, {}).items():
+            lines += ["", f"`{rep['policy']}` against `{other}`, paired: {_f(x['diff'])} [{_f(x['ci_low'])}, "
+                      f"{_f(x['ci_high'])}] (the same return, to 1e-9, on {x['equal_entries']} of {x['entries']} entries)."]
         lines.append("")
     return "\n".join(lines)
 
@@ -185,6 +198,9 @@ def main(argv=None) -> int:
                          "after the benchmark, on the same entries)")
     ap.add_argument("--policy", default="learned")
     ap.add_argument("--compare", default="shield:learned,mpc,scheduled-passive", help="also judged (comma-separated labels)")
+    ap.add_argument("--paired", action="append", default=[], metavar="LABEL",
+                    help="also the policy's paired difference to this controller's episodes (repeatable; one "
+                         "label each, so its settings may hold commas: mpc:mass=auto,loads=auto)")
     ap.add_argument("--out", default="benchmarks/results/verdict")
     a = ap.parse_args(argv)
     labels = [a.policy] + [x for x in a.compare.split(",") if x and x != a.policy]
@@ -200,12 +216,14 @@ def main(argv=None) -> int:
             return 2
         try:
             rows = {lab: read_episodes(folder.split(":"), lab)
-                    for lab in {*labels, REFERENCE, SCHEDULED, ORACLE, *LAWS}}
+                    for lab in {*labels, *a.paired, REFERENCE, SCHEDULED, ORACLE, *LAWS}}
         except FileNotFoundError as e:
             print(f"--suite {name}: {e}", file=sys.stderr)
             return 2
         try:
             rep["suites"][name] = {lab: judge(rows, lab) for lab in labels}
+            if a.paired:
+                rep.setdefault("paired", {})[name] = {other: paired(rows, a.policy, other) for other in a.paired}
         except ValueError as e:                    # episodes of other entries
             print(f"--suite {name}: {e}", file=sys.stderr)
             return 2

@@ -34,6 +34,7 @@ done
 # the committed run's controllers and the earlier additions, less SPEC itself
 COMPARE="${COMPARE:-shield[loads=auto]:learned,shield:learned,learned,mpc,scheduled-passive}"
 COMPARE=$(echo "$COMPARE" | tr ',' '\n' | grep -vxF -- "$SPEC" | paste -sd, -)
-"$PY" benchmarks/envelope_verdict.py --policy "$SPEC" --compare "$COMPARE" \
+# PAIRED=OTHER: also the paired difference of SPEC to OTHER (one spec, whose settings may hold commas)
+"$PY" benchmarks/envelope_verdict.py --policy "$SPEC" --compare "$COMPARE" ${PAIRED:+--paired "$PAIRED"} \
     --suite "test=$OUT/test:benchmarks/results" \
     --suite "envelope=$OUT/envelope:benchmarks/results/envelope" --out "$OUT/verdict/$SLUG"

@@ -163,3 +163,25 @@ def test_the_committed_added_verdicts_recompute_from_the_committed_episodes(tmp_
         assert j["headroom_share"]["share"] == pytest.approx(share, abs=0.005)
         want = unmet[("test", "envelope").index(suite)] if isinstance(unmet, tuple) else unmet
         assert [k for k, ok in j["criteria"].items() if not ok] == want
+
+
+def test_the_paired_difference_to_another_controller_is_in_the_verdict(tmp_path, capsys):
+    """--paired LABEL (one label, settings with commas kept): the policy's
+    paired difference to that controller on each suite, as the committed
+    verdict of the plan search holds it (level with mpc:mass=auto,loads=auto
+    on test, below it on the grid)."""
+    res = ROOT / "benchmarks" / "results"
+    spec, other = "plans:models/plan_values/TerminalEntry-v0_1/best,search=16", "mpc:mass=auto,loads=auto"
+    assert V.main(["--policy", spec, "--compare", "mpc", "--paired", other,
+                   "--suite", f"test={res / 'added' / 'test'}:{res}",
+                   "--suite", f"envelope={res / 'added' / 'envelope'}:{res / 'envelope'}",
+                   "--out", str(tmp_path / "v")]) == 0
+    assert f"against `{other}`, paired" in capsys.readouterr().out
+    new = json.loads((tmp_path / "v" / "verdict.json").read_text())["paired"]
+    old = json.loads((res / "added" / "verdict" / "plans-models-plan_values-TerminalEntry-v0_1-best-search-16" /
+                      "verdict.json").read_text())["paired"]
+    assert new == old
+    test, grid = new["test"][other], new["envelope"][other]
+    assert test["ci_low"] < 0 < test["ci_high"] and test["equal_entries"] == 131 and test["entries"] == 250
+    assert grid["ci_high"] < 0 and grid["diff"] == pytest.approx(-0.0053, abs=5e-5)
+
