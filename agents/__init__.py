@@ -52,8 +52,8 @@ from .base import Controller, ObservationView, Plant, plant_of
 from .passive import AsymmetricPassive, Passive
 from .semi_active import BalanceLogic, ForceLimit, Skyhook
 
-__all__ = ["make_agent", "known_agents", "load_tuned", "tuned_params", "learned_model", "learned_spec", "MODELS_DIR", "TUNED_PATH",
-           "LEARNED_PATH", "Controller",
+__all__ = ["make_agent", "known_agents", "load_tuned", "tuned_params", "learned_model", "learned_spec", "MODELS_DIR",
+           "TUNED_PATH", "LEARNED_PATH", "Controller",
            "ObservationView", "Plant", "Passive", "AsymmetricPassive", "BalanceLogic", "ForceLimit",
            "Skyhook", "TUNED_LAWS"]
 

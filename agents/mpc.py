@@ -506,6 +506,18 @@ class MPC(Controller):
         self.stats["plan_seconds"] += time.perf_counter() - t0
         return A[b], float(R[b])
 
+    def returns_of(self, row, plans) -> tuple[np.ndarray, np.ndarray]:
+        """(model return, episode peak contact force [N]) of each of ``plans``
+        (B, H) rolled out apart from ``row`` (no shared prefixes), counted in
+        ``stats``' model steps."""
+        B = len(plans)
+        none = -np.ones(B, dtype=np.int64)
+        ret, peak = np.empty(B), np.empty(B)
+        self.stats["model_steps"] += int(_plan_returns(row, plans, none, none, np.zeros(B, np.int64),
+                                                       np.zeros(B + 1, np.int64), np.zeros(0, np.int64),
+                                                       np.empty((1, C.ROW_SIZE)), ret, peak))
+        return ret, peak
+
     def checked(self, q, i: int, step: int, A, R, PK, loads=None) -> int:
         """The best of the ``check`` highest-rated plans that returns at least
         the passive plan's, with a peak contact force no higher, under the
@@ -517,15 +529,9 @@ class MPC(Controller):
         if not top:
             return jp
         sub = A[[jp] + top]
-        B = len(sub)
-        none = -np.ones(B, dtype=np.int64)
         ok = np.ones(len(top), dtype=bool)
-        ret, peak = np.empty(B), np.empty(B)
         for m in (self.check_masses if loads is None else loads):
-            row, _ = self.model_row(q, i, step, m)
-            self.stats["model_steps"] += int(_plan_returns(row, sub, none, none, np.zeros(B, np.int64),
-                                                           np.zeros(B + 1, np.int64), np.zeros(0, np.int64),
-                                                           np.empty((1, C.ROW_SIZE)), ret, peak))
+            ret, peak = self.returns_of(self.model_row(q, i, step, m)[0], sub)
             ok &= (ret[1:] >= ret[0]) & (peak[1:] <= peak[0])
         if ok.any():
             return top[int(np.argmax(ok))]

@@ -33,9 +33,7 @@ import time
 
 import numpy as np
 
-from terminal_entry.envs import core as C
-
-from .mpc import MPC, _plan_returns
+from .mpc import MPC
 from .plan_values import PlanValues
 
 __all__ = ["PlanSearch"]
@@ -62,8 +60,7 @@ class PlanSearch(MPC):
         self.stats.update(rated=0, checked=0)
 
     def bind(self, env):
-        super().bind(env)
-        self.policy.bind(env)
+        super().bind(env)                  # the network is only asked for values: its policy stays unbound
         self.min_horizon = max(self.settings["switches"]) + 1       # every switch inside: the network's plan set
         first = self.candidates(self.min_horizon, None)[0][:, 0]
         if len(first) != self.policy.nb or not np.allclose(first, self.policy.first_action, atol=1e-6):
@@ -78,11 +75,7 @@ class PlanSearch(MPC):
         rollouts test every searched plan's peak (on validation, filtering
         by them first searched fewer plans for less: +0.0490 against +0.0498
         at K = 8)."""
-        p = self.policy
-        x = q.raw[i:i + 1]
-        if p.mass_input:
-            x = np.column_stack([x, [mass]])
-        gain, _ = p.values(x)
+        gain, _ = self.policy.values_at(q.raw[i:i + 1], [mass])
         self.stats["rated"] += 1
         return gain[0]
 
@@ -98,13 +91,7 @@ class PlanSearch(MPC):
         top = [int(b) for b in np.argsort(-r, kind="stable") if b != jp][:self.settings["check"]]
         self.stats["replans"] += 1
         rows = [jp] + top + list(range(len(r), len(A)))       # the plan in force (tail) is the last candidate
-        sub = A[rows]
-        B = len(sub)
-        none = -np.ones(B, dtype=np.int64)
-        ret, peak = np.empty(B), np.empty(B)
-        self.stats["model_steps"] += int(_plan_returns(row, sub, none, none, np.zeros(B, np.int64),
-                                                       np.zeros(B + 1, np.int64), np.zeros(0, np.int64),
-                                                       np.empty((1, C.ROW_SIZE)), ret, peak))
+        ret, peak = self.returns_of(row, A[rows])
         R, PK = np.full(len(A), -np.inf), np.full(len(A), np.inf)
         R[rows], PK[rows] = ret, peak
         b = int(np.argmax(R))

@@ -253,6 +253,12 @@ class PlanValues(Controller):
         rise[:, self.jp] = 0.0
         return gain, rise
 
+    def values_at(self, raw, masses) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`values` of observations ``raw`` (n, obs_dim), a mass-input
+        network asked at carrier ``masses`` [kg] (n,), one per row (ignored
+        by a network without the mass input)."""
+        return self.values(np.column_stack([raw, masses]) if self.mass_input else raw)
+
     def choose(self, raw) -> np.ndarray:
         """The chosen plan per row (:func:`select_plans` on the predicted values)."""
         gain, rise = self.values(raw)
@@ -278,9 +284,8 @@ class PlanValues(Controller):
         sets = [self.loads_of(q, i, state) for i in range(q.n)]      # the estimate sees every step
         if not len(rows):
             return np.zeros(0, dtype=np.int64)
-        x = np.concatenate([np.column_stack([np.repeat(q.raw[i][None], len(sets[i]), axis=0), sets[i]])
-                            for i in rows])
-        gain, rise = self.values(x)
+        gain, rise = self.values_at(np.repeat(q.raw[rows], [len(sets[i]) for i in rows], axis=0),
+                                    np.concatenate([sets[i] for i in rows]))
         cut = np.cumsum([0] + [len(sets[i]) for i in rows])
         rated = gain[cut[:-1]]
         worst_gain = np.minimum.reduceat(gain, cut[:-1], axis=0)

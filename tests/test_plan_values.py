@@ -84,14 +84,19 @@ def test_the_expert_takes_the_best_gain_that_keeps_the_peak():
     assert P.expert_choice(np.array([0.0, -0.1]), np.array([0.0, -5.0]), 0) == 0
 
 
+def _meta(**over):
+    """A model folder's plan_values.json for the hand-built networks below (targets scaled by 10)."""
+    return {"activation": "relu", "scale": 10.0, "lead": 10, "passive_plan": 0, "passive_action": 0.5,
+            "min_gain": 0.0, "peak_margin": 0.0, "f_ref": C.DEFAULT_F_REF, **over}
+
+
 def _folder(tmp_path, gains, rises, first, jp=0, **meta):
     """A model folder whose network outputs the given gains and rises whatever the observation."""
     nb = len(gains)
     w = np.zeros((16, 2 * nb))
     b = 10.0 * np.concatenate([gains, np.asarray(rises) / C.DEFAULT_F_REF])
-    m = {"activation": "relu", "scale": 10.0, "lead": 10, "passive_plan": jp, "passive_action": 0.5,
-         "min_gain": 0.0, "peak_margin": 0.0, "f_ref": C.DEFAULT_F_REF, **meta}
-    return save_plan_values(tmp_path / "pv", [(w, b)], np.zeros(16), np.ones(16), first, m)
+    return save_plan_values(tmp_path / "pv", [(w, b)], np.zeros(16), np.ones(16), first,
+                            _meta(passive_plan=jp, **meta))
 
 
 def test_the_policy_plays_the_first_command_of_the_best_plan_that_keeps_the_peak(tmp_path):
@@ -157,9 +162,8 @@ def _load_folder(tmp_path, heavy_gain=0.05):
     w[16 + 4, 1] = 10.0 * heavy_gain
     b = np.zeros(6)
     b[1] = -10.0 * heavy_gain * 0.9
-    m = {"activation": "relu", "scale": 10.0, "lead": 10, "passive_plan": 0, "passive_action": 0.5,
-         "min_gain": 0.0, "peak_margin": 0.0, "f_ref": C.DEFAULT_F_REF, "load_inputs": True}
-    return save_plan_values(tmp_path / "pv_load", [(w, b)], np.zeros(d), np.ones(d) - 1e-8, [0.5, 1.0, -1.0], m)
+    return save_plan_values(tmp_path / "pv_load", [(w, b)], np.zeros(d), np.ones(d) - 1e-8, [0.5, 1.0, -1.0],
+                            _meta(load_inputs=True))
 
 
 def _play_memory(pol, env, entry):
@@ -213,9 +217,7 @@ def _mass_folder(tmp_path):
     b[1], b[2], w[16, 2] = 10.0 * 0.02, 10.0 * 0.05, 10.0 * 0.1
     mean, var = np.zeros(17), np.ones(17) - 1e-8
     mean[16], var[16] = 800.0, 400.0 ** 2 - 1e-8
-    m = {"activation": "relu", "scale": 10.0, "lead": 10, "passive_plan": 0, "passive_action": 0.5,
-         "min_gain": 0.0, "peak_margin": 0.0, "f_ref": C.DEFAULT_F_REF, "mass_input": True}
-    return save_plan_values(tmp_path / "pv_mass", [(w, b)], mean, var, [0.5, 1.0, -1.0], m)
+    return save_plan_values(tmp_path / "pv_mass", [(w, b)], mean, var, [0.5, 1.0, -1.0], _meta(mass_input=True))
 
 
 def test_a_mass_input_policy_rates_under_the_estimate_and_checks_every_load(tmp_path):
@@ -317,9 +319,8 @@ def test_the_policy_evaluates_an_ensembles_members_apart_with_the_merged_output(
     sizes = [16] + [8] * (depth - 1) + [6]             # 6 outputs: gain and rise of 3 plans
     members = [[(rng.normal(size=(i, o)), rng.normal(size=o)) for i, o in zip(sizes[:-1], sizes[1:])]
                for _ in range(3)]
-    meta = {"activation": "relu", "scale": 1.0, "lead": 10, "passive_plan": 0, "passive_action": 0.0,
-            "min_gain": 0.0, "peak_margin": 0.0, "f_ref": 1.0, "ensemble": 3}
-    save_plan_values(tmp_path, P.merge_ensemble(members), np.zeros(16), np.ones(16), np.zeros(3), meta)
+    save_plan_values(tmp_path, P.merge_ensemble(members), np.zeros(16), np.ones(16), np.zeros(3),
+                     _meta(scale=1.0, f_ref=1.0, ensemble=3))
     pol = PlanValues(tmp_path)
     assert pol.members is not None and len(pol.members) == depth
     x = rng.normal(size=(5, 16))

@@ -98,7 +98,7 @@ DEFAULTS = {
     "init_data": None,             # dataset.npz of an earlier run: its samples are kept, the iterations go on
     "init_policy": None,           # a plans folder that rolls the first iteration out instead of the expert
     "load_inputs": False,          # the network also reads mpc's online load estimate (agents.plan_values)
-    "mass_input": False,           # the network also reads the carrier mass: the true one here, asked under loads acting
+    "mass_input": False,           # the network also reads the carrier mass (the true one; acting: asked under loads)
 }
 _POSITIVE_INTS = ("iterations", "episodes", "label_every", "epochs", "batch_size", "block", "ensemble")
 DATA_KEYS = ("obs", "load", "mass", "gain", "rise", "entry", "step", "iteration")
@@ -575,7 +575,6 @@ def plan_values(cfg: Mapping, run_dir, seed: int = 0, workers: int = 1, progress
                if val is not None else "") + f"fit {fit_s:.0f} s")
         return out
 
-    done = False
     try:
         if cfg["init_data"] is not None:
             old = load_dataset(cfg["init_data"], len(lab.first_action))
@@ -592,11 +591,12 @@ def plan_values(cfg: Mapping, run_dir, seed: int = 0, workers: int = 1, progress
                 data[k].append(got[k])
             data["iteration"].append(np.full(len(got["obs"]), it, dtype=np.int64))
             folder = fit_and_score(it, got)
-        done = True
     finally:
-        if pool is not None:
+        if pool is not None and sys.exc_info()[0] is not None:      # an error or a kill: no label job runs on
             from .evaluate import stop_workers
-            pool.shutdown() if done else stop_workers(pool)      # an error or a kill: no label job runs on
+            stop_workers(pool)
+        elif pool is not None:
+            pool.shutdown()
     if val is not None:
         ok = [r for r in rows if r["val_p95_peak"] <= r["passive_p95_peak"]] or rows
         best_row = max(ok, key=lambda r: r["val_mean_return"])
