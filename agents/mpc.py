@@ -94,6 +94,28 @@ entry), hence the tight default; ``floor=1`` trusts every estimate (the
 controller as first evaluated). docs/training.md, "`mpc` checked on its
 load estimate", has the figures.
 
+The model's steps (``coarse=F``, default 1)
+-------------------------------------------
+The model integrates with the plant's integrator at F times the steps its
+rules allow (the model row's ``numerics.step_scale`` times F, F in [1, 2]:
+at 2 every rule, h omega <= 1 of the tyre mode and h d x_d^2 / I_T <= 1 of
+the damper, stays below RK4's stability limit of 2.79, and a free step still
+cannot close more than the gap bound). The prediction barely moves: from
+the reset state, every candidate's return is the plant-step model's to
+8e-5 and its peak to 1.4e-4 (relative), at 1.7 to 1.9 times fewer
+integrator steps (5 m/s, 900 kg and the corners 1 m/s, 400 kg and 7 m/s,
+1200 kg; tested to 2e-4 and 1e-3); at F = 3 the returns move by 3e-3 and
+the steps no longer shrink. The environment itself keeps the plant's steps.
+
+Rolling the plans out
+---------------------
+Plans that share a prefix step it once (:func:`prefix_tree`: each plan
+departs from the earlier plan it shares the longest prefix with, from an
+exact copy of that plan's row), for the candidates and for any subset of
+them (the load check's, the plan search's); the returns equal separate
+rollouts bit for bit (tested, also where a parent ends before its
+children depart).
+
 When it replans
 ---------------
 Every ``replan`` control steps from ``lead`` steps before the sheave reaches
@@ -129,7 +151,7 @@ was made on validation only.
 
 Spec: ``mpc`` or ``mpc:replan=4,lead=10,levels=6,switches=2/5/10/15/20/30/45/60,mass=600,horizon=0,check=8``
 (``mass=auto``: the online load estimate; ``loads=auto``: the check on it; ``floor=0.05``: when the estimate
-is trusted; ``load=1``: the set's empty carrier;
+is trusted; ``load=1``: the set's empty carrier; ``coarse=2``: the model at twice the plant's steps;
 ``mass`` and ``load`` left out: the nominal load).
 Cost counters (``stats``): model steps, replans, their wall time, control
 steps; ``benchmarks/strong_baselines.py`` reports them per control step
@@ -150,8 +172,8 @@ from terminal_entry.envs.scenarios import carrier_key, value_at
 from .base import Controller, damper_actions, find_core
 from .passive import positive
 
-__all__ = ["MPC", "parse_mpc", "parse_floor", "step_count", "error_floor", "planning_window", "episode_steps",
-           "MAX_PLAN", "LOAD_POINTS", "LOAD_FEATURES"]
+__all__ = ["MPC", "parse_mpc", "parse_floor", "parse_coarse", "COARSE_MAX", "step_count", "error_floor", "planning_window", "episode_steps",
+           "MAX_PLAN", "LOAD_POINTS", "LOAD_FEATURES", "prefix_tree"]
 
 LOAD_POINTS = 5                # mass=auto: the loads it tells apart, evenly across the load range
 LOAD_FEATURES = LOAD_POINTS + 1  # MPC.load_evidence: per load its relative fit, and whether it is trusted
@@ -161,7 +183,8 @@ _FORCE = C.FULL_NAMES.index("contact_force")
 MAX_PLAN = 1024                # control steps a plan holds (episodes: 80 to 300)
 DEFAULTS = {"replan": 4, "lead": 10, "levels": 6, "switches": (2, 5, 10, 15, 20, 30, 45, 60),
             "mass": None, "load": None, "carrier": None, "horizon": 0, "check": 8, "loads": "range",
-            "floor": 0.05}
+            "floor": 0.05, "coarse": 1.0}
+COARSE_MAX = 2.0               # the model's step factor at which every step rule stays in RK4's stability
 LOADS = ("range", "auto")      # the load check's loads: the range's ends, or the estimate and its neighbours
 # state columns: step count, last position, step the plan started at, the
 # load estimate's squared prediction errors, the last action and observation, the plan
@@ -196,6 +219,8 @@ def _plan_returns(row0, A, PARENT, SLOT, START, SOFF, SNAP_STEP, SNAPS, RET, PEA
         if PARENT[b] >= 0 and done[SLOT[b]]:
             RET[b] = RET[PARENT[b]]          # the parent ended before this plan departs from it
             PEAK[b] = PEAK[PARENT[b]]
+            for j in range(SOFF[b], SOFF[b + 1]):
+                done[j] = True               # and so did this one before its own children depart
             continue
         row = row0.copy() if PARENT[b] < 0 else SNAPS[SLOT[b]].copy()
         j = SOFF[b]
@@ -217,6 +242,31 @@ def _plan_returns(row0, A, PARENT, SLOT, START, SOFF, SNAP_STEP, SNAPS, RET, PEA
             RET[b] = _row_return(row)
         PEAK[b] = row[C.O_STATS + Lo.R_PEAK]
     return steps
+
+
+def prefix_tree(A) -> tuple:
+    """The prefix tree of plans ``A`` (B, H) for :func:`_plan_returns`:
+    (PARENT, SLOT, START, SOFF, SNAP_STEP), each plan departing from the
+    earlier plan it shares the longest prefix with (none: from the row), so
+    shared prefixes are stepped once; the returns equal separate rollouts."""
+    A = np.asarray(A)
+    B, H = A.shape
+    parent, start = -np.ones(B, dtype=np.int64), np.zeros(B, dtype=np.int64)
+    keep = [[] for _ in range(B)]
+    for b in range(1, B):
+        diff = A[:b] != A[b]
+        common = np.where(diff.any(axis=1), diff.argmax(axis=1), H)     # steps in common with each earlier plan
+        p = int(np.argmax(common))
+        if common[p] > 0:
+            parent[b], start[b] = p, min(int(common[p]), H - 1)
+            if start[b] not in keep[p]:
+                keep[p].append(int(start[b]))
+    for k in keep:
+        k.sort()
+    soff = np.zeros(B + 1, dtype=np.int64)
+    soff[1:] = np.cumsum([len(k) for k in keep])
+    slot = np.array([soff[p] + keep[p].index(k0) if p >= 0 else -1 for p, k0 in zip(parent, start)], dtype=np.int64)
+    return parent, slot, start, soff, np.array([k for ks in keep for k in ks], dtype=np.int64)
 
 
 def error_floor(err) -> float:
@@ -274,6 +324,19 @@ def parse_floor(agent: str, v: str) -> float:
     return f
 
 
+def parse_coarse(agent: str, v: str) -> float:
+    """The ``coarse=`` setting (mpc's, the plan search's, the shield's): the
+    model's step factor in [1, COARSE_MAX] (ValueError naming ``agent``)."""
+    try:
+        f = float(v)
+    except ValueError:
+        f = math.nan
+    if not 1.0 <= f <= COARSE_MAX:
+        raise ValueError(f"agent '{agent}': coarse={v!r} is not valid (the model's step factor, "
+                         f"1 to {COARSE_MAX:g}; 1: the plant's steps)")
+    return f
+
+
 def parse_mpc(arg: str | None) -> dict:
     """Settings from ``"replan=2,switches=2/5/10,mass=600"`` (ValueError naming the key)."""
     st = dict(DEFAULTS)
@@ -302,6 +365,8 @@ def parse_mpc(arg: str | None) -> dict:
                 st[k] = v
             elif k == "floor":
                 st[k] = parse_floor("mpc", v)
+            elif k == "coarse":
+                st[k] = parse_coarse("mpc", v)
             elif k == "load":
                 st[k] = positive("agent 'mpc': load", float(v), "expected a factor > 0 of the set's carrier mass")
             else:
@@ -315,7 +380,7 @@ def parse_mpc(arg: str | None) -> dict:
             raise ValueError(f"agent 'mpc': {k}={v!r} is not valid (replan >= 1, lead >= 0, levels >= 2, "
                              "horizon >= 0 steps, check >= 0 candidates, switches increasing integers >= 1 "
                              "joined by '/', mass > 0 kg or auto, load > 0, carrier LO/HI kg with LO < HI, "
-                             "floor in (0, 1])") from None
+                             "floor in (0, 1], coarse in [1, 2])") from None
     if st["mass"] is not None and st["load"] is not None:
         raise ValueError("agent 'mpc': give mass or load, not both")
     return st
@@ -385,7 +450,8 @@ class MPC(Controller):
                 "switches": "/".join(str(x) for x in s["switches"]),
                 "model_mass": "auto" if self.auto else self.model_mass,
                 "carrier": "/".join(f"{x:g}" for x in self.carrier_range),
-                "horizon": s["horizon"], "check": s["check"], "loads": s["loads"], "floor": s["floor"]}
+                "horizon": s["horizon"], "check": s["check"], "loads": s["loads"], "floor": s["floor"],
+                "coarse": s["coarse"]}
 
     def overrides(self, mass: float) -> dict:
         """The model scenario's carrier keys at ``mass`` (inertia scaled with it)."""
@@ -405,6 +471,7 @@ class MPC(Controller):
             row = np.zeros(C.ROW_SIZE)
             v = C.row_views(row)
             v["p"][:], v["y"][:], v["aux"][:] = p, y0, aux
+            v["p"][Lo.P_STEP_SCALE] *= self.settings["coarse"]      # the model's integrator steps (coarse=F)
             C.row_reset(row)
             n = episode_steps(p, self.core.control_dt)
             t = (row, n)
@@ -506,16 +573,16 @@ class MPC(Controller):
         self.stats["plan_seconds"] += time.perf_counter() - t0
         return A[b], float(R[b])
 
-    def returns_of(self, row, plans) -> tuple[np.ndarray, np.ndarray]:
+    def returns_of(self, row, plans, tree=None) -> tuple[np.ndarray, np.ndarray]:
         """(model return, episode peak contact force [N]) of each of ``plans``
-        (B, H) rolled out apart from ``row`` (no shared prefixes), counted in
-        ``stats``' model steps."""
-        B = len(plans)
-        none = -np.ones(B, dtype=np.int64)
-        ret, peak = np.empty(B), np.empty(B)
-        self.stats["model_steps"] += int(_plan_returns(row, plans, none, none, np.zeros(B, np.int64),
-                                                       np.zeros(B + 1, np.int64), np.zeros(0, np.int64),
-                                                       np.empty((1, C.ROW_SIZE)), ret, peak))
+        (B, H) rolled out from ``row``, their shared prefixes stepped once
+        (``tree``: :func:`prefix_tree` of ``plans``, computed if not given),
+        counted in ``stats``' model steps."""
+        parent, slot, start, soff, snap_step = prefix_tree(plans) if tree is None else tree
+        ret, peak = np.empty(len(plans)), np.empty(len(plans))
+        snaps = np.empty((max(1, len(snap_step)), C.ROW_SIZE))
+        self.stats["model_steps"] += int(_plan_returns(row, plans, parent, slot, start, soff, snap_step, snaps,
+                                                       ret, peak))
         return ret, peak
 
     def checked(self, q, i: int, step: int, A, R, PK, loads=None) -> int:
@@ -529,9 +596,10 @@ class MPC(Controller):
         if not top:
             return jp
         sub = A[[jp] + top]
+        tree = prefix_tree(sub)
         ok = np.ones(len(top), dtype=bool)
         for m in (self.check_masses if loads is None else loads):
-            ret, peak = self.returns_of(self.model_row(q, i, step, m)[0], sub)
+            ret, peak = self.returns_of(self.model_row(q, i, step, m)[0], sub, tree)
             ok &= (ret[1:] >= ret[0]) & (peak[1:] <= peak[0])
         if ok.any():
             return top[int(np.argmax(ok))]

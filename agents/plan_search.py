@@ -24,8 +24,10 @@ trained with ``mass_input`` is asked at the rated load.
 
 What it is not: a policy that runs without the model. Each replan costs up
 to ``K + 2`` rollouts of the rest of the episode under the rated load and
-``K + 1`` under each checked one (``stats``: model steps and their wall
-time); ``benchmarks/controller_cost.py`` measures it.
+``K + 1`` under each checked one, their shared prefixes stepped once
+(``stats``: model steps and their wall time); ``benchmarks/controller_cost.py``
+measures it. ``plans:FOLDER,search=K,coarse=F`` runs the model at F times
+the plant's steps (``agents.mpc``, "The model's steps").
 """
 from __future__ import annotations
 
@@ -44,14 +46,14 @@ MPC_SETTINGS = {"mass": "auto", "loads": "auto"}
 class PlanSearch(MPC):
     """``mpc`` searching only the plans the network rates best (module doc)."""
 
-    def __init__(self, folder, search: int, d_passive: float | None = None, **overrides):
+    def __init__(self, folder, search: int, d_passive: float | None = None, coarse: float = 1.0, **overrides):
         if not isinstance(search, int) or search < 1:
             raise ValueError(f"agent 'plans': search={search!r} is not valid (the number of plans to search, >= 1)")
         if overrides:
             raise ValueError(f"agent 'plans': {', '.join(sorted(overrides))} set the policy's own choice; "
                              "with search=K mpc's rule chooses (give one or the other)")
         # mpc's check verifies every searched plan that beats best-passive at the rated load
-        super().__init__({**MPC_SETTINGS, "check": search}, d_passive=d_passive)
+        super().__init__({**MPC_SETTINGS, "check": search, "coarse": coarse}, d_passive=d_passive)
         self.policy = PlanValues(folder)
         if self.policy.load_inputs:
             raise ValueError(f"agent 'plans': {folder} reads the load estimate's evidence (load_inputs); "
@@ -102,4 +104,5 @@ class PlanSearch(MPC):
         return A[b], float(R[b])
 
     def params(self):
-        return {"folder": str(self.policy.folder), "search": self.settings["check"], "mass": "auto", "loads": "auto"}
+        return {"folder": str(self.policy.folder), "search": self.settings["check"], "mass": "auto", "loads": "auto",
+                "coarse": self.settings["coarse"]}

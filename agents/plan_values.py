@@ -63,7 +63,7 @@ from pathlib import Path
 import numpy as np
 
 from .base import Controller
-from .mpc import MPC, S_PLAN, S_PLAN0, S_POS, S_STEP, planning_window, step_count
+from .mpc import MPC, S_PLAN, S_PLAN0, S_POS, S_STEP, parse_coarse, planning_window, step_count
 
 __all__ = ["PlanValues", "load_plan_values", "save_plan_values", "select_plans", "split_ensemble", "WEIGHTS", "META",
            "ACTIVATIONS", "parse_plans_spec"]
@@ -157,17 +157,21 @@ def split_ensemble(layers, k: int):
 
 
 def parse_plans_spec(arg: str) -> tuple[str, dict]:
-    """``FOLDER[,min_gain=G][,peak_margin=N][,search=K]`` -> (folder, overrides;
-    ``search`` an integer >= 0: the best-rated plans ``mpc`` searches, agents.plan_search)."""
+    """``FOLDER[,min_gain=G][,peak_margin=N][,search=K[,coarse=F]]`` -> (folder,
+    overrides; ``search`` an integer >= 0: the best-rated plans ``mpc`` searches, agents.plan_search;
+    ``coarse`` its model's step factor, agents.mpc)."""
     parts = [p.strip() for p in arg.split(",")]
     folder, over = parts[0], {}
     if not folder:
         raise ValueError("agent 'plans': give the model folder, plans:FOLDER")
     for part in parts[1:]:
         k, sep, v = (x.strip() for x in part.partition("="))
-        if not sep or k not in SETTINGS + ("search",):
-            raise ValueError(f"agent 'plans': expected {', '.join(SETTINGS)} or search=VALUE after the folder, "
-                             f"got {part!r}")
+        if not sep or k not in SETTINGS + ("search", "coarse"):
+            raise ValueError(f"agent 'plans': expected {', '.join(SETTINGS)}, search or coarse=VALUE after the "
+                             f"folder, got {part!r}")
+        if k == "coarse":
+            over[k] = parse_coarse("plans", v)
+            continue
         if k == "search":
             if not v.isdigit():
                 raise ValueError(f"agent 'plans': search={v!r} is not valid (the number of plans to search, >= 0)")
@@ -180,6 +184,8 @@ def parse_plans_spec(arg: str) -> tuple[str, dict]:
         if not math.isfinite(x):
             raise ValueError(f"agent 'plans': {k}={v!r} is not a finite number")
         over[k] = x
+    if "coarse" in over and not over.get("search"):
+        raise ValueError("agent 'plans': coarse=F sets the model of the plan search; give search=K too")
     return folder, over
 
 

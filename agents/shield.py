@@ -49,7 +49,8 @@ alone. Needs ``observation='full'`` (``mpc``'s model state).
 Spec: ``shield:SPEC`` with SPEC any memoryless controller spec
 (``shield:learned``, ``shield:sb3:models/es_edges/TerminalEntry-v0_1/model.zip``);
 ``shield[replan=2]:learned`` sets the check's interval (default ``mpc``'s 4),
-``shield[loads=auto]:learned`` the loads.
+``shield[loads=auto]:learned`` the loads, ``shield[coarse=2]:learned`` the
+model's steps (``agents.mpc``, "The model's steps").
 """
 from __future__ import annotations
 
@@ -62,11 +63,12 @@ from terminal_entry.envs.physics import layout as Lo
 
 from .base import Controller, damper_actions
 from .mpc import DEFAULTS as MPC_DEFAULTS
-from .mpc import LOADS, MPC, S_PLAN, S_PLAN0, S_POS, _row_return, parse_floor, step_count
+from .mpc import LOADS, MPC, S_PLAN, S_PLAN0, S_POS, _row_return, parse_coarse, parse_floor, step_count
 
 __all__ = ["Shield", "parse_shield"]
 
-DEFAULTS = {"replan": 4, "lead": 10, "loads": "range", "floor": MPC_DEFAULTS["floor"]}
+DEFAULTS = {"replan": 4, "lead": 10, "loads": "range", "floor": MPC_DEFAULTS["floor"],
+            "coarse": MPC_DEFAULTS["coarse"]}
 # state columns: mpc's layout up to its plan (its step count S_STEP, last position
 # S_POS, the load estimate's errors, last action and observation: loads=auto
 # calls mpc's estimate on it), mpc's plan-start column holding the step of the
@@ -96,6 +98,9 @@ def parse_shield(spec: str) -> tuple[dict, str]:
                 continue
             if k == "floor":
                 st[k] = parse_floor("shield", v)
+                continue
+            if k == "coarse":
+                st[k] = parse_coarse("shield", v)
                 continue
             try:
                 n = int(v)
@@ -137,7 +142,7 @@ class Shield(Controller):
         self._act = fast() if fast is not None else None
         # mpc's plant model, planning window and load range; its planner is not used
         self.model = MPC({"replan": self.settings["replan"], "lead": self.settings["lead"], "check": 0,
-                          "floor": self.settings["floor"]},
+                          "floor": self.settings["floor"], "coarse": self.settings["coarse"]},
                          d_passive=self.d_passive).bind(env)
         self.d_passive = self.model.d_passive
         lo, hi = self.model.carrier_range

@@ -14,7 +14,7 @@ import terminal_entry  # noqa: F401  (registers TerminalEntry-v0)
 from terminal_entry.agents import make_agent
 from terminal_entry.agents import oracle as O
 from terminal_entry.agents import scheduled as SP
-from terminal_entry.agents.mpc import MPC, error_floor, parse_mpc
+from terminal_entry.agents.mpc import MPC, _row_return, error_floor, parse_mpc, prefix_tree
 from terminal_entry.agents.rollout import rollout
 from terminal_entry.envs import core as C
 from terminal_entry.envs.physics import layout as Lo
@@ -235,6 +235,76 @@ def test_error_floor_is_what_no_grid_load_explains():
     for bad in ("0", "1.5", "x"):
         with pytest.raises(ValueError, match="floor="):
             parse_mpc(f"floor={bad}")
+
+
+def test_a_coarse_model_rates_the_plans_as_the_plants_steps_do_for_fewer_steps():
+    """mpc:coarse=2: the model's integrator steps twice the plant's (its
+    numerics.step_scale doubled, every rule still inside RK4's stability);
+    every candidate's return from the reset state is the plant-step model's
+    to 2e-4 and its peak contact force to 1e-3, with at least 1.5 times fewer
+    integrator steps; coarse=1 is the plant's row bit for bit; a factor
+    outside [1, 2] is refused, naming the key."""
+    env = TerminalEntryEnv(distribution=None)
+    fine, coarse = make_agent("mpc", env), make_agent("mpc:coarse=2", env)
+    assert coarse.params()["coarse"] == 2.0
+    assert np.array_equal(make_agent("mpc:coarse=1", env)._template(4.0, 800.0)[0], fine._template(4.0, 800.0)[0])
+    for speed, mass in ((1.0, 400.0), (7.0, 1200.0)):
+        (r1, n), (r2, _) = fine._template(speed, mass), coarse._template(speed, mass)
+        assert C.row_views(r2)["p"][Lo.P_STEP_SCALE] == 2.0 * C.row_views(r1)["p"][Lo.P_STEP_SCALE]
+        plans = fine.candidates(n, None)[0][::4]
+        out = {}
+        for c, row0 in ((1, r1), (2, r2)):
+            rows = [row0.copy() for _ in plans]
+            for row, plan in zip(rows, plans):
+                for a in plan[:n]:
+                    if C.row_step(row, a) != C.CODE_RUNNING:
+                        break
+            out[c] = np.array([[_row_return(r), r[C.O_STATS + Lo.R_PEAK], r[C.O_STATS + Lo.R_STEPS]] for r in rows])
+        assert np.abs(out[2][:, 0] - out[1][:, 0]).max() < 2e-4
+        assert np.abs(out[2][:, 1] / out[1][:, 1] - 1.0).max() < 1e-3
+        assert out[1][:, 2].sum() > 1.5 * out[2][:, 2].sum()
+    for bad in ("0.5", "3", "x"):
+        with pytest.raises(ValueError, match=f"coarse='{bad}' is not valid"):
+            parse_mpc(f"coarse={bad}")
+
+
+def _separate(row0, plan):
+    """(return, peak, model steps) of ``plan`` rolled out alone from ``row0``."""
+    row = row0.copy()
+    for k, a in enumerate(plan):
+        if C.row_step(row, a) != C.CODE_RUNNING:
+            break
+    return _row_return(row), row[C.O_STATS + Lo.R_PEAK], k + 1
+
+
+def test_plans_rolled_out_on_their_prefix_tree_return_what_separate_rollouts_do():
+    """MPC.returns_of on a shuffled subset of the candidates (the plan
+    search's and the load check's case), a duplicate among them: every
+    return and peak equal separate rollouts bit for bit, in fewer model
+    steps. And 20 steps before the episode's end with plans of 61 steps (the
+    search's shortest): plans departing after the end, from a parent that
+    itself departed after it, return their ancestor's (they were read from
+    snapshots never taken)."""
+    env = TerminalEntryEnv(distribution=None)
+    ctrl = make_agent("mpc", env)
+    row0, n = ctrl._template(5.0, 900.0)
+    rng = np.random.default_rng(3)
+    late = row0.copy()
+    for _ in range(n - 20):
+        C.row_step(late, 0.0)
+    for row, H, pick in ((row0, n, np.r_[rng.permutation(79)[:20], 4]), (late, 61, np.arange(79))):
+        A = ctrl.candidates(H, None)[0]
+        sub = np.concatenate([A[pick], A[pick[:1]]])
+        tree = prefix_tree(sub)
+        assert (tree[0] >= 0).sum() > 10 and tree[0][-1] == 0    # shared prefixes found; the copy departs last
+        steps = ctrl.stats["model_steps"]
+        ret, peak = ctrl.returns_of(row, sub)
+        steps -= ctrl.stats["model_steps"]
+        for b, plan in enumerate(sub):
+            r, pk, k = _separate(row, plan)
+            assert ret[b] == r and peak[b] == pk
+            steps += k
+        assert steps > 0
 
 
 def test_a_carrier_outside_the_model_class_is_not_trusted():

@@ -245,7 +245,9 @@ def test_a_mass_input_policy_rates_under_the_estimate_and_checks_every_load(tmp_
 
 @pytest.mark.parametrize("spec, words", [
     ("plans:", "give the model folder"),
-    ("plans:{f},gain=1", "expected min_gain, peak_margin or search=VALUE"),
+    ("plans:{f},gain=1", "expected min_gain, peak_margin, search or coarse=VALUE"),
+    ("plans:{f},coarse=2", "give search=K too"),
+    ("plans:{f},search=2,coarse=3", "coarse='3' is not valid"),
     ("plans:{f},search=-1", "search='-1' is not valid"),
     ("plans:{f},search=2.5", "search='2.5' is not valid"),
     ("plans:{f},min_gain=x", "min_gain='x' is not a finite number"),
@@ -659,6 +661,7 @@ def test_plan_search_searches_only_the_best_rated_plans_and_refuses_what_does_no
         obs, *_ = env.step(a)
     a, st = ctrl.predict(obs, state=st)
     assert a[0] == np.float32(lab.passive_action) and ctrl.stats["replans"] == 1
+    assert make_agent(f"plans:{folder},search=2,coarse=2", env).params()["coarse"] == 2.0
     with pytest.raises(ValueError, match="min_gain set the policy's own choice"):
         make_agent(f"plans:{folder},search=2,min_gain=0.01", env)
     other = _folder(tmp_path / "other", [0.0, 0.1], [0.0, 0.0], [0.5, 1.0])

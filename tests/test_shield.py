@@ -35,6 +35,7 @@ def _fast_entries(n=2):
                                        ("shield[loads=some]:learned", "loads='some'"),
                                        ("shield[floor=0]:learned", "floor='0'"),
                                        ("shield[floor=high]:learned", "floor='high'"),
+                                       ("shield[coarse=2.5]:learned", "coarse='2.5'"),
                                        ("shield:shield:learned", "around a shield")])
 def test_bad_shield_specs_are_named(spec, key):
     with pytest.raises(ValueError, match=key):
@@ -43,8 +44,10 @@ def test_bad_shield_specs_are_named(spec, key):
 
 def test_parse_shield_settings_and_inner():
     assert parse_shield("shield[replan=2,lead=5]:sb3:a/b.zip") == (
-        {"replan": 2, "lead": 5, "loads": "range", "floor": 0.05}, "sb3:a/b.zip")
-    assert parse_shield("shield:learned") == ({"replan": 4, "lead": 10, "loads": "range", "floor": 0.05}, "learned")
+        {"replan": 2, "lead": 5, "loads": "range", "floor": 0.05, "coarse": 1.0}, "sb3:a/b.zip")
+    assert parse_shield("shield:learned") == ({"replan": 4, "lead": 10, "loads": "range", "floor": 0.05,
+                                               "coarse": 1.0}, "learned")
+    assert make_agent("shield[coarse=2]:learned", TerminalEntryEnv()).model.settings["coarse"] == 2.0
     assert parse_shield("shield[loads=auto]:learned")[0]["loads"] == "auto"
     # the estimate's trust test is mpc's, with the shield's floor
     assert make_agent("shield[loads=auto,floor=0.2]:learned", TerminalEntryEnv()).model.settings["floor"] == 0.2
