@@ -11,7 +11,8 @@ controls one vehicle), after one entry to compile; ``--repeats`` rounds,
 interleaved, so every spec meets the same machine load. Prints per spec the
 wall time per control step [ms] and the real-time factor (simulated seconds
 per wall second: above 1, faster than real time; the environment's own
-stepping included) over the rounds, min to max.
+stepping included) over the rounds, min to max, and the control steps its
+model rollouts took per control step (the same every round).
 """
 from __future__ import annotations
 
@@ -36,10 +37,15 @@ def timed_rollout(ctrl, entries):
     return res, wall, float(sum(s["t"] for s in res.summaries))
 
 
-def cost(ctrl, entries) -> tuple[float, float]:
-    """(wall ms per control step, real-time factor) of one round."""
+def cost(ctrl, entries) -> tuple[float, float, float]:
+    """(wall ms per control step, real-time factor, model steps per control
+    step: the control steps its model rollouts took, 0 for a controller
+    without a model) of one round."""
+    stats = getattr(ctrl, "stats", {})
+    m0 = stats.get("model_steps", 0)
     res, wall, sim = timed_rollout(ctrl, entries)
-    return 1e3 * wall / int(res.steps.sum()), sim / wall
+    steps = int(res.steps.sum())
+    return 1e3 * wall / steps, sim / wall, (stats.get("model_steps", 0) - m0) / steps
 
 
 def main(argv=None) -> int:
@@ -61,9 +67,9 @@ def main(argv=None) -> int:
     print(f"{a.entries} validation entries, {a.repeats} rounds, one process, load average "
           f"{os.getloadavg()[0]:.2f} at the end")
     for s, r in runs.items():
-        ms, rtf = zip(*r)
+        ms, rtf, model = zip(*r)
         print(f"{s:>26}: {min(ms):8.3f} to {max(ms):8.3f} ms per control step, real-time factor "
-              f"{min(rtf):8.2f} to {max(rtf):8.2f}")
+              f"{min(rtf):8.2f} to {max(rtf):8.2f}, {model[0]:7.0f} model steps per control step")
     return 0
 
 
