@@ -446,14 +446,15 @@ def test_the_committed_policy_reproduces_its_validation_score_and_held_out_episo
 
 def test_the_committed_plan_search_reproduces_its_held_out_episodes():
     """plans:models/plan_values/TerminalEntry-v0_1/best,search=16: the first
-    test and grid entry of its committed addition, as the evaluator plays them."""
+    test and grid entry of its committed addition, as the evaluator plays
+    them; the first grid entry of its coarse=2 addition too."""
     import csv
     from terminal_entry.agents import ROOT
-    from terminal_entry.training.evaluate import evaluate
-    spec = "plans:models/plan_values/TerminalEntry-v0_1/best,search=16"
-    for suite in ("test", "envelope"):
-        path = ROOT / "benchmarks" / "results" / "added" / suite / "episodes" / \
-            "plans-models-plan_values-TerminalEntry-v0_1-best-search-16.csv"
+    from terminal_entry.training.evaluate import evaluate, slug
+    for spec, suite in (("plans:models/plan_values/TerminalEntry-v0_1/best,search=16", "test"),
+                        ("plans:models/plan_values/TerminalEntry-v0_1/best,search=16", "envelope"),
+                        ("plans:models/plan_values/TerminalEntry-v0_1/best,search=16,coarse=2", "envelope")):
+        path = ROOT / "benchmarks" / "results" / "added" / suite / "episodes" / f"{slug(spec)}.csv"
         with open(path) as f:
             committed = [float(r["return"]) for r in csv.DictReader(f)][:1]
         res = evaluate(spec, suite, episodes=1, compare=False)

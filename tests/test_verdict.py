@@ -141,6 +141,8 @@ ALL_CRITERIA = ["interval_above_0_vs_best_passive", "interval_above_0_vs_schedul
     ("plans:models/plan_values/TerminalEntry-v0_1/best,search=16",
      "shield[loads=auto]:plans:models/plan_values/TerminalEntry-v0_0/best,plans:models/plan_values/TerminalEntry-v0_1/best,"
      "learned,mpc,scheduled-passive", (0.64, 0.63), []),
+    ("plans:models/plan_values/TerminalEntry-v0_1/best,search=16,coarse=2",
+     "plans:models/plan_values/TerminalEntry-v0_1/best,learned,mpc,scheduled-passive", (0.64, 0.63), []),
 ])
 def test_the_committed_added_verdicts_recompute_from_the_committed_episodes(tmp_path, capsys, spec, compare,
                                                                             shares, unmet):
@@ -185,3 +187,26 @@ def test_the_paired_difference_to_another_controller_is_in_the_verdict(tmp_path,
     assert test["ci_low"] < 0 < test["ci_high"] and test["equal_entries"] == 131 and test["entries"] == 250
     assert grid["ci_high"] < 0 and grid["diff"] == pytest.approx(-0.0053, abs=5e-5)
 
+
+
+def test_the_coarse_model_search_is_paired_level_with_the_plant_step_search(tmp_path, capsys):
+    """plans:...,search=16,coarse=2 paired (two --paired labels) against the
+    same search on the plant's steps and against mpc:mass=auto,loads=auto,
+    recomputed from the committed episodes as its committed verdict holds
+    it: against the plant-step search the same return on most entries and a
+    mean difference within 1.5e-4 on either suite."""
+    res = ROOT / "benchmarks" / "results"
+    spec = "plans:models/plan_values/TerminalEntry-v0_1/best,search=16,coarse=2"
+    fine, other = "plans:models/plan_values/TerminalEntry-v0_1/best,search=16", "mpc:mass=auto,loads=auto"
+    assert V.main(["--policy", spec, "--compare", "mpc", "--paired", fine, "--paired", other,
+                   "--suite", f"test={res / 'added' / 'test'}:{res}",
+                   "--suite", f"envelope={res / 'added' / 'envelope'}:{res / 'envelope'}",
+                   "--out", str(tmp_path / "v")]) == 0
+    capsys.readouterr()
+    new = json.loads((tmp_path / "v" / "verdict.json").read_text())["paired"]
+    old = json.loads((res / "added" / "verdict" / "plans-models-plan_values-TerminalEntry-v0_1-best-search-16-coarse-2" /
+                      "verdict.json").read_text())["paired"]
+    assert new == old
+    for suite, equal in (("test", 217), ("envelope", 81)):
+        x = new[suite][fine]
+        assert x["equal_entries"] == equal and abs(x["diff"]) < 1.5e-4 and x["ci_low"] > -3e-4
