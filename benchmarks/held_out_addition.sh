@@ -34,7 +34,11 @@ done
 # the committed run's controllers and the earlier additions, less SPEC itself
 COMPARE="${COMPARE:-shield[loads=auto]:learned,shield:learned,learned,mpc,scheduled-passive}"
 COMPARE=$(echo "$COMPARE" | tr ',' '\n' | grep -vxF -- "$SPEC" | paste -sd, -)
-# PAIRED=OTHER: also the paired difference of SPEC to OTHER (one spec, whose settings may hold commas)
-"$PY" benchmarks/envelope_verdict.py --policy "$SPEC" --compare "$COMPARE" ${PAIRED:+--paired "$PAIRED"} \
+# COMPARE's labels are split at commas: a spec whose settings hold commas goes in PAIRED.
+# PAIRED="OTHER[;OTHER2...]": also the paired difference of SPEC to each (specs whose settings may hold commas)
+PAIRS=()
+IFS=';' read -ra _p <<< "${PAIRED:-}"
+for x in "${_p[@]}"; do if [[ -n "$x" ]]; then PAIRS+=(--paired "$x"); fi; done
+"$PY" benchmarks/envelope_verdict.py --policy "$SPEC" --compare "$COMPARE" "${PAIRS[@]}" \
     --suite "test=$OUT/test:benchmarks/results" \
     --suite "envelope=$OUT/envelope:benchmarks/results/envelope" --out "$OUT/verdict/$SLUG"
