@@ -29,6 +29,8 @@ spec                        controller
                             ``plans:FOLDER,search=K``:
                             ``agents.plan_search.PlanSearch``: ``mpc``
                             searching only the K plans it rates best
+                            (``,coarse=2``: its model at twice the
+                            plant's steps)
 ``learned``                 the shipped policy chosen on validation: the model
                             folder named in ``models/learned.json`` (the one
                             place that says which; :func:`learned_model`)
