@@ -114,7 +114,11 @@ departs from the earlier plan it shares the longest prefix with, from an
 exact copy of that plan's row), for the candidates and for any subset of
 them (the load check's, the plan search's); the returns equal separate
 rollouts bit for bit (tested, also where a parent ends before its
-children depart).
+children depart). ``threads=N`` (default 1) shares the trees out over N
+numba threads (:func:`tree_bins`: whole trees, balanced by their steps;
+bit for bit the serial kernel's returns): for one vehicle on a machine
+with cores to spare, not beside the evaluator's worker processes, which
+already fill the cores.
 
 When it replans
 ---------------
@@ -151,7 +155,7 @@ was made on validation only.
 
 Spec: ``mpc`` or ``mpc:replan=4,lead=10,levels=6,switches=2/5/10/15/20/30/45/60,mass=600,horizon=0,check=8``
 (``mass=auto``: the online load estimate; ``loads=auto``: the check on it; ``floor=0.05``: when the estimate
-is trusted; ``load=1``: the set's empty carrier; ``coarse=2``: the model at twice the plant's steps;
+is trusted; ``load=1``: the set's empty carrier; ``coarse=2``: the model at twice the plant's steps; ``threads=2``: its rollouts on two threads;
 ``mass`` and ``load`` left out: the nominal load).
 Cost counters (``stats``): model steps, replans, their wall time, control
 steps; ``benchmarks/strong_baselines.py`` reports them per control step
@@ -163,7 +167,8 @@ import math
 import time
 
 import numpy as np
-from numba import njit
+import numba
+from numba import njit, prange
 
 from terminal_entry.envs import core as C
 from terminal_entry.envs.physics import layout as Lo
@@ -173,7 +178,7 @@ from .base import Controller, damper_actions, find_core
 from .passive import positive
 
 __all__ = ["MPC", "parse_mpc", "parse_floor", "parse_coarse", "COARSE_MAX", "step_count", "error_floor", "planning_window", "episode_steps",
-           "MAX_PLAN", "LOAD_POINTS", "LOAD_FEATURES", "prefix_tree"]
+           "MAX_PLAN", "LOAD_POINTS", "LOAD_FEATURES", "prefix_tree", "tree_bins"]
 
 LOAD_POINTS = 5                # mass=auto: the loads it tells apart, evenly across the load range
 LOAD_FEATURES = LOAD_POINTS + 1  # MPC.load_evidence: per load its relative fit, and whether it is trusted
@@ -183,7 +188,7 @@ _FORCE = C.FULL_NAMES.index("contact_force")
 MAX_PLAN = 1024                # control steps a plan holds (episodes: 80 to 300)
 DEFAULTS = {"replan": 4, "lead": 10, "levels": 6, "switches": (2, 5, 10, 15, 20, 30, 45, 60),
             "mass": None, "load": None, "carrier": None, "horizon": 0, "check": 8, "loads": "range",
-            "floor": 0.05, "coarse": 1.0}
+            "floor": 0.05, "coarse": 1.0, "threads": 1}
 COARSE_MAX = 2.0               # the model's step factor at which every step rule stays in RK4's stability
 LOADS = ("range", "auto")      # the load check's loads: the range's ends, or the estimate and its neighbours
 # state columns: step count, last position, step the plan started at, the
@@ -203,6 +208,39 @@ def _row_return(row):
 
 
 @njit(cache=True)
+def _roll_plan(b, row0, A, PARENT, SLOT, START, SOFF, SNAP_STEP, SNAPS, RET, PEAK, done):
+    """Plan ``b`` of :func:`_plan_returns` (its parent already rolled out);
+    returns its model steps."""
+    if PARENT[b] >= 0 and done[SLOT[b]]:
+        RET[b] = RET[PARENT[b]]          # the parent ended before this plan departs from it
+        PEAK[b] = PEAK[PARENT[b]]
+        for j in range(SOFF[b], SOFF[b + 1]):
+            done[j] = True               # and so did this one before its own children depart
+        return 0
+    steps = 0
+    row = row0.copy() if PARENT[b] < 0 else SNAPS[SLOT[b]].copy()
+    j = SOFF[b]
+    code = C.CODE_RUNNING
+    for k in range(START[b], A.shape[1]):
+        while j < SOFF[b + 1] and SNAP_STEP[j] == k:
+            SNAPS[j, :] = row
+            j += 1
+        code = C.row_step(row, A[b, k])
+        steps += 1
+        if code != C.CODE_RUNNING:
+            break
+    while j < SOFF[b + 1]:
+        done[j] = True
+        j += 1
+    if code == C.CODE_NONFINITE or code == C.CODE_MOUTH:
+        RET[b] = -np.inf
+    else:
+        RET[b] = _row_return(row)
+    PEAK[b] = row[C.O_STATS + Lo.R_PEAK]
+    return steps
+
+
+@njit(cache=True)
 def _plan_returns(row0, A, PARENT, SLOT, START, SOFF, SNAP_STEP, SNAPS, RET, PEAK):
     """Roll every plan A[b] out to termination (or A's length). A plan that
     differs from an earlier one (PARENT[b]) only from step START[b] on starts
@@ -213,35 +251,48 @@ def _plan_returns(row0, A, PARENT, SLOT, START, SOFF, SNAP_STEP, SNAPS, RET, PEA
     value (-inf if the rollout blew up or reached a lip); PEAK[b]: the
     episode's peak contact force [N]. Returns model steps."""
     steps = 0
-    H = A.shape[1]
     done = np.zeros(SNAPS.shape[0], dtype=np.bool_)
     for b in range(A.shape[0]):
-        if PARENT[b] >= 0 and done[SLOT[b]]:
-            RET[b] = RET[PARENT[b]]          # the parent ended before this plan departs from it
-            PEAK[b] = PEAK[PARENT[b]]
-            for j in range(SOFF[b], SOFF[b + 1]):
-                done[j] = True               # and so did this one before its own children depart
-            continue
-        row = row0.copy() if PARENT[b] < 0 else SNAPS[SLOT[b]].copy()
-        j = SOFF[b]
-        code = C.CODE_RUNNING
-        for k in range(START[b], H):
-            while j < SOFF[b + 1] and SNAP_STEP[j] == k:
-                SNAPS[j, :] = row
-                j += 1
-            code = C.row_step(row, A[b, k])
-            steps += 1
-            if code != C.CODE_RUNNING:
-                break
-        while j < SOFF[b + 1]:
-            done[j] = True
-            j += 1
-        if code == C.CODE_NONFINITE or code == C.CODE_MOUTH:
-            RET[b] = -np.inf
-        else:
-            RET[b] = _row_return(row)
-        PEAK[b] = row[C.O_STATS + Lo.R_PEAK]
+        steps += _roll_plan(b, row0, A, PARENT, SLOT, START, SOFF, SNAP_STEP, SNAPS, RET, PEAK, done)
     return steps
+
+
+@njit(cache=True, parallel=True)
+def _plan_returns_parallel(row0, A, PARENT, SLOT, START, SOFF, SNAP_STEP, SNAPS, RET, PEAK, BIN_OFF, ORDER):
+    """:func:`_plan_returns` with the plans' trees shared out over threads:
+    bin ``t`` rolls plans ORDER[BIN_OFF[t]:BIN_OFF[t + 1]] out in turn (whole
+    trees, parents first), the bins in parallel. Trees share no snapshot, so
+    every plan is rolled out as the serial kernel does it: the same returns
+    bit for bit."""
+    done = np.zeros(SNAPS.shape[0], dtype=np.bool_)
+    n = len(BIN_OFF) - 1
+    steps = np.zeros(n, dtype=np.int64)
+    for t in prange(n):
+        for i in range(BIN_OFF[t], BIN_OFF[t + 1]):
+            steps[t] += _roll_plan(ORDER[i], row0, A, PARENT, SLOT, START, SOFF, SNAP_STEP, SNAPS, RET, PEAK, done)
+    return steps.sum()
+
+
+def tree_bins(A, parent, start, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """(BIN_OFF, ORDER) for :func:`_plan_returns_parallel`: the plans' trees
+    (a root and the plans departing from it, at any depth) in ``n`` bins of
+    about equal model steps (the largest tree first into the lightest bin),
+    each bin's plans in index order, so parents come first."""
+    B, H = A.shape
+    root = np.arange(B)
+    for b in range(B):
+        if parent[b] >= 0:
+            root[b] = root[parent[b]]
+    cost = np.bincount(root, weights=H - np.asarray(start), minlength=B)
+    load, bins = np.zeros(n), [[] for _ in range(n)]
+    for r in sorted(np.flatnonzero(cost), key=lambda r: -cost[r]):
+        k = int(np.argmin(load))
+        bins[k].append(r)
+        load[k] += cost[r]
+    order = [np.flatnonzero(np.isin(root, bn)) for bn in bins]
+    off = np.zeros(n + 1, dtype=np.int64)
+    off[1:] = np.cumsum([len(o) for o in order])
+    return off, np.concatenate(order).astype(np.int64)
 
 
 def prefix_tree(A) -> tuple:
@@ -371,7 +422,7 @@ def parse_mpc(arg: str | None) -> dict:
                 st[k] = positive("agent 'mpc': load", float(v), "expected a factor > 0 of the set's carrier mass")
             else:
                 n = int(v)
-                if n < {"replan": 1, "lead": 0, "levels": 2, "horizon": 0, "check": 0}[k]:
+                if n < {"replan": 1, "lead": 0, "levels": 2, "horizon": 0, "check": 0, "threads": 1}[k]:
                     raise ValueError
                 st[k] = n
         except ValueError as e:
@@ -380,7 +431,7 @@ def parse_mpc(arg: str | None) -> dict:
             raise ValueError(f"agent 'mpc': {k}={v!r} is not valid (replan >= 1, lead >= 0, levels >= 2, "
                              "horizon >= 0 steps, check >= 0 candidates, switches increasing integers >= 1 "
                              "joined by '/', mass > 0 kg or auto, load > 0, carrier LO/HI kg with LO < HI, "
-                             "floor in (0, 1], coarse in [1, 2])") from None
+                             "floor in (0, 1], coarse in [1, 2], threads >= 1)") from None
     if st["mass"] is not None and st["load"] is not None:
         raise ValueError("agent 'mpc': give mass or load, not both")
     return st
@@ -451,7 +502,7 @@ class MPC(Controller):
                 "model_mass": "auto" if self.auto else self.model_mass,
                 "carrier": "/".join(f"{x:g}" for x in self.carrier_range),
                 "horizon": s["horizon"], "check": s["check"], "loads": s["loads"], "floor": s["floor"],
-                "coarse": s["coarse"]}
+                "coarse": s["coarse"], "threads": s["threads"]}
 
     def overrides(self, mass: float) -> dict:
         """The model scenario's carrier keys at ``mass`` (inertia scaled with it)."""
@@ -561,11 +612,9 @@ class MPC(Controller):
         H = max(1, n - step)
         if self.settings["horizon"]:
             H = min(H, self.settings["horizon"])
-        A, parent, slot, start, soff, snap_step = self.candidates(H, tail)
-        R, PK = np.empty(A.shape[0]), np.empty(A.shape[0])
-        snaps = np.empty((max(1, len(snap_step)), C.ROW_SIZE))
+        A, *tree = self.candidates(H, tail)
         t0 = time.perf_counter()
-        self.stats["model_steps"] += int(_plan_returns(row, A, parent, slot, start, soff, snap_step, snaps, R, PK))
+        R, PK = self.returns_of(row, A, tree)
         self.stats["replans"] += 1
         b = int(np.argmax(R))
         if self.settings["check"] and b != self.passive_plan:
@@ -576,13 +625,20 @@ class MPC(Controller):
     def returns_of(self, row, plans, tree=None) -> tuple[np.ndarray, np.ndarray]:
         """(model return, episode peak contact force [N]) of each of ``plans``
         (B, H) rolled out from ``row``, their shared prefixes stepped once
-        (``tree``: :func:`prefix_tree` of ``plans``, computed if not given),
+        (``tree``: (PARENT, SLOT, START, SOFF, SNAP_STEP), :func:`prefix_tree`'s
+        of ``plans`` if not given), the trees over ``threads`` threads,
         counted in ``stats``' model steps."""
         parent, slot, start, soff, snap_step = prefix_tree(plans) if tree is None else tree
         ret, peak = np.empty(len(plans)), np.empty(len(plans))
         snaps = np.empty((max(1, len(snap_step)), C.ROW_SIZE))
-        self.stats["model_steps"] += int(_plan_returns(row, plans, parent, slot, start, soff, snap_step, snaps,
-                                                       ret, peak))
+        n = min(self.settings["threads"], numba.config.NUMBA_NUM_THREADS)
+        if n > 1:                                    # the trees over n threads (threads=N)
+            numba.set_num_threads(n)
+            steps = _plan_returns_parallel(row, plans, parent, slot, start, soff, snap_step, snaps, ret, peak,
+                                           *tree_bins(plans, parent, start, n))
+        else:
+            steps = _plan_returns(row, plans, parent, slot, start, soff, snap_step, snaps, ret, peak)
+        self.stats["model_steps"] += int(steps)
         return ret, peak
 
     def checked(self, q, i: int, step: int, A, R, PK, loads=None) -> int:

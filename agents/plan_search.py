@@ -27,7 +27,8 @@ to ``K + 2`` rollouts of the rest of the episode under the rated load and
 ``K + 1`` under each checked one, their shared prefixes stepped once
 (``stats``: model steps and their wall time); ``benchmarks/controller_cost.py``
 measures it. ``plans:FOLDER,search=K,coarse=F`` runs the model at F times
-the plant's steps (``agents.mpc``, "The model's steps").
+the plant's steps (``agents.mpc``, "The model's steps"), ``threads=N`` its
+rollouts on N threads ("Rolling the plans out").
 """
 from __future__ import annotations
 
@@ -46,14 +47,15 @@ MPC_SETTINGS = {"mass": "auto", "loads": "auto"}
 class PlanSearch(MPC):
     """``mpc`` searching only the plans the network rates best (module doc)."""
 
-    def __init__(self, folder, search: int, d_passive: float | None = None, coarse: float = 1.0, **overrides):
+    def __init__(self, folder, search: int, d_passive: float | None = None, coarse: float = 1.0, threads: int = 1,
+                 **overrides):
         if not isinstance(search, int) or search < 1:
             raise ValueError(f"agent 'plans': search={search!r} is not valid (the number of plans to search, >= 1)")
         if overrides:
             raise ValueError(f"agent 'plans': {', '.join(sorted(overrides))} set the policy's own choice; "
                              "with search=K mpc's rule chooses (give one or the other)")
         # mpc's check verifies every searched plan that beats best-passive at the rated load
-        super().__init__({**MPC_SETTINGS, "check": search, "coarse": coarse}, d_passive=d_passive)
+        super().__init__({**MPC_SETTINGS, "check": search, "coarse": coarse, "threads": threads}, d_passive=d_passive)
         self.policy = PlanValues(folder)
         if self.policy.load_inputs:
             raise ValueError(f"agent 'plans': {folder} reads the load estimate's evidence (load_inputs); "
@@ -105,4 +107,4 @@ class PlanSearch(MPC):
 
     def params(self):
         return {"folder": str(self.policy.folder), "search": self.settings["check"], "mass": "auto", "loads": "auto",
-                "coarse": self.settings["coarse"]}
+                "coarse": self.settings["coarse"], "threads": self.settings["threads"]}

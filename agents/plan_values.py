@@ -72,6 +72,7 @@ WEIGHTS = "plan_values.npz"
 META = "plan_values.json"
 ACTIVATIONS = ("tanh", "relu")
 SETTINGS = ("min_gain", "peak_margin")
+SEARCH_SETTINGS = ("search", "coarse", "threads")      # the plan search's (agents.plan_search)
 CLIP = 10.0                    # normalized observations are clipped to +-10 (VecNormalize's default)
 
 
@@ -157,24 +158,29 @@ def split_ensemble(layers, k: int):
 
 
 def parse_plans_spec(arg: str) -> tuple[str, dict]:
-    """``FOLDER[,min_gain=G][,peak_margin=N][,search=K[,coarse=F]]`` -> (folder,
+    """``FOLDER[,min_gain=G][,peak_margin=N][,search=K[,coarse=F][,threads=N]]`` -> (folder,
     overrides; ``search`` an integer >= 0: the best-rated plans ``mpc`` searches, agents.plan_search;
-    ``coarse`` its model's step factor, agents.mpc)."""
+    ``coarse`` its model's step factor, ``threads`` its rollouts' threads, agents.mpc)."""
     parts = [p.strip() for p in arg.split(",")]
     folder, over = parts[0], {}
     if not folder:
         raise ValueError("agent 'plans': give the model folder, plans:FOLDER")
     for part in parts[1:]:
         k, sep, v = (x.strip() for x in part.partition("="))
-        if not sep or k not in SETTINGS + ("search", "coarse"):
-            raise ValueError(f"agent 'plans': expected {', '.join(SETTINGS)}, search or coarse=VALUE after the "
-                             f"folder, got {part!r}")
+        if not sep or k not in SETTINGS + SEARCH_SETTINGS:
+            raise ValueError(f"agent 'plans': expected {', '.join(SETTINGS + SEARCH_SETTINGS[:-1])} or "
+                             f"{SEARCH_SETTINGS[-1]}=VALUE after the folder, got {part!r}")
         if k == "coarse":
             over[k] = parse_coarse("plans", v)
             continue
         if k == "search":
             if not v.isdigit():
                 raise ValueError(f"agent 'plans': search={v!r} is not valid (the number of plans to search, >= 0)")
+            over[k] = int(v)
+            continue
+        if k == "threads":
+            if not v.isdigit() or int(v) < 1:
+                raise ValueError(f"agent 'plans': threads={v!r} is not valid (the search's rollout threads, >= 1)")
             over[k] = int(v)
             continue
         try:
@@ -184,8 +190,9 @@ def parse_plans_spec(arg: str) -> tuple[str, dict]:
         if not math.isfinite(x):
             raise ValueError(f"agent 'plans': {k}={v!r} is not a finite number")
         over[k] = x
-    if "coarse" in over and not over.get("search"):
-        raise ValueError("agent 'plans': coarse=F sets the model of the plan search; give search=K too")
+    for k in SEARCH_SETTINGS[1:]:
+        if k in over and not over.get("search"):
+            raise ValueError(f"agent 'plans': {k}= sets the model of the plan search; give search=K too")
     return folder, over
 
 

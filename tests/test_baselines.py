@@ -14,7 +14,7 @@ import terminal_entry  # noqa: F401  (registers TerminalEntry-v0)
 from terminal_entry.agents import make_agent
 from terminal_entry.agents import oracle as O
 from terminal_entry.agents import scheduled as SP
-from terminal_entry.agents.mpc import MPC, _row_return, error_floor, parse_mpc, prefix_tree
+from terminal_entry.agents.mpc import MPC, _row_return, error_floor, parse_mpc, prefix_tree, tree_bins
 from terminal_entry.agents.rollout import rollout
 from terminal_entry.envs import core as C
 from terminal_entry.envs.physics import layout as Lo
@@ -305,6 +305,35 @@ def test_plans_rolled_out_on_their_prefix_tree_return_what_separate_rollouts_do(
             assert ret[b] == r and peak[b] == pk
             steps += k
         assert steps > 0
+
+
+def test_the_plans_trees_over_two_threads_return_what_one_thread_does():
+    """mpc:threads=2 rolls the plans' trees out in two bins in parallel:
+    every return and peak of the full candidate set and of a subset equal
+    the serial kernel's bit for bit, in as many model steps; tree_bins puts
+    every plan in one bin, after its parent, and balances the bins' steps."""
+    env = TerminalEntryEnv(distribution=None)
+    one, two = make_agent("mpc", env), make_agent("mpc:threads=2", env)
+    assert two.params()["threads"] == 2
+    row0, n = one._template(3.0, 700.0)
+    A, *tree = one.candidates(n, None)
+    for plans, t in ((A, tree), (A[::3], None)):
+        r1, p1 = one.returns_of(row0, plans, t)
+        r2, p2 = two.returns_of(row0, plans, t)
+        assert np.array_equal(r1, r2) and np.array_equal(p1, p2)
+    assert one.stats["model_steps"] == two.stats["model_steps"]
+    parent, start = tree[0], tree[2]
+    off, order = tree_bins(A, parent, start, 2)
+    assert sorted(order) == list(range(len(A)))
+    where = np.empty(len(A), dtype=int)
+    for k in range(2):
+        where[order[off[k]:off[k + 1]]] = k
+        assert (np.diff(order[off[k]:off[k + 1]]) > 0).all()           # index order: parents first
+    assert all(where[b] == where[parent[b]] for b in range(len(A)) if parent[b] >= 0)
+    steps = [(A.shape[1] - start[order[off[k]:off[k + 1]]]).sum() for k in range(2)]
+    assert max(steps) < 0.7 * sum(steps)
+    with pytest.raises(ValueError, match="threads='0' is not valid"):
+        parse_mpc("threads=0")
 
 
 def test_a_carrier_outside_the_model_class_is_not_trusted():

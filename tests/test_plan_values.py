@@ -245,7 +245,9 @@ def test_a_mass_input_policy_rates_under_the_estimate_and_checks_every_load(tmp_
 
 @pytest.mark.parametrize("spec, words", [
     ("plans:", "give the model folder"),
-    ("plans:{f},gain=1", "expected min_gain, peak_margin, search or coarse=VALUE"),
+    ("plans:{f},gain=1", "expected min_gain, peak_margin, search, coarse or threads=VALUE"),
+    ("plans:{f},threads=2", "give search=K too"),
+    ("plans:{f},search=2,threads=0", "threads=.0. is not valid"),
     ("plans:{f},coarse=2", "give search=K too"),
     ("plans:{f},search=2,coarse=3", "coarse='3' is not valid"),
     ("plans:{f},search=-1", "search='-1' is not valid"),
