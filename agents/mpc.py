@@ -118,7 +118,8 @@ children depart). ``threads=N`` (default 1) shares the trees out over N
 numba threads (:func:`tree_bins`: whole trees, balanced by their steps;
 bit for bit the serial kernel's returns): for one vehicle on a machine
 with cores to spare, not beside the evaluator's worker processes, which
-already fill the cores.
+already fill the cores (on this 2-core machine 1.3 to 1.5 times faster on
+six validation entries, nothing reliable over the whole suite).
 
 When it replans
 ---------------

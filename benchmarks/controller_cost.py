@@ -11,8 +11,10 @@ controls one vehicle), after one entry to compile; ``--repeats`` rounds,
 interleaved, so every spec meets the same machine load. Prints per spec the
 wall time per control step [ms] and the real-time factor (simulated seconds
 per wall second: above 1, faster than real time; the environment's own
-stepping included) over the rounds, min to max, and the control steps its
-model rollouts took per control step (the same every round).
+stepping included) over the rounds, min to max, the slowest entry's
+factor (a terminal must meet it on every entry, not on average), and the
+control steps its model rollouts took per control step (the same every
+round).
 """
 from __future__ import annotations
 
@@ -37,22 +39,29 @@ def timed_rollout(ctrl, entries):
     return res, wall, float(sum(s["t"] for s in res.summaries))
 
 
-def cost(ctrl, entries) -> tuple[float, float, float]:
+def cost(ctrl, entries) -> tuple[float, float, float, float]:
     """(wall ms per control step, real-time factor, model steps per control
     step: the control steps its model rollouts took, 0 for a controller
-    without a model) of one round."""
+    without a model, the slowest entry's real-time factor: what a terminal
+    must meet) of one round, the entries timed one by one."""
     stats = getattr(ctrl, "stats", {})
     m0 = stats.get("model_steps", 0)
-    res, wall, sim = timed_rollout(ctrl, entries)
-    steps = int(res.steps.sum())
-    return 1e3 * wall / steps, sim / wall, (stats.get("model_steps", 0) - m0) / steps
+    walls, sims, steps = [], [], 0
+    for e in entries:
+        res, wall, sim = timed_rollout(ctrl, [e])
+        walls.append(wall)
+        sims.append(sim)
+        steps += int(res.steps.sum())
+    wall = sum(walls)
+    return (1e3 * wall / steps, sum(sims) / wall, (stats.get("model_steps", 0) - m0) / steps,
+            min(s / w for s, w in zip(sims, walls)))
 
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--specs", default=None, help="comma-separated specs (default learned,shield:learned,mpc)")
     ap.add_argument("--spec", action="append", default=[], help="one spec, repeatable (settings with commas)")
-    ap.add_argument("--entries", type=int, default=10)
+    ap.add_argument("--entries", type=int, default=10, help="the first N validation entries (100: all)")
     ap.add_argument("--repeats", type=int, default=3)
     a = ap.parse_args(argv)
     entries = E.suite_entries("validation")[:a.entries]
@@ -67,9 +76,10 @@ def main(argv=None) -> int:
     print(f"{a.entries} validation entries, {a.repeats} rounds, one process, load average "
           f"{os.getloadavg()[0]:.2f} at the end")
     for s, r in runs.items():
-        ms, rtf, model = zip(*r)
+        ms, rtf, model, worst = zip(*r)
         print(f"{s:>26}: {min(ms):8.3f} to {max(ms):8.3f} ms per control step, real-time factor "
-              f"{min(rtf):8.2f} to {max(rtf):8.2f}, {model[0]:7.0f} model steps per control step")
+              f"{min(rtf):8.2f} to {max(rtf):8.2f} (slowest entry {min(worst):6.2f} to {max(worst):6.2f}), "
+              f"{model[0]:7.0f} model steps per control step")
     return 0
 
 

@@ -580,3 +580,27 @@ def test_the_probe_floors_separate_the_model_class():
     assert len(f) > 2 and max(f[1:]) < 0.05
     outside = {"speed": 6.8, "swing.amplitude": 0.25, "swing.phase": 1.57, "vehicle.bodies.1.masses.0.mass": 1200}
     assert max(OMC.floors(outside, env)) > 0.3
+
+
+def test_controller_cost_reports_model_steps_and_the_slowest_entry(capsys):
+    """benchmarks/controller_cost.py, small: per spec the wall time per
+    control step, the real-time factor, the slowest entry's factor (no higher
+    than the whole round's) and the model's steps per control step (0 for a
+    controller without a model)."""
+    import re
+    import sys
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    try:
+        import controller_cost
+    finally:
+        sys.path.pop(0)
+    assert controller_cost.main(["--spec", "best-passive", "--spec", "mpc:levels=2,switches=10",
+                                 "--entries", "2", "--repeats", "1"]) == 0
+    out = capsys.readouterr().out
+    rows = {m[0].strip(): [float(x) for x in m[1:]] for m in re.findall(
+        r"^\s*(\S+): +([\d.]+) to +[\d.]+ ms per control step, real-time factor +([\d.]+) to +[\d.]+ "
+        r"\(slowest entry +([\d.]+) to +[\d.]+\), +(\d+) model steps", out, re.M)}
+    assert set(rows) == {"best-passive", "mpc:levels=2,switches=10"}
+    for ms, rtf, worst, _ in rows.values():
+        assert ms > 0 and 0 < worst <= rtf
+    assert rows["best-passive"][3] == 0 and rows["mpc:levels=2,switches=10"][3] > 0
