@@ -634,9 +634,13 @@ class MPC(Controller):
         snaps = np.empty((max(1, len(snap_step)), C.ROW_SIZE))
         n = min(self.settings["threads"], numba.config.NUMBA_NUM_THREADS)
         if n > 1:                                    # the trees over n threads (threads=N)
+            before = numba.get_num_threads()
             numba.set_num_threads(n)
-            steps = _plan_returns_parallel(row, plans, parent, slot, start, soff, snap_step, snaps, ret, peak,
-                                           *tree_bins(plans, parent, start, n))
+            try:
+                steps = _plan_returns_parallel(row, plans, parent, slot, start, soff, snap_step, snaps, ret, peak,
+                                               *tree_bins(plans, parent, start, n))
+            finally:
+                numba.set_num_threads(before)        # the caller's (the vector environment's batch step) kept
         else:
             steps = _plan_returns(row, plans, parent, slot, start, soff, snap_step, snaps, ret, peak)
         self.stats["model_steps"] += int(steps)

@@ -310,17 +310,21 @@ def test_plans_rolled_out_on_their_prefix_tree_return_what_separate_rollouts_do(
 def test_the_plans_trees_over_two_threads_return_what_one_thread_does():
     """mpc:threads=2 rolls the plans' trees out in two bins in parallel:
     every return and peak of the full candidate set and of a subset equal
-    the serial kernel's bit for bit, in as many model steps; tree_bins puts
+    the serial kernel's bit for bit, in as many model steps, and the
+    caller's numba thread count is restored; tree_bins puts
     every plan in one bin, after its parent, and balances the bins' steps."""
     env = TerminalEntryEnv(distribution=None)
     one, two = make_agent("mpc", env), make_agent("mpc:threads=2", env)
     assert two.params()["threads"] == 2
     row0, n = one._template(3.0, 700.0)
     A, *tree = one.candidates(n, None)
+    import numba
+    before = numba.get_num_threads()
     for plans, t in ((A, tree), (A[::3], None)):
         r1, p1 = one.returns_of(row0, plans, t)
         r2, p2 = two.returns_of(row0, plans, t)
         assert np.array_equal(r1, r2) and np.array_equal(p1, p2)
+    assert numba.get_num_threads() == before                     # the caller's thread count kept
     assert one.stats["model_steps"] == two.stats["model_steps"]
     parent, start = tree[0], tree[2]
     off, order = tree_bins(A, parent, start, 2)
