@@ -60,7 +60,9 @@ the plan no worse than the passive damper whatever the carrier carries
 (the return is close to monotone in the load between the ends); the peak
 condition keeps it from buying energy with load (a damper that raises the
 worst loads is no better). Cost: up to ``2 (K + 1)`` rollouts per replan
-beside the ~60 candidates'.
+beside the ~60 candidates'; the best-rated plan is checked alone first
+and the rest only where it fails, and a set is dropped at the first load
+none of it passes (the same choice as checking them all).
 
 ``loads=auto`` checks under the online load estimate of ``mass=auto`` and
 its neighbours one grid step (a quarter of the range) to either side, within
@@ -656,14 +658,23 @@ class MPC(Controller):
                if R[b] > R[jp] and PK[b] <= PK[jp]]
         if not top:
             return jp
-        sub = A[[jp] + top]
-        tree = prefix_tree(sub)
-        ok = np.ones(len(top), dtype=bool)
-        for m in (self.check_masses if loads is None else loads):
-            ret, peak = self.returns_of(self.model_row(q, i, step, m)[0], sub, tree)
-            ok &= (ret[1:] >= ret[0]) & (peak[1:] <= peak[0])
-        if ok.any():
-            return top[int(np.argmax(ok))]
+        rows = [self.model_row(q, i, step, m)[0] for m in (self.check_masses if loads is None else loads)]
+        base = {}                                   # per load: the passive plan's (return, peak)
+        # the best-rated plan alone first (where it passes, the others are not rolled
+        # out), then the rest; a set is dropped at the first load none of it passes:
+        # the same choice as checking them all, in fewer rollouts
+        for chunk in (top[:1], top[1:]):
+            ok = np.ones(len(chunk), dtype=bool)
+            for k, row in enumerate(rows):
+                if not ok.any():
+                    break
+                ret, peak = self.returns_of(row, A[([jp] if k not in base else []) + chunk])
+                if k not in base:
+                    base[k] = (ret[0], peak[0])
+                    ret, peak = ret[1:], peak[1:]
+                ok &= (ret >= base[k][0]) & (peak <= base[k][1])
+            if ok.any():
+                return chunk[int(np.argmax(ok))]
         self.stats["checks_failed"] += 1
         return jp
 
