@@ -317,10 +317,18 @@ def prefix_tree(A) -> tuple:
                 keep[p].append(int(start[b]))
     for k in keep:
         k.sort()
-    soff = np.zeros(B + 1, dtype=np.int64)
+    return tree_arrays(parent, start, keep)
+
+
+def tree_arrays(parent, start, keep) -> tuple:
+    """(PARENT, SLOT, START, SOFF, SNAP_STEP) of :func:`_plan_returns` from each
+    plan's parent (-1: none), departure step and the ascending steps ``keep``
+    at which its children depart (its snapshots)."""
+    soff = np.zeros(len(keep) + 1, dtype=np.int64)
     soff[1:] = np.cumsum([len(k) for k in keep])
     slot = np.array([soff[p] + keep[p].index(k0) if p >= 0 else -1 for p, k0 in zip(parent, start)], dtype=np.int64)
-    return parent, slot, start, soff, np.array([k for ks in keep for k in ks], dtype=np.int64)
+    return (np.asarray(parent, dtype=np.int64), slot, np.asarray(start, dtype=np.int64), soff,
+            np.array([k for ks in keep for k in ks], dtype=np.int64))
 
 
 def error_floor(err) -> float:
@@ -595,13 +603,8 @@ class MPC(Controller):
             p[:m] = tail[:m]
             p[m:] = tail[m - 1]
             add(p)
-        soff = np.zeros(len(plans) + 1, dtype=np.int64)
-        soff[1:] = np.cumsum([len(k) for k in keep])
-        slot = np.array([soff[par] + keep[par].index(k0) if par >= 0 else -1
-                         for par, k0 in zip(parent, start)], dtype=np.int64)
         A = np.clip(np.stack(plans).astype(np.float32).astype(np.float64), -1.0, 1.0)
-        return (A, np.array(parent, dtype=np.int64), slot, np.array(start, dtype=np.int64), soff,
-                np.array([k for ks in keep for k in ks], dtype=np.int64))
+        return (A, *tree_arrays(parent, start, keep))
 
     @property
     def passive_plan(self) -> int:
@@ -665,11 +668,16 @@ class MPC(Controller):
         # the same choice as checking them all, in fewer rollouts
         for chunk in (top[:1], top[1:]):
             ok = np.ones(len(chunk), dtype=bool)
+            sets = {}                               # with the passive plan or not: (plans, tree), built once
             for k, row in enumerate(rows):
                 if not ok.any():
                     break
-                ret, peak = self.returns_of(row, A[([jp] if k not in base else []) + chunk])
-                if k not in base:
+                with_jp = k not in base
+                if with_jp not in sets:
+                    sub = A[([jp] if with_jp else []) + chunk]
+                    sets[with_jp] = (sub, prefix_tree(sub))
+                ret, peak = self.returns_of(row, *sets[with_jp])
+                if with_jp:
                     base[k] = (ret[0], peak[0])
                     ret, peak = ret[1:], peak[1:]
                 ok &= (ret >= base[k][0]) & (peak <= base[k][1])

@@ -254,11 +254,7 @@ def test_a_coarse_model_rates_the_plans_as_the_plants_steps_do_for_fewer_steps()
         plans = fine.candidates(n, None)[0][::4]
         out = {}
         for c, row0 in ((1, r1), (2, r2)):
-            rows = [row0.copy() for _ in plans]
-            for row, plan in zip(rows, plans):
-                for a in plan[:n]:
-                    if C.row_step(row, a) != C.CODE_RUNNING:
-                        break
+            rows = [_rolled(row0, plan[:n])[0] for plan in plans]
             out[c] = np.array([[_row_return(r), r[C.O_STATS + Lo.R_PEAK], r[C.O_STATS + Lo.R_STEPS]] for r in rows])
         assert np.abs(out[2][:, 0] - out[1][:, 0]).max() < 2e-4
         assert np.abs(out[2][:, 1] / out[1][:, 1] - 1.0).max() < 1e-3
@@ -268,13 +264,20 @@ def test_a_coarse_model_rates_the_plans_as_the_plants_steps_do_for_fewer_steps()
             parse_mpc(f"coarse={bad}")
 
 
-def _separate(row0, plan):
-    """(return, peak, model steps) of ``plan`` rolled out alone from ``row0``."""
+def _rolled(row0, plan):
+    """(the row, model steps) of ``plan`` rolled out alone from ``row0`` to its
+    end or the episode's."""
     row = row0.copy()
     for k, a in enumerate(plan):
         if C.row_step(row, a) != C.CODE_RUNNING:
             break
-    return _row_return(row), row[C.O_STATS + Lo.R_PEAK], k + 1
+    return row, k + 1
+
+
+def _separate(row0, plan):
+    """(return, peak, model steps) of ``plan`` rolled out alone from ``row0``."""
+    row, steps = _rolled(row0, plan)
+    return _row_return(row), row[C.O_STATS + Lo.R_PEAK], steps
 
 
 def test_plans_rolled_out_on_their_prefix_tree_return_what_separate_rollouts_do():
