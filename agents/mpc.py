@@ -61,8 +61,11 @@ the plan no worse than the passive damper whatever the carrier carries
 condition keeps it from buying energy with load (a damper that raises the
 worst loads is no better). Cost: up to ``2 (K + 1)`` rollouts per replan
 beside the ~60 candidates'; the best-rated plan is checked alone first
-and the rest only where it fails, and a set is dropped at the first load
-none of it passes (the same choice as checking them all).
+and the rest only where it fails, under each further load only the plans
+that passed every load before it, and (``prune=1``, the default) a
+plan's rollout stops at the first step its peak exceeds the passive
+plan's under that load: the same choice as checking them all in full
+(``prune=0`` does; tested).
 
 ``loads=auto`` checks under the online load estimate of ``mass=auto`` and
 its neighbours one grid step (a quarter of the range) to either side, within
@@ -123,6 +126,17 @@ with cores to spare, not beside the evaluator's worker processes, which
 already fill the cores (on this 2-core machine 1.3 to 1.5 times faster on
 six validation entries, nothing reliable over the whole suite).
 
+A plan whose running peak contact force exceeds a bound can stop
+(``returns_of(bound_plan=, bound=)``: return -inf, its peak the running
+peak at the stop, its later children too, since they share that prefix):
+the peak only grows, and a plan with a higher peak than the passive
+plan's under the same load is never adopted. The load check uses it
+(above); ``mpc``'s own search does not, because its rule checks the
+``check`` candidates of highest return whatever their peaks, so a
+stopped plan's unknown return could change which of them are checked.
+The plan search (``agents.plan_search``) checks every plan it searched
+and stops its search's rollouts too.
+
 When it replans
 ---------------
 Every ``replan`` control steps from ``lead`` steps before the sheave reaches
@@ -159,7 +173,7 @@ was made on validation only.
 Spec: ``mpc`` or ``mpc:replan=4,lead=10,levels=6,switches=2/5/10/15/20/30/45/60,mass=600,horizon=0,check=8``
 (``mass=auto``: the online load estimate; ``loads=auto``: the check on it; ``floor=0.05``: when the estimate
 is trusted; ``load=1``: the set's empty carrier; ``coarse=2``: the model at twice the plant's steps; ``threads=2``: its rollouts on two threads;
-``mass`` and ``load`` left out: the nominal load).
+``prune=0``: no rollout stopped early, the same choices; ``mass`` and ``load`` left out: the nominal load).
 Cost counters (``stats``): model steps, replans, their wall time, control
 steps; ``benchmarks/strong_baselines.py`` reports them per control step
 and the real-time factor.
@@ -191,7 +205,7 @@ _FORCE = C.FULL_NAMES.index("contact_force")
 MAX_PLAN = 1024                # control steps a plan holds (episodes: 80 to 300)
 DEFAULTS = {"replan": 4, "lead": 10, "levels": 6, "switches": (2, 5, 10, 15, 20, 30, 45, 60),
             "mass": None, "load": None, "carrier": None, "horizon": 0, "check": 8, "loads": "range",
-            "floor": 0.05, "coarse": 1.0, "threads": 1}
+            "floor": 0.05, "coarse": 1.0, "threads": 1, "prune": 1}
 COARSE_MAX = 2.0               # the model's step factor at which every step rule stays in RK4's stability
 LOADS = ("range", "auto")      # the load check's loads: the range's ends, or the estimate and its neighbours
 # state columns: step count, last position, step the plan started at, the
@@ -211,11 +225,13 @@ def _row_return(row):
 
 
 @njit(cache=True)
-def _roll_plan(b, row0, A, PARENT, SLOT, START, SOFF, SNAP_STEP, SNAPS, RET, PEAK, done):
-    """Plan ``b`` of :func:`_plan_returns` (its parent already rolled out);
-    returns its model steps."""
+def _roll_plan(b, row0, A, PARENT, SLOT, START, SOFF, SNAP_STEP, SNAPS, RET, PEAK, done, bound):
+    """Plan ``b`` of :func:`_plan_returns` (its parent already rolled out),
+    stopped once its running peak contact force exceeds ``bound`` [N] (RET
+    -inf, PEAK that running peak: the plan cannot be adopted); returns its
+    model steps."""
     if PARENT[b] >= 0 and done[SLOT[b]]:
-        RET[b] = RET[PARENT[b]]          # the parent ended before this plan departs from it
+        RET[b] = RET[PARENT[b]]          # the parent ended (or was stopped) before this plan departs from it
         PEAK[b] = PEAK[PARENT[b]]
         for j in range(SOFF[b], SOFF[b + 1]):
             done[j] = True               # and so did this one before its own children depart
@@ -224,18 +240,22 @@ def _roll_plan(b, row0, A, PARENT, SLOT, START, SOFF, SNAP_STEP, SNAPS, RET, PEA
     row = row0.copy() if PARENT[b] < 0 else SNAPS[SLOT[b]].copy()
     j = SOFF[b]
     code = C.CODE_RUNNING
+    over = False
     for k in range(START[b], A.shape[1]):
         while j < SOFF[b + 1] and SNAP_STEP[j] == k:
             SNAPS[j, :] = row
             j += 1
         code = C.row_step(row, A[b, k])
         steps += 1
+        if row[C.O_STATS + Lo.R_PEAK] > bound:
+            over = True                  # the peak only grows: the plan is out whatever follows
+            break
         if code != C.CODE_RUNNING:
             break
     while j < SOFF[b + 1]:
         done[j] = True
         j += 1
-    if code == C.CODE_NONFINITE or code == C.CODE_MOUTH:
+    if over or code == C.CODE_NONFINITE or code == C.CODE_MOUTH:
         RET[b] = -np.inf
     else:
         RET[b] = _row_return(row)
@@ -244,7 +264,7 @@ def _roll_plan(b, row0, A, PARENT, SLOT, START, SOFF, SNAP_STEP, SNAPS, RET, PEA
 
 
 @njit(cache=True)
-def _plan_returns(row0, A, PARENT, SLOT, START, SOFF, SNAP_STEP, SNAPS, RET, PEAK):
+def _plan_returns(row0, A, PARENT, SLOT, START, SOFF, SNAP_STEP, SNAPS, RET, PEAK, B0, BOUND):
     """Roll every plan A[b] out to termination (or A's length). A plan that
     differs from an earlier one (PARENT[b]) only from step START[b] on starts
     from that plan's row before step START[b] (snapshot SNAPS[SLOT[b]], taken
@@ -252,28 +272,45 @@ def _plan_returns(row0, A, PARENT, SLOT, START, SOFF, SNAP_STEP, SNAPS, RET, PEA
     keeps), so shared prefixes are stepped once; the rows are exact
     snapshots, so the returns equal separate rollouts. RET[b]: the return's
     value (-inf if the rollout blew up or reached a lip); PEAK[b]: the
-    episode's peak contact force [N]. Returns model steps."""
+    episode's peak contact force [N]. Every plan is stopped once its running
+    peak exceeds ``BOUND`` (RET -inf, PEAK the running peak at the stop:
+    :func:`_roll_plan`; np.inf: none), or, if ``B0 >= 0`` (a plan without
+    a parent), plan B0's episode peak: B0 is rolled out first. Why: a plan
+    whose peak is higher than the passive plan's is never adopted.
+    Returns model steps."""
     steps = 0
     done = np.zeros(SNAPS.shape[0], dtype=np.bool_)
+    bound = BOUND
+    if B0 >= 0:
+        steps += _roll_plan(B0, row0, A, PARENT, SLOT, START, SOFF, SNAP_STEP, SNAPS, RET, PEAK, done, np.inf)
+        bound = PEAK[B0]
     for b in range(A.shape[0]):
-        steps += _roll_plan(b, row0, A, PARENT, SLOT, START, SOFF, SNAP_STEP, SNAPS, RET, PEAK, done)
+        if b != B0:
+            steps += _roll_plan(b, row0, A, PARENT, SLOT, START, SOFF, SNAP_STEP, SNAPS, RET, PEAK, done, bound)
     return steps
 
 
 @njit(cache=True, parallel=True)
-def _plan_returns_parallel(row0, A, PARENT, SLOT, START, SOFF, SNAP_STEP, SNAPS, RET, PEAK, BIN_OFF, ORDER):
+def _plan_returns_parallel(row0, A, PARENT, SLOT, START, SOFF, SNAP_STEP, SNAPS, RET, PEAK, B0, BOUND, BIN_OFF, ORDER):
     """:func:`_plan_returns` with the plans' trees shared out over threads:
     bin ``t`` rolls plans ORDER[BIN_OFF[t]:BIN_OFF[t + 1]] out in turn (whole
-    trees, parents first), the bins in parallel. Trees share no snapshot, so
-    every plan is rolled out as the serial kernel does it: the same returns
-    bit for bit."""
+    trees, parents first), the bins in parallel, after plan B0 (if >= 0).
+    Trees share no snapshot, so every plan is rolled out as the serial
+    kernel does it: the same returns bit for bit."""
     done = np.zeros(SNAPS.shape[0], dtype=np.bool_)
     n = len(BIN_OFF) - 1
     steps = np.zeros(n, dtype=np.int64)
+    first = 0
+    bound = BOUND
+    if B0 >= 0:
+        first = _roll_plan(B0, row0, A, PARENT, SLOT, START, SOFF, SNAP_STEP, SNAPS, RET, PEAK, done, np.inf)
+        bound = PEAK[B0]
     for t in prange(n):
         for i in range(BIN_OFF[t], BIN_OFF[t + 1]):
-            steps[t] += _roll_plan(ORDER[i], row0, A, PARENT, SLOT, START, SOFF, SNAP_STEP, SNAPS, RET, PEAK, done)
-    return steps.sum()
+            if ORDER[i] != B0:
+                steps[t] += _roll_plan(ORDER[i], row0, A, PARENT, SLOT, START, SOFF, SNAP_STEP, SNAPS, RET, PEAK, done,
+                                       bound)
+    return steps.sum() + first
 
 
 def tree_bins(A, parent, start, n: int) -> tuple[np.ndarray, np.ndarray]:
@@ -433,7 +470,8 @@ def parse_mpc(arg: str | None) -> dict:
                 st[k] = positive("agent 'mpc': load", float(v), "expected a factor > 0 of the set's carrier mass")
             else:
                 n = int(v)
-                if n < {"replan": 1, "lead": 0, "levels": 2, "horizon": 0, "check": 0, "threads": 1}[k]:
+                if n < {"replan": 1, "lead": 0, "levels": 2, "horizon": 0, "check": 0, "threads": 1, "prune": 0}[k] \
+                        or (k == "prune" and n > 1):
                     raise ValueError
                 st[k] = n
         except ValueError as e:
@@ -442,7 +480,7 @@ def parse_mpc(arg: str | None) -> dict:
             raise ValueError(f"agent 'mpc': {k}={v!r} is not valid (replan >= 1, lead >= 0, levels >= 2, "
                              "horizon >= 0 steps, check >= 0 candidates, switches increasing integers >= 1 "
                              "joined by '/', mass > 0 kg or auto, load > 0, carrier LO/HI kg with LO < HI, "
-                             "floor in (0, 1], coarse in [1, 2], threads >= 1)") from None
+                             "floor in (0, 1], coarse in [1, 2], threads >= 1, prune 0 or 1)") from None
     if st["mass"] is not None and st["load"] is not None:
         raise ValueError("agent 'mpc': give mass or load, not both")
     return st
@@ -513,7 +551,7 @@ class MPC(Controller):
                 "model_mass": "auto" if self.auto else self.model_mass,
                 "carrier": "/".join(f"{x:g}" for x in self.carrier_range),
                 "horizon": s["horizon"], "check": s["check"], "loads": s["loads"], "floor": s["floor"],
-                "coarse": s["coarse"], "threads": s["threads"]}
+                "coarse": s["coarse"], "threads": s["threads"], "prune": s["prune"]}
 
     def overrides(self, mass: float) -> dict:
         """The model scenario's carrier keys at ``mass`` (inertia scaled with it)."""
@@ -624,65 +662,84 @@ class MPC(Controller):
         self.stats["replans"] += 1
         b = int(np.argmax(R))
         if self.settings["check"] and b != self.passive_plan:
-            b = self.checked(q, i, step, A, R, PK, loads)
+            b = self.checked(q, i, step, A, R, PK, loads, rated=self.model_mass if mass is None else mass)
         self.stats["plan_seconds"] += time.perf_counter() - t0
         return A[b], float(R[b])
 
-    def returns_of(self, row, plans, tree=None) -> tuple[np.ndarray, np.ndarray]:
+    def returns_of(self, row, plans, tree=None, bound_plan: int = -1, bound: float = np.inf
+                   ) -> tuple[np.ndarray, np.ndarray]:
         """(model return, episode peak contact force [N]) of each of ``plans``
         (B, H) rolled out from ``row``, their shared prefixes stepped once
         (``tree``: (PARENT, SLOT, START, SOFF, SNAP_STEP), :func:`prefix_tree`'s
         of ``plans`` if not given), the trees over ``threads`` threads,
-        counted in ``stats``' model steps."""
+        counted in ``stats``' model steps. A plan whose running peak exceeds
+        ``bound`` [N], or plan ``bound_plan``'s episode peak (>= 0: a plan
+        without a parent, rolled out first), is stopped there: return -inf,
+        its peak the running peak at the stop (it cannot be adopted)."""
         parent, slot, start, soff, snap_step = prefix_tree(plans) if tree is None else tree
+        if bound_plan >= 0 and parent[bound_plan] >= 0:
+            raise ValueError(f"mpc: the bounding plan {bound_plan} departs from another plan")
         ret, peak = np.empty(len(plans)), np.empty(len(plans))
         snaps = np.empty((max(1, len(snap_step)), C.ROW_SIZE))
         n = min(self.settings["threads"], numba.config.NUMBA_NUM_THREADS)
+        args = (row, plans, parent, slot, start, soff, snap_step, snaps, ret, peak, int(bound_plan), float(bound))
         if n > 1:                                    # the trees over n threads (threads=N)
             before = numba.get_num_threads()
             numba.set_num_threads(n)
             try:
-                steps = _plan_returns_parallel(row, plans, parent, slot, start, soff, snap_step, snaps, ret, peak,
-                                               *tree_bins(plans, parent, start, n))
+                steps = _plan_returns_parallel(*args, *tree_bins(plans, parent, start, n))
             finally:
                 numba.set_num_threads(before)        # the caller's (the vector environment's batch step) kept
         else:
-            steps = _plan_returns(row, plans, parent, slot, start, soff, snap_step, snaps, ret, peak)
+            steps = _plan_returns(*args)
         self.stats["model_steps"] += int(steps)
         return ret, peak
 
-    def checked(self, q, i: int, step: int, A, R, PK, loads=None) -> int:
-        """The best of the ``check`` highest-rated plans that returns at least
-        the passive plan's, with a peak contact force no higher, under the
-        model's load and under each of ``loads`` (default both ends of the load
+    def checked(self, q, i: int, step: int, A, R, PK, loads=None, count: int | None = None,
+                rated: float | None = None) -> int:
+        """The best of the ``count`` (default ``check``) highest-rated plans
+        that returns at least the passive plan's, with a peak contact force
+        no higher, under the model's load (R, PK: the rollouts at load
+        ``rated``) and under each of ``loads`` (default both ends of the load
         range); else the passive plan (module doc: the load check)."""
         jp = self.passive_plan
-        top = [int(b) for b in np.argsort(-R, kind="stable")[:self.settings["check"]]
+        top = [int(b) for b in np.argsort(-R, kind="stable")[:self.settings["check"] if count is None else count]
                if R[b] > R[jp] and PK[b] <= PK[jp]]
         if not top:
             return jp
-        rows = [self.model_row(q, i, step, m)[0] for m in (self.check_masses if loads is None else loads)]
+        # a checked load equal to the rated one would repeat R and PK's rollouts: passed
+        rows = [self.model_row(q, i, step, m)[0] for m in (self.check_masses if loads is None else loads)
+                if rated is None or float(m) != float(rated)]
+        if not rows:
+            return top[0]
         base = {}                                   # per load: the passive plan's (return, peak)
+        prune = self.settings["prune"]
         # the best-rated plan alone first (where it passes, the others are not rolled
-        # out), then the rest; a set is dropped at the first load none of it passes:
-        # the same choice as checking them all, in fewer rollouts
+        # out), then the rest, first under the load where it failed; under each
+        # further load only the plans that passed every load before it, and a plan's
+        # rollout stops at the first step its peak exceeds the passive plan's: the
+        # same choice as checking them all in full (a plan must pass every load), in
+        # fewer rollouts
+        order = list(range(len(rows)))
         for chunk in (top[:1], top[1:]):
-            ok = np.ones(len(chunk), dtype=bool)
-            sets = {}                               # with the passive plan or not: (plans, tree), built once
-            for k, row in enumerate(rows):
-                if not ok.any():
+            alive = list(chunk)
+            for k in order:
+                if not alive:
                     break
+                row = rows[k]
                 with_jp = k not in base
-                if with_jp not in sets:
-                    sub = A[([jp] if with_jp else []) + chunk]
-                    sets[with_jp] = (sub, prefix_tree(sub))
-                ret, peak = self.returns_of(row, *sets[with_jp])
+                sub = A[([jp] if with_jp else []) + alive]
                 if with_jp:
+                    ret, peak = self.returns_of(row, sub, bound_plan=0 if prune else -1)
                     base[k] = (ret[0], peak[0])
                     ret, peak = ret[1:], peak[1:]
-                ok &= (ret >= base[k][0]) & (peak <= base[k][1])
-            if ok.any():
-                return chunk[int(np.argmax(ok))]
+                else:
+                    ret, peak = self.returns_of(row, sub, bound=base[k][1] if prune else np.inf)
+                alive = [b for b, r, pk in zip(alive, ret, peak) if r >= base[k][0] and pk <= base[k][1]]
+                if not alive:                       # the rest first under the load the best-rated failed
+                    order = [k] + [x for x in order if x != k]
+            if alive:
+                return alive[0]                     # the best-rated plan that passed every load
         self.stats["checks_failed"] += 1
         return jp
 

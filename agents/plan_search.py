@@ -15,7 +15,17 @@ the plan in force are rolled out on the model under the rated load, and
 of the check's loads too, returns at least holding best-passive with a
 peak contact force no higher, else best-passive's. So about ``K + 2`` plans are rated per replan instead
 of ~80, and what is adopted has passed ``mpc``'s own test; where the
-network's top K hold ``mpc``'s choice, it is ``mpc``'s choice.
+network's top K hold ``mpc``'s choice, it is ``mpc``'s choice. Every
+searched plan that beats best-passive's at the rated load goes to the
+check (until this round the check took the K best of the K + 2, so with
+a plan in force and best-passive's rated last the (K + 1)-th was never
+checked: 1 of the 100 validation entries changed, by +0.0018).
+
+Since a plan whose peak is higher than best-passive's at the rated load
+is never adopted, its rollout stops at the first step its peak passes
+best-passive's (``prune=1``, the default; best-passive's plan is rolled
+out first): the same choices as ``prune=0``, which rolls every plan out
+in full (tested), in fewer model steps.
 
 The loads are those of ``mpc:mass=auto,loads=auto``: before the estimate is
 trusted the rated load is the range's middle and the check's loads its
@@ -28,7 +38,8 @@ to ``K + 2`` rollouts of the rest of the episode under the rated load and
 (``stats``: model steps and their wall time); ``benchmarks/controller_cost.py``
 measures it. ``plans:FOLDER,search=K,coarse=F`` runs the model at F times
 the plant's steps (``agents.mpc``, "The model's steps"), ``threads=N`` its
-rollouts on N threads ("Rolling the plans out").
+rollouts on N threads ("Rolling the plans out"), ``prune=0`` rolls every
+plan out in full.
 """
 from __future__ import annotations
 
@@ -48,14 +59,15 @@ class PlanSearch(MPC):
     """``mpc`` searching only the plans the network rates best (module doc)."""
 
     def __init__(self, folder, search: int, d_passive: float | None = None, coarse: float = 1.0, threads: int = 1,
-                 **overrides):
+                 prune: int = 1, **overrides):
         if not isinstance(search, int) or search < 1:
             raise ValueError(f"agent 'plans': search={search!r} is not valid (the number of plans to search, >= 1)")
         if overrides:
             raise ValueError(f"agent 'plans': {', '.join(sorted(overrides))} set the policy's own choice; "
                              "with search=K mpc's rule chooses (give one or the other)")
         # mpc's check verifies every searched plan that beats best-passive at the rated load
-        super().__init__({**MPC_SETTINGS, "check": search, "coarse": coarse, "threads": threads}, d_passive=d_passive)
+        super().__init__({**MPC_SETTINGS, "check": search, "coarse": coarse, "threads": threads,
+                          "prune": prune}, d_passive=d_passive)
         self.policy = PlanValues(folder)
         if self.policy.load_inputs:
             raise ValueError(f"agent 'plans': {folder} reads the load estimate's evidence (load_inputs); "
@@ -95,16 +107,18 @@ class PlanSearch(MPC):
         top = [int(b) for b in np.argsort(-r, kind="stable") if b != jp][:self.settings["check"]]
         self.stats["replans"] += 1
         rows = [jp] + top + list(range(len(r), len(A)))       # the plan in force (tail) is the last candidate
-        ret, peak = self.returns_of(row, A[rows])
+        # a plan whose peak passes best-passive's is never adopted: its rollout stops there
+        ret, peak = self.returns_of(row, A[rows], bound_plan=0 if self.settings["prune"] else -1)
         R, PK = np.full(len(A), -np.inf), np.full(len(A), np.inf)
         R[rows], PK[rows] = ret, peak
         b = int(np.argmax(R))
         if b != jp:
             self.stats["checked"] += 1
-            b = self.checked(q, i, step, A, R, PK, loads)
+            b = self.checked(q, i, step, A, R, PK, loads, count=len(rows), rated=m)   # every searched plan
         self.stats["plan_seconds"] += time.perf_counter() - t0
         return A[b], float(R[b])
 
     def params(self):
         return {"folder": str(self.policy.folder), "search": self.settings["check"], "mass": "auto", "loads": "auto",
-                "coarse": self.settings["coarse"], "threads": self.settings["threads"]}
+                "coarse": self.settings["coarse"], "threads": self.settings["threads"],
+                "prune": self.settings["prune"]}

@@ -72,7 +72,7 @@ WEIGHTS = "plan_values.npz"
 META = "plan_values.json"
 ACTIVATIONS = ("tanh", "relu")
 SETTINGS = ("min_gain", "peak_margin")
-SEARCH_SETTINGS = ("search", "coarse", "threads")      # the plan search's (agents.plan_search)
+SEARCH_SETTINGS = ("search", "coarse", "threads", "prune")      # the plan search's (agents.plan_search)
 CLIP = 10.0                    # normalized observations are clipped to +-10 (VecNormalize's default)
 
 
@@ -158,9 +158,10 @@ def split_ensemble(layers, k: int):
 
 
 def parse_plans_spec(arg: str) -> tuple[str, dict]:
-    """``FOLDER[,min_gain=G][,peak_margin=N][,search=K[,coarse=F][,threads=N]]`` -> (folder,
+    """``FOLDER[,min_gain=G][,peak_margin=N][,search=K[,coarse=F][,threads=N][,prune=0]]`` -> (folder,
     overrides; ``search`` an integer >= 0: the best-rated plans ``mpc`` searches, agents.plan_search;
-    ``coarse`` its model's step factor, ``threads`` its rollouts' threads, agents.mpc)."""
+    ``coarse`` its model's step factor, ``threads`` its rollouts' threads, ``prune`` whether its
+    rollouts stop where a plan's peak passes best-passive's, agents.mpc)."""
     parts = [p.strip() for p in arg.split(",")]
     folder, over = parts[0], {}
     if not folder:
@@ -181,6 +182,12 @@ def parse_plans_spec(arg: str) -> tuple[str, dict]:
         if k == "threads":
             if not v.isdigit() or int(v) < 1:
                 raise ValueError(f"agent 'plans': threads={v!r} is not valid (the search's rollout threads, >= 1)")
+            over[k] = int(v)
+            continue
+        if k == "prune":
+            if v not in ("0", "1"):
+                raise ValueError(f"agent 'plans': prune={v!r} is not valid (0 or 1: whether the search stops a "
+                                 "plan's rollout where its peak passes best-passive's)")
             over[k] = int(v)
             continue
         try:

@@ -145,11 +145,11 @@ def test_mpc_prefix_tree_equals_separate_rollouts():
     assert (par >= 0).sum() > 0
     tree, flat = np.empty(len(A)), np.empty(len(A))
     pk1, pk2 = np.empty(len(A)), np.empty(len(A))
-    s1 = M._plan_returns(row, A, par, slot, start, soff, ss, np.empty((len(ss), C.ROW_SIZE)), tree, pk1)
+    s1 = M._plan_returns(row, A, par, slot, start, soff, ss, np.empty((len(ss), C.ROW_SIZE)), tree, pk1, -1, np.inf)
     B = len(A)
     none = -np.ones(B, np.int64)
     s2 = M._plan_returns(row, A, none, none, np.zeros(B, np.int64), np.zeros(B + 1, np.int64),
-                         np.zeros(0, np.int64), np.empty((1, C.ROW_SIZE)), flat, pk2)
+                         np.zeros(0, np.int64), np.empty((1, C.ROW_SIZE)), flat, pk2, -1, np.inf)
     np.testing.assert_array_equal(tree, flat)
     np.testing.assert_array_equal(pk1, pk2)
     assert np.all(pk1 >= ctrl.view(obs).peak_contact_force[0])     # the peak so far carries over
@@ -308,6 +308,36 @@ def test_plans_rolled_out_on_their_prefix_tree_return_what_separate_rollouts_do(
             assert ret[b] == r and peak[b] == pk
             steps += k
         assert steps > 0
+
+
+def test_a_plans_rollout_stops_where_its_peak_passes_the_passive_plans():
+    """returns_of(bound_plan=jp) rolls the passive plan out first and stops
+    every other plan at the first step its running peak exceeds the
+    passive plan's episode peak (return -inf, peak above the bound and at
+    most its full rollout's); every other return and peak is the full
+    rollout's bit for bit, the same with bound=value and on two threads, in
+    fewer model steps; a bounding plan that departs from another is refused."""
+    env = TerminalEntryEnv(distribution=None)
+    ctrl, two = make_agent("mpc", env), make_agent("mpc:threads=2", env)
+    row0, n = ctrl._template(1.5, 1100.0)
+    A, *tree = ctrl.candidates(n, None)
+    jp = ctrl.passive_plan
+    full, fpk = ctrl.returns_of(row0, A, tree)
+    s0 = ctrl.stats["model_steps"]
+    ret, peak = ctrl.returns_of(row0, A, tree, bound_plan=jp)
+    steps = ctrl.stats["model_steps"] - s0
+    out = fpk > fpk[jp]
+    assert out.sum() > 10 and (~out).sum() >= 3                 # both kinds present
+    assert np.all(np.isneginf(ret[out])) and np.all(peak[out] > fpk[jp]) and np.all(peak[out] <= fpk[out])
+    assert np.array_equal(ret[~out], full[~out]) and np.array_equal(peak[~out], fpk[~out])
+    assert steps < 0.8 * s0
+    r2, p2 = ctrl.returns_of(row0, A, tree, bound=fpk[jp])
+    assert np.array_equal(np.isneginf(r2), out | np.isneginf(full)) and np.array_equal(r2[~out], full[~out])
+    r3, p3 = two.returns_of(row0, A, tree, bound_plan=jp)
+    assert np.array_equal(r3, ret) and np.array_equal(p3, peak)
+    child = int(np.flatnonzero(tree[0] >= 0)[0])
+    with pytest.raises(ValueError, match="departs from another plan"):
+        ctrl.returns_of(row0, A, tree, bound_plan=child)
 
 
 def test_the_plans_trees_over_two_threads_return_what_one_thread_does():

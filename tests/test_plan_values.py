@@ -245,7 +245,9 @@ def test_a_mass_input_policy_rates_under_the_estimate_and_checks_every_load(tmp_
 
 @pytest.mark.parametrize("spec, words", [
     ("plans:", "give the model folder"),
-    ("plans:{f},gain=1", "expected min_gain, peak_margin, search, coarse or threads=VALUE"),
+    ("plans:{f},gain=1", "expected min_gain, peak_margin, search, coarse, threads or prune=VALUE"),
+    ("plans:{f},prune=0", "give search=K too"),
+    ("plans:{f},search=2,prune=2", "prune='2' is not valid"),
     ("plans:{f},threads=2", "give search=K too"),
     ("plans:{f},search=2,threads=0", "threads=.0. is not valid"),
     ("plans:{f},coarse=2", "give search=K too"),
@@ -608,6 +610,28 @@ def _rated_folder(tmp_path, ratings: dict):
 
 def _swung(mass, speed, amplitude):
     return {**_carried(mass, speed), "swing.amplitude": amplitude}
+
+
+def test_stopping_rollouts_where_the_peak_passes_best_passives_changes_no_decision():
+    """prune=1 (the default) stops every rollout of the search and of the load
+    check at the first step its peak exceeds best-passive's under the same
+    load: on a validation entry where it stops many, the plan search and
+    mpc:mass=auto,loads=auto play what prune=0 plays, step for step, in
+    fewer model steps (mpc's own search is not stopped: it rates its
+    ``check`` best plans by their returns whatever their peaks). (On this entry the plan search's rule checks the
+    17th-rated searched plan too: once the others' rollouts stop early, it
+    no longer falls outside the K best.)"""
+    from terminal_entry.agents.rollout import rollout
+    from terminal_entry.training.evaluate import suite_entries
+    entry = suite_entries("validation")[23]
+    P = "plans:models/plan_values/TerminalEntry-v0_1/best,search=16,coarse=2"
+    for spec, share in ((P, 0.8), ("mpc:mass=auto,loads=auto,coarse=2", 1.0)):      # mpc: only its check stops
+        on, off = make_agent(spec, make_env()), make_agent(f"{spec},prune=0", make_env())
+        assert on.params()["prune"] == 1 and off.params()["prune"] == 0
+        a, b = (rollout(c, [entry], chunk=1, record=True) for c in (on, off))
+        assert np.array_equal(a.actions[0], b.actions[0])
+        assert a.summaries[0]["objective"] == b.summaries[0]["objective"]
+        assert on.stats["model_steps"] < share * off.stats["model_steps"]
 
 
 @pytest.mark.parametrize("entry, adopted", [(_swung(500, 1.0, 0.05), 0), (_swung(1200, 7.0, 0.2), 5),

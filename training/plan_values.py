@@ -278,7 +278,7 @@ class Labeller:
         A, parent, slot, start, soff, snap = self.candidates(max(n_steps - step, self.min_horizon))
         R, PK = np.empty(len(A)), np.empty(len(A))
         snaps = np.empty((max(1, len(snap)), C.ROW_SIZE))
-        _plan_returns(row.copy(), A, parent, slot, start, soff, snap, snaps, R, PK)
+        _plan_returns(row.copy(), A, parent, slot, start, soff, snap, snaps, R, PK, -1, np.inf)
         return A, R - R[self.jp], PK - PK[self.jp]
 
     def in_window(self, obs: np.ndarray, lead: int) -> bool:
