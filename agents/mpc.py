@@ -109,8 +109,18 @@ cannot close more than the gap bound). The prediction barely moves: from
 the reset state, every candidate's return is the plant-step model's to
 8e-5 and its peak to 1.4e-4 (relative), at 1.7 to 1.9 times fewer
 integrator steps (5 m/s, 900 kg and the corners 1 m/s, 400 kg and 7 m/s,
-1200 kg; tested to 2e-4 and 1e-3); at F = 3 the returns move by 3e-3 and
-the steps no longer shrink. The environment itself keeps the plant's steps.
+1200 kg; tested to 2e-4 and 1e-3; 1.3e-3 at 2 m/s, 950 kg); at F = 3 the
+returns move by 3e-3 and the steps no longer shrink. The environment itself
+keeps the plant's steps.
+
+``etd=1`` (default 0): in the model's steps where the sheave touches the
+trumpet, the trumpet's rate is advanced by exponential RK4, the damper's
+linear term taken exactly, and the damper's rate no longer limits the step
+(``envs/physics/step.py``; docs/model.md, section 4). At d_max that rule
+held the step near 0.17 ms: the stiffest constant plan now takes 228
+integrator steps instead of 1 137 at ``coarse=2`` (5 m/s, 900 kg), at a
+return 6e-3 off a fine-step reference where ``coarse=2`` alone is 6e-5
+off (1e-4 to 1.4e-3 elsewhere; tested).
 
 Rolling the plans out
 ---------------------
@@ -173,7 +183,7 @@ was made on validation only.
 Spec: ``mpc`` or ``mpc:replan=4,lead=10,levels=6,switches=2/5/10/15/20/30/45/60,mass=600,horizon=0,check=8``
 (``mass=auto``: the online load estimate; ``loads=auto``: the check on it; ``floor=0.05``: when the estimate
 is trusted; ``load=1``: the set's empty carrier; ``coarse=2``: the model at twice the plant's steps; ``threads=2``: its rollouts on two threads;
-``prune=0``: no rollout stopped early, the same choices; ``mass`` and ``load`` left out: the nominal load).
+``prune=0``: no rollout stopped early, the same choices; ``etd=1``: the damper's term exactly; ``mass`` and ``load`` left out: the nominal load).
 Cost counters (``stats``): model steps, replans, their wall time, control
 steps; ``benchmarks/strong_baselines.py`` reports them per control step
 and the real-time factor.
@@ -205,7 +215,7 @@ _FORCE = C.FULL_NAMES.index("contact_force")
 MAX_PLAN = 1024                # control steps a plan holds (episodes: 80 to 300)
 DEFAULTS = {"replan": 4, "lead": 10, "levels": 6, "switches": (2, 5, 10, 15, 20, 30, 45, 60),
             "mass": None, "load": None, "carrier": None, "horizon": 0, "check": 8, "loads": "range",
-            "floor": 0.05, "coarse": 1.0, "threads": 1, "prune": 1}
+            "floor": 0.05, "coarse": 1.0, "threads": 1, "prune": 1, "etd": 0}
 COARSE_MAX = 2.0               # the model's step factor at which every step rule stays in RK4's stability
 LOADS = ("range", "auto")      # the load check's loads: the range's ends, or the estimate and its neighbours
 # state columns: step count, last position, step the plan started at, the
@@ -470,8 +480,8 @@ def parse_mpc(arg: str | None) -> dict:
                 st[k] = positive("agent 'mpc': load", float(v), "expected a factor > 0 of the set's carrier mass")
             else:
                 n = int(v)
-                if n < {"replan": 1, "lead": 0, "levels": 2, "horizon": 0, "check": 0, "threads": 1, "prune": 0}[k] \
-                        or (k == "prune" and n > 1):
+                if n < {"replan": 1, "lead": 0, "levels": 2, "horizon": 0, "check": 0, "threads": 1, "prune": 0,
+                         "etd": 0}[k] or (k in ("prune", "etd") and n > 1):
                     raise ValueError
                 st[k] = n
         except ValueError as e:
@@ -480,7 +490,7 @@ def parse_mpc(arg: str | None) -> dict:
             raise ValueError(f"agent 'mpc': {k}={v!r} is not valid (replan >= 1, lead >= 0, levels >= 2, "
                              "horizon >= 0 steps, check >= 0 candidates, switches increasing integers >= 1 "
                              "joined by '/', mass > 0 kg or auto, load > 0, carrier LO/HI kg with LO < HI, "
-                             "floor in (0, 1], coarse in [1, 2], threads >= 1, prune 0 or 1)") from None
+                             "floor in (0, 1], coarse in [1, 2], threads >= 1, prune and etd 0 or 1)") from None
     if st["mass"] is not None and st["load"] is not None:
         raise ValueError("agent 'mpc': give mass or load, not both")
     return st
@@ -551,7 +561,7 @@ class MPC(Controller):
                 "model_mass": "auto" if self.auto else self.model_mass,
                 "carrier": "/".join(f"{x:g}" for x in self.carrier_range),
                 "horizon": s["horizon"], "check": s["check"], "loads": s["loads"], "floor": s["floor"],
-                "coarse": s["coarse"], "threads": s["threads"], "prune": s["prune"]}
+                "coarse": s["coarse"], "threads": s["threads"], "prune": s["prune"], "etd": s["etd"]}
 
     def overrides(self, mass: float) -> dict:
         """The model scenario's carrier keys at ``mass`` (inertia scaled with it)."""
@@ -572,6 +582,7 @@ class MPC(Controller):
             v = C.row_views(row)
             v["p"][:], v["y"][:], v["aux"][:] = p, y0, aux
             v["p"][Lo.P_STEP_SCALE] *= self.settings["coarse"]      # the model's integrator steps (coarse=F)
+            v["p"][Lo.P_ETD] = float(self.settings["etd"])           # the damper's term exactly (etd=1)
             C.row_reset(row)
             n = episode_steps(p, self.core.control_dt)
             t = (row, n)

@@ -148,7 +148,8 @@ V2_STARTS = ("bang-bang", "scheduled-passive") + tuple(s for s in WARM_SPECS if 
 
 
 # --------------------------------------------------------------------------
-# compiled rollout driver (calls the environment's own row_step)
+# compiled rollout driver (calls the environment's own row_step; the row
+# offsets are frozen into its cache: envs/core.py, "One row per entry")
 
 @njit(cache=True)
 def _return_of(row):

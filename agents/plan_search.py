@@ -39,7 +39,10 @@ to ``K + 2`` rollouts of the rest of the episode under the rated load and
 measures it. ``plans:FOLDER,search=K,coarse=F`` runs the model at F times
 the plant's steps (``agents.mpc``, "The model's steps"), ``threads=N`` its
 rollouts on N threads ("Rolling the plans out"), ``prune=0`` rolls every
-plan out in full.
+plan out in full, ``etd=1`` integrates the damper's term exactly ("The
+model's steps"): ``plans:models/plan_values/TerminalEntry-v0_1/best,search=16,coarse=2,etd=1``,
+chosen on validation, halves the cost again with the same choices on 88
+of the 100 validation entries.
 """
 from __future__ import annotations
 
@@ -59,7 +62,7 @@ class PlanSearch(MPC):
     """``mpc`` searching only the plans the network rates best (module doc)."""
 
     def __init__(self, folder, search: int, d_passive: float | None = None, coarse: float = 1.0, threads: int = 1,
-                 prune: int = 1, **overrides):
+                 prune: int = 1, etd: int = 0, **overrides):
         if not isinstance(search, int) or search < 1:
             raise ValueError(f"agent 'plans': search={search!r} is not valid (the number of plans to search, >= 1)")
         if overrides:
@@ -67,7 +70,7 @@ class PlanSearch(MPC):
                              "with search=K mpc's rule chooses (give one or the other)")
         # mpc's check verifies every searched plan that beats best-passive at the rated load
         super().__init__({**MPC_SETTINGS, "check": search, "coarse": coarse, "threads": threads,
-                          "prune": prune}, d_passive=d_passive)
+                          "prune": prune, "etd": etd}, d_passive=d_passive)
         self.policy = PlanValues(folder)
         if self.policy.load_inputs:
             raise ValueError(f"agent 'plans': {folder} reads the load estimate's evidence (load_inputs); "
@@ -121,4 +124,4 @@ class PlanSearch(MPC):
     def params(self):
         return {"folder": str(self.policy.folder), "search": self.settings["check"], "mass": "auto", "loads": "auto",
                 "coarse": self.settings["coarse"], "threads": self.settings["threads"],
-                "prune": self.settings["prune"]}
+                "prune": self.settings["prune"], "etd": self.settings["etd"]}

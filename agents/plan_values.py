@@ -72,7 +72,7 @@ WEIGHTS = "plan_values.npz"
 META = "plan_values.json"
 ACTIVATIONS = ("tanh", "relu")
 SETTINGS = ("min_gain", "peak_margin")
-SEARCH_SETTINGS = ("search", "coarse", "threads", "prune")      # the plan search's (agents.plan_search)
+SEARCH_SETTINGS = ("search", "coarse", "threads", "prune", "etd")      # the plan search's (agents.plan_search)
 CLIP = 10.0                    # normalized observations are clipped to +-10 (VecNormalize's default)
 
 
@@ -184,10 +184,11 @@ def parse_plans_spec(arg: str) -> tuple[str, dict]:
                 raise ValueError(f"agent 'plans': threads={v!r} is not valid (the search's rollout threads, >= 1)")
             over[k] = int(v)
             continue
-        if k == "prune":
+        if k in ("prune", "etd"):
             if v not in ("0", "1"):
-                raise ValueError(f"agent 'plans': prune={v!r} is not valid (0 or 1: whether the search stops a "
-                                 "plan's rollout where its peak passes best-passive's)")
+                raise ValueError(f"agent 'plans': {k}={v!r} is not valid (0 or 1: " + (
+                    "whether the search stops a plan's rollout where its peak passes best-passive's)" if k == "prune"
+                    else "whether its model integrates the damper's term exactly)"))
             over[k] = int(v)
             continue
         try:

@@ -264,6 +264,41 @@ def test_a_coarse_model_rates_the_plans_as_the_plants_steps_do_for_fewer_steps()
             parse_mpc(f"coarse={bad}")
 
 
+def test_the_damper_term_integrated_exactly_lifts_the_damper_rule():
+    """mpc:etd=1: the model integrates the damper's term on the trumpet's rate
+    exactly (exponential RK4) and drops the step rule h d x_d^2 / I_T <= 1.
+    At fine steps it is the same integrator as the plant's (returns to 2e-5);
+    at the model's steps (coarse=2) every plan's return from the reset state
+    is within 1e-2 of a fine-step reference (6e-3 measured at 5 m/s, 900 kg)
+    and the stiffest constant takes over 4 times fewer integrator steps than
+    at coarse=2 alone; etd=0 is the plant's row bit for bit; other values
+    are refused, naming the key."""
+    env = TerminalEntryEnv(distribution=None)
+    ref, etd = make_agent("mpc", env), make_agent("mpc:etd=1,coarse=2", env)
+    assert etd.params()["etd"] == 1
+    assert np.array_equal(make_agent("mpc:etd=0", env)._template(4.0, 800.0)[0], ref._template(4.0, 800.0)[0])
+    row0, n = ref._template(5.0, 900.0)
+    A, *tree = ref.candidates(n, None)
+    plans = A[[0, 3, 5, ref.passive_plan, 10, 40, 70]]
+
+    def rolled(scale, exact):
+        row = row0.copy()
+        v = C.row_views(row)
+        v["p"][Lo.P_STEP_SCALE], v["p"][Lo.P_ETD] = scale, float(exact)
+        C.row_reset(row)
+        ret, _ = ref.returns_of(row, plans)
+        stiff = _rolled(row, plans[2])[0]                    # d_max throughout
+        return ret, stiff[C.O_STATS + Lo.R_STEPS]
+    (fine, _), (fine_etd, _) = rolled(0.125, 0), rolled(0.125, 1)
+    assert np.abs(fine_etd - fine).max() < 2e-5
+    (model, steps), (_, steps_rk4) = rolled(2.0, 1), rolled(2.0, 0)
+    assert etd._template(5.0, 900.0)[0][C.O_P + Lo.P_ETD] == 1.0
+    assert np.abs(model - fine).max() < 1e-2
+    assert steps_rk4 > 4 * steps
+    with pytest.raises(ValueError, match="etd='2' is not valid"):
+        parse_mpc("etd=2")
+
+
 def _rolled(row0, plan):
     """(the row, model steps) of ``plan`` rolled out alone from ``row0`` to its
     end or the episode's."""

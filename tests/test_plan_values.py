@@ -245,7 +245,8 @@ def test_a_mass_input_policy_rates_under_the_estimate_and_checks_every_load(tmp_
 
 @pytest.mark.parametrize("spec, words", [
     ("plans:", "give the model folder"),
-    ("plans:{f},gain=1", "expected min_gain, peak_margin, search, coarse, threads or prune=VALUE"),
+    ("plans:{f},gain=1", "expected min_gain, peak_margin, search, coarse, threads, prune or etd=VALUE"),
+    ("plans:{f},search=2,etd=2", "etd=.2. is not valid"),
     ("plans:{f},prune=0", "give search=K too"),
     ("plans:{f},search=2,prune=2", "prune='2' is not valid"),
     ("plans:{f},threads=2", "give search=K too"),
@@ -451,13 +452,15 @@ def test_the_committed_policy_reproduces_its_validation_score_and_held_out_episo
 def test_the_committed_plan_search_reproduces_its_held_out_episodes():
     """plans:models/plan_values/TerminalEntry-v0_1/best,search=16: the first
     test and grid entry of its committed addition, as the evaluator plays
-    them; the first grid entry of its coarse=2 addition too."""
+    them; the first grid entry of its coarse=2 addition and the first test
+    entry of its coarse=2,etd=1 addition too."""
     import csv
     from terminal_entry.agents import ROOT
     from terminal_entry.training.evaluate import evaluate, slug
     for spec, suite in (("plans:models/plan_values/TerminalEntry-v0_1/best,search=16", "test"),
                         ("plans:models/plan_values/TerminalEntry-v0_1/best,search=16", "envelope"),
-                        ("plans:models/plan_values/TerminalEntry-v0_1/best,search=16,coarse=2", "envelope")):
+                        ("plans:models/plan_values/TerminalEntry-v0_1/best,search=16,coarse=2", "envelope"),
+                        ("plans:models/plan_values/TerminalEntry-v0_1/best,search=16,coarse=2,etd=1", "test")):
         path = ROOT / "benchmarks" / "results" / "added" / suite / "episodes" / f"{slug(spec)}.csv"
         with open(path) as f:
             committed = [float(r["return"]) for r in csv.DictReader(f)][:1]

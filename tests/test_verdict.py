@@ -189,24 +189,32 @@ def test_the_paired_difference_to_another_controller_is_in_the_verdict(tmp_path,
 
 
 
-def test_the_coarse_model_search_is_paired_level_with_the_plant_step_search(tmp_path, capsys):
-    """plans:...,search=16,coarse=2 paired (two --paired labels) against the
-    same search on the plant's steps and against mpc:mass=auto,loads=auto,
-    recomputed from the committed episodes as its committed verdict holds
-    it: against the plant-step search the same return on most entries and a
-    mean difference within 1.5e-4 on either suite."""
+_SEARCH = "plans:models/plan_values/TerminalEntry-v0_1/best,search=16"
+
+
+@pytest.mark.parametrize("spec, fine, equal, within", [
+    (f"{_SEARCH},coarse=2", _SEARCH, {"test": 217, "envelope": 81}, 1.5e-4),
+    (f"{_SEARCH},coarse=2,etd=1", f"{_SEARCH},coarse=2", {"test": 208, "envelope": 88}, 5e-4),
+])
+def test_the_cheaper_model_searches_are_paired_level_with_the_search_before(tmp_path, capsys, spec, fine, equal,
+                                                                             within):
+    """plans:...,search=16,coarse=2 against the same search on the plant's
+    steps, and ...,coarse=2,etd=1 against ...,coarse=2 (each with two
+    --paired labels, the other mpc:mass=auto,loads=auto), recomputed from
+    the committed episodes as each committed verdict holds it: the same
+    return on most entries, a mean difference within ``within`` on either
+    suite, and every criterion met on both."""
     res = ROOT / "benchmarks" / "results"
-    spec = "plans:models/plan_values/TerminalEntry-v0_1/best,search=16,coarse=2"
-    fine, other = "plans:models/plan_values/TerminalEntry-v0_1/best,search=16", "mpc:mass=auto,loads=auto"
+    other = "mpc:mass=auto,loads=auto"
     assert V.main(["--policy", spec, "--compare", "mpc", "--paired", fine, "--paired", other,
                    "--suite", f"test={res / 'added' / 'test'}:{res}",
                    "--suite", f"envelope={res / 'added' / 'envelope'}:{res / 'envelope'}",
                    "--out", str(tmp_path / "v")]) == 0
     capsys.readouterr()
-    new = json.loads((tmp_path / "v" / "verdict.json").read_text())["paired"]
-    old = json.loads((res / "added" / "verdict" / "plans-models-plan_values-TerminalEntry-v0_1-best-search-16-coarse-2" /
-                      "verdict.json").read_text())["paired"]
-    assert new == old
-    for suite, equal in (("test", 217), ("envelope", 81)):
-        x = new[suite][fine]
-        assert x["equal_entries"] == equal and abs(x["diff"]) < 1.5e-4 and x["ci_low"] > -3e-4
+    rep = json.loads((tmp_path / "v" / "verdict.json").read_text())
+    old = json.loads((res / "added" / "verdict" / V.slug(spec) / "verdict.json").read_text())
+    assert rep["paired"] == old["paired"]
+    for suite in ("test", "envelope"):
+        x = rep["paired"][suite][fine]
+        assert x["equal_entries"] == equal[suite] and abs(x["diff"]) < within and x["ci_low"] > -3e-4
+        assert rep["suites"][suite][spec]["all_met"] and old["suites"][suite][spec]["all_met"]

@@ -62,7 +62,11 @@ P_RLAT_XA = P_RLAT_ON + 4   # x of the support behind the grip (the last tower)
 P_RLAT_XB = P_RLAT_ON + 5   # x of the support ahead of it (the station's first rope sheave)
 P_MTOT = P_RLAT_ON + 6      # the vehicle's total mass (the u-u entry of the mass matrix)
 P_B = P_RLAT_ON + 7         # sum(m a_i) per coordinate (3): the u-phi_i coupling, times cos(phi_i)
-P_SIZE = P_B + 3
+# 1: a trumpet-touched step integrates the damper's term on the trumpet's rate
+# exactly (exponential RK4) and is not limited by the damper's rate; set by a
+# controller's model only (agents.mpc etd=1), never by a scenario: 0 in pack.py
+P_ETD = P_B + 3
+P_SIZE = P_ETD + 1
 
 SHAPE_POLYLINE = 0
 SHAPE_SPLINE = 1

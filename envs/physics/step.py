@@ -16,7 +16,11 @@ Two kinds of step, chosen by what the dynamics need at the step's start:
   the old scheme's error at high damping). The step is limited by the
   damper's rate (h d x_d^2 / I_T <= 1: RK4 is stable to 2.79, but a hard
   hit excites the damper's fast transient), the tyre's contact mode and
-  ``numerics.contact_step``.
+  ``numerics.contact_step``. A controller's model may set ``P_ETD`` (never a
+  scenario): the trumpet's rate then takes exponential RK4, the damper's
+  linear term exact, and the damper's rate limits no step (docs/model.md,
+  section 4: 4 to 5 times fewer steps at d_max, less accurate than RK4 at
+  the plant's steps by up to 6e-3 on a return).
 
 Non-smooth points (contact onset and release, a clipped tyre force, a
 polyline station, the trumpet-rail junction: any change of the contact
@@ -149,6 +153,32 @@ def trumpet_free(p, phi, w, d0, d_cmd, tau, s0, h):
 
 
 @njit(cache=True, error_model="numpy")
+def etd_weights(z):
+    """(phi_1(z/2) / 2, and the weights of exponential RK4's last stage)
+    for z = L h: phi_k(z) = sum_j z^j / (j + k)!, the series for small |z|
+    (the closed forms cancel there); at z = 0 RK4's 1/2, 1/6, 1/3 / 2, 1/6."""
+    if abs(z) < 0.5:
+        h1 = p1 = p2 = p3 = 0.0
+        f = 1.0                      # 1 / j!
+        zj = 1.0
+        for j in range(20):
+            f_next = f / (j + 1)
+            p1 += zj * f_next        # z^j / (j + 1)!
+            p2 += zj * f_next / (j + 2)
+            p3 += zj * f_next / ((j + 2) * (j + 3))
+            h1 += (0.5 * z) ** j * f_next
+            f = f_next
+            zj *= z
+    else:
+        e = math.exp(z)
+        p1 = (e - 1.0) / z
+        p2 = (e - 1.0 - z) / (z * z)
+        p3 = (e - 1.0 - z - 0.5 * z * z) / (z * z * z)
+        h1 = (math.exp(0.5 * z) - 1.0) / (0.5 * z)
+    return 0.5 * h1, p1 - 3.0 * p2 + 4.0 * p3, p2 - 2.0 * p3, 4.0 * p3 - p2
+
+
+@njit(cache=True, error_model="numpy")
 def step(p, t, y, d0, d_cmd, tau, s0, h, coupled, work, sampled=False):
     """Advance y (in place) from t to t + h by one RK4 step; the damper is
     lagged(d0, d_cmd, tau, s0 + elapsed). Returns True if the contact
@@ -172,6 +202,17 @@ def step(p, t, y, d0, d_cmd, tau, s0, h, coupled, work, sampled=False):
         pm, wm = trumpet_free(p, y[Lo.S_PHIT], y[Lo.S_DPHIT], d0, d_cmd, tau, s0, 0.5 * h)
         p1, w1 = trumpet_free(p, pm, wm, d0, d_cmd, tau, s0 + 0.5 * h, 0.5 * h)
     dm = lagged(d0, d_cmd, tau, s0 + 0.5 * h)
+    # etd (P_ETD, the trumpet touched): exponential RK4 (Cox & Matthews 2002) on the
+    # trumpet's rate w, its linear part L w = -d x_d^2 / I_T w (d at the midpoint)
+    # taken exactly, the rest (the lag's change of d included) as RK4 takes it;
+    # every other component is RK4's, to which the scheme reduces at L = 0
+    etd = coupled and p[Lo.P_ETD] != 0.0
+    D = Lo.S_DPHIT
+    lam = ew = ew2 = q2 = g1 = g2 = g3 = wa = wb = wc = n1 = n2 = n3 = 0.0
+    if etd:
+        lam = -dm * p[Lo.P_XD2] / p[Lo.P_IT]
+        ew, ew2 = math.exp(lam * h), math.exp(0.5 * lam * h)
+        q2, g1, g2, g3 = etd_weights(lam * h)
     rhs(p, t, y, k1, lagged(d0, d_cmd, tau, s0), coupled, M, Q, acc, cs, not sampled)
     # the carrier's accelerations at the step's start, from the stage just
     # evaluated there (each step's start is the last one's end: advance folds
@@ -184,6 +225,9 @@ def step(p, t, y, d0, d_cmd, tau, s0, h, coupled, work, sampled=False):
     if not coupled:
         yt[Lo.S_PHIT] = pm
         yt[Lo.S_DPHIT] = wm
+    if etd:
+        n1 = k1[D] - lam * y[D]
+        wa = yt[D] = ew2 * y[D] + h * q2 * n1
     rhs(p, t + 0.5 * h, yt, k2, dm, coupled, M, Q, acc, cs)
     changed |= cs[Lo.C_SIG] != sig
     for i in range(n):
@@ -191,6 +235,9 @@ def step(p, t, y, d0, d_cmd, tau, s0, h, coupled, work, sampled=False):
     if not coupled:
         yt[Lo.S_PHIT] = pm
         yt[Lo.S_DPHIT] = wm
+    if etd:
+        n2 = k2[D] - lam * wa
+        wb = yt[D] = ew2 * y[D] + h * q2 * n2
     rhs(p, t + 0.5 * h, yt, k3, dm, coupled, M, Q, acc, cs)
     changed |= cs[Lo.C_SIG] != sig
     for i in range(n):
@@ -198,13 +245,19 @@ def step(p, t, y, d0, d_cmd, tau, s0, h, coupled, work, sampled=False):
     if not coupled:
         yt[Lo.S_PHIT] = p1
         yt[Lo.S_DPHIT] = w1
+    if etd:
+        n3 = k3[D] - lam * wb
+        wc = yt[D] = ew2 * wa + h * q2 * (2.0 * n3 - n1)
     rhs(p, t + h, yt, k4, lagged(d0, d_cmd, tau, s0 + h), coupled, M, Q, acc, cs)
     changed |= cs[Lo.C_SIG] != sig
     e0 = 0.0
     if not coupled:
         e0 = 0.5 * p[Lo.P_IT] * y[Lo.S_DPHIT] ** 2 + 0.5 * p[Lo.P_KT] * y[Lo.S_PHIT] ** 2
+    w0 = y[D]
     for i in range(n):
         y[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+    if etd:
+        y[D] = ew * w0 + h * (g1 * n1 + 2.0 * g2 * (n2 + n3) + g3 * (k4[D] - lam * wc))
     if not coupled:
         y[Lo.S_PHIT] = p1
         y[Lo.S_DPHIT] = w1
@@ -327,7 +380,8 @@ def _step_rules(p, t, y, cs, d0, d_cmd):
     if cs[Lo.C_TRUMPET] != 0.0:
         dmax = max(d0, d_cmd)
         h = min(p[Lo.P_H_CONTACT], h_rate)
-        hd = DAMPER_LIMIT * p[Lo.P_IT] / (dmax * p[Lo.P_XD2]) if dmax > 0.0 else h
+        # etd: the damper's term is integrated exactly, its rate no limit
+        hd = DAMPER_LIMIT * p[Lo.P_IT] / (dmax * p[Lo.P_XD2]) if dmax > 0.0 and p[Lo.P_ETD] == 0.0 else h
         return min(h, hd), True
     # free trumpet: a step closes at most a share of either side's gap bound;
     # before the mouth line the sheave can run head-on into a lip
