@@ -686,10 +686,13 @@ class MPC(Controller):
         counted in ``stats``' model steps. A plan whose running peak exceeds
         ``bound`` [N], or plan ``bound_plan``'s episode peak (>= 0: a plan
         without a parent, rolled out first), is stopped there: return -inf,
-        its peak the running peak at the stop (it cannot be adopted)."""
+        its peak the running peak at the stop (it cannot be adopted); with
+        ``prune=0`` every plan is rolled out in full."""
         parent, slot, start, soff, snap_step = prefix_tree(plans) if tree is None else tree
         if bound_plan >= 0 and parent[bound_plan] >= 0:
             raise ValueError(f"mpc: the bounding plan {bound_plan} departs from another plan")
+        if not self.settings["prune"]:
+            bound_plan, bound = -1, np.inf
         ret, peak = np.empty(len(plans)), np.empty(len(plans))
         snaps = np.empty((max(1, len(snap_step)), C.ROW_SIZE))
         n = min(self.settings["threads"], numba.config.NUMBA_NUM_THREADS)
@@ -724,7 +727,6 @@ class MPC(Controller):
         if not rows:
             return top[0]
         base = {}                                   # per load: the passive plan's (return, peak)
-        prune = self.settings["prune"]
         # the best-rated plan alone first (where it passes, the others are not rolled
         # out), then the rest, first under the load where it failed; under each
         # further load only the plans that passed every load before it, and a plan's
@@ -741,11 +743,11 @@ class MPC(Controller):
                 with_jp = k not in base
                 sub = A[([jp] if with_jp else []) + alive]
                 if with_jp:
-                    ret, peak = self.returns_of(row, sub, bound_plan=0 if prune else -1)
+                    ret, peak = self.returns_of(row, sub, bound_plan=0)
                     base[k] = (ret[0], peak[0])
                     ret, peak = ret[1:], peak[1:]
                 else:
-                    ret, peak = self.returns_of(row, sub, bound=base[k][1] if prune else np.inf)
+                    ret, peak = self.returns_of(row, sub, bound=base[k][1])
                 alive = [b for b, r, pk in zip(alive, ret, peak) if r >= base[k][0] and pk <= base[k][1]]
                 if not alive:                       # the rest first under the load the best-rated failed
                     order = [k] + [x for x in order if x != k]

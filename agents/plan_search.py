@@ -111,7 +111,7 @@ class PlanSearch(MPC):
         self.stats["replans"] += 1
         rows = [jp] + top + list(range(len(r), len(A)))       # the plan in force (tail) is the last candidate
         # a plan whose peak passes best-passive's is never adopted: its rollout stops there
-        ret, peak = self.returns_of(row, A[rows], bound_plan=0 if self.settings["prune"] else -1)
+        ret, peak = self.returns_of(row, A[rows], bound_plan=0)
         R, PK = np.full(len(A), -np.inf), np.full(len(A), np.inf)
         R[rows], PK[rows] = ret, peak
         b = int(np.argmax(R))

@@ -73,6 +73,12 @@ META = "plan_values.json"
 ACTIVATIONS = ("tanh", "relu")
 SETTINGS = ("min_gain", "peak_margin")
 SEARCH_SETTINGS = ("search", "coarse", "threads", "prune", "etd")      # the plan search's (agents.plan_search)
+# the search's integer settings: (least, largest or None, what a valid value is)
+SEARCH_INTEGERS = {"search": (0, None, "the number of plans to search, >= 0"),
+                   "threads": (1, None, "the search's rollout threads, >= 1"),
+                   "prune": (0, 1, "0 or 1: whether the search stops a plan's rollout where its peak passes "
+                                   "best-passive's"),
+                   "etd": (0, 1, "0 or 1: whether its model integrates the damper's term exactly")}
 CLIP = 10.0                    # normalized observations are clipped to +-10 (VecNormalize's default)
 
 
@@ -158,10 +164,11 @@ def split_ensemble(layers, k: int):
 
 
 def parse_plans_spec(arg: str) -> tuple[str, dict]:
-    """``FOLDER[,min_gain=G][,peak_margin=N][,search=K[,coarse=F][,threads=N][,prune=0]]`` -> (folder,
+    """``FOLDER[,min_gain=G][,peak_margin=N][,search=K[,coarse=F][,threads=N][,prune=0][,etd=1]]`` -> (folder,
     overrides; ``search`` an integer >= 0: the best-rated plans ``mpc`` searches, agents.plan_search;
     ``coarse`` its model's step factor, ``threads`` its rollouts' threads, ``prune`` whether its
-    rollouts stop where a plan's peak passes best-passive's, agents.mpc)."""
+    rollouts stop where a plan's peak passes best-passive's, ``etd`` whether its model integrates
+    the damper's term exactly, agents.mpc)."""
     parts = [p.strip() for p in arg.split(",")]
     folder, over = parts[0], {}
     if not folder:
@@ -174,21 +181,10 @@ def parse_plans_spec(arg: str) -> tuple[str, dict]:
         if k == "coarse":
             over[k] = parse_coarse("plans", v)
             continue
-        if k == "search":
-            if not v.isdigit():
-                raise ValueError(f"agent 'plans': search={v!r} is not valid (the number of plans to search, >= 0)")
-            over[k] = int(v)
-            continue
-        if k == "threads":
-            if not v.isdigit() or int(v) < 1:
-                raise ValueError(f"agent 'plans': threads={v!r} is not valid (the search's rollout threads, >= 1)")
-            over[k] = int(v)
-            continue
-        if k in ("prune", "etd"):
-            if v not in ("0", "1"):
-                raise ValueError(f"agent 'plans': {k}={v!r} is not valid (0 or 1: " + (
-                    "whether the search stops a plan's rollout where its peak passes best-passive's)" if k == "prune"
-                    else "whether its model integrates the damper's term exactly)"))
+        if k in SEARCH_INTEGERS:
+            lo, hi, what = SEARCH_INTEGERS[k]
+            if not v.isdigit() or int(v) < lo or (hi is not None and int(v) > hi):
+                raise ValueError(f"agent 'plans': {k}={v!r} is not valid ({what})")
             over[k] = int(v)
             continue
         try:
