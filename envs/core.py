@@ -266,10 +266,8 @@ def entry_step(p, aux, y, ctl, stats, work, last, cs, a, obs, terms):
 # One row per entry holds all its arrays back to back, so that a step is one
 # compiled call with two arguments (the dispatch cost grows with the number
 # of arguments) and a batch is one 2-D array. The offsets are frozen into the
-# compiled kernels, and numba's cache keys on each kernel's own file only: a
-# change of the layout's sizes (physics/layout.py; P_ETD added P_SIZE's last
-# slot) must touch this file and every other file whose kernels slice rows
-# (agents/mpc.py, agents/oracle.py), so stale caches are compiled afresh.
+# compiled kernels; physics/kernel_cache.py makes numba's cache of every
+# kernel follow the layout's file too.
 OBS_MAX = max(len(FULL_NAMES), len(SENSOR_NAMES))
 O_P = 0
 O_AUX = O_P + Lo.P_SIZE
