@@ -180,10 +180,24 @@ The check was added after version 2 lost 0.067 to best-passive on one test
 entry (its model 600 kg, the carrier 464 kg); the choice among the variants
 was made on validation only.
 
+Replans computed over D control steps (``delay=D``, default 0)
+--------------------------------------------------------------
+As simulated, a replan acts at once on the state sampled at its step: its
+computation must fit in the instant between sample and command. A real
+controller needs time. With ``delay=D`` (0 to ``replan``) the plan that
+takes over at step k is started at step k - D, from the model's
+prediction of the state at step k (the row of step k - D stepped through
+the D commands already fixed: the plan in force's, or best-passive's
+before the first plan), under each load it is rated and checked at; the
+load estimate is step k - D's. So the computation has D control periods,
+and nothing observed after step k - D enters it (tested). The first plan
+takes over where the window opens, as without the delay.
+
 Spec: ``mpc`` or ``mpc:replan=4,lead=10,levels=6,switches=2/5/10/15/20/30/45/60,mass=600,horizon=0,check=8``
 (``mass=auto``: the online load estimate; ``loads=auto``: the check on it; ``floor=0.05``: when the estimate
 is trusted; ``load=1``: the set's empty carrier; ``coarse=2``: the model at twice the plant's steps; ``threads=2``: its rollouts on two threads;
-``prune=0``: no rollout stopped early, the same choices; ``etd=1``: the damper's term exactly; ``mass`` and ``load`` left out: the nominal load).
+``prune=0``: no rollout stopped early, the same choices; ``etd=1``: the damper's term exactly; ``delay=2``: each replan
+started two steps ahead; ``mass`` and ``load`` left out: the nominal load).
 Cost counters (``stats``): model steps, replans, their wall time, control
 steps; ``benchmarks/strong_baselines.py`` reports them per control step
 and the real-time factor.
@@ -215,7 +229,7 @@ _FORCE = C.FULL_NAMES.index("contact_force")
 MAX_PLAN = 1024                # control steps a plan holds (episodes: 80 to 300)
 DEFAULTS = {"replan": 4, "lead": 10, "levels": 6, "switches": (2, 5, 10, 15, 20, 30, 45, 60),
             "mass": None, "load": None, "carrier": None, "horizon": 0, "check": 8, "loads": "range",
-            "floor": 0.05, "coarse": 1.0, "threads": 1, "prune": 1, "etd": 0}
+            "floor": 0.05, "coarse": 1.0, "threads": 1, "prune": 1, "etd": 0, "delay": 0}
 COARSE_MAX = 2.0               # the model's step factor at which every step rule stays in RK4's stability
 LOADS = ("range", "auto")      # the load check's loads: the range's ends, or the estimate and its neighbours
 # state columns: step count, last position, step the plan started at, the
@@ -224,6 +238,10 @@ S_STEP, S_POS, S_PLAN0, S_ERR = 0, 1, 2, 3
 S_PREV_A = S_ERR + LOAD_POINTS
 S_PREV_OBS = S_PREV_A + 1
 S_PLAN = S_PREV_OBS + len(C.FULL_NAMES)
+# delay=D: the step a plan being computed is for (-1: none), and that plan
+S_PEND0 = S_PLAN + MAX_PLAN
+S_PEND = S_PEND0 + 1
+NO_BUDGET = np.iinfo(np.int64).max // 4     # the kernels' work budget when none is set [model steps]
 
 
 @njit(cache=True)
@@ -235,10 +253,11 @@ def _row_return(row):
 
 
 @njit(cache=True)
-def _roll_plan(b, row0, A, PARENT, SLOT, START, SOFF, SNAP_STEP, SNAPS, RET, PEAK, done, bound):
+def _roll_plan(b, row0, A, PARENT, SLOT, START, SOFF, SNAP_STEP, SNAPS, RET, PEAK, done, bound, budget):
     """Plan ``b`` of :func:`_plan_returns` (its parent already rolled out),
     stopped once its running peak contact force exceeds ``bound`` [N] (RET
-    -inf, PEAK that running peak: the plan cannot be adopted); returns its
+    -inf, PEAK that running peak: the plan cannot be adopted) or once it has
+    taken ``budget`` model steps (RET -inf, PEAK inf: not rated); returns its
     model steps."""
     if PARENT[b] >= 0 and done[SLOT[b]]:
         RET[b] = RET[PARENT[b]]          # the parent ended (or was stopped) before this plan departs from it
@@ -251,10 +270,14 @@ def _roll_plan(b, row0, A, PARENT, SLOT, START, SOFF, SNAP_STEP, SNAPS, RET, PEA
     j = SOFF[b]
     code = C.CODE_RUNNING
     over = False
+    cut = False
     for k in range(START[b], A.shape[1]):
         while j < SOFF[b + 1] and SNAP_STEP[j] == k:
             SNAPS[j, :] = row
             j += 1
+        if steps >= budget:
+            cut = True                   # the work budget is spent: this plan goes unrated
+            break
         code = C.row_step(row, A[b, k])
         steps += 1
         if row[C.O_STATS + Lo.R_PEAK] > bound:
@@ -265,16 +288,16 @@ def _roll_plan(b, row0, A, PARENT, SLOT, START, SOFF, SNAP_STEP, SNAPS, RET, PEA
     while j < SOFF[b + 1]:
         done[j] = True
         j += 1
-    if over or code == C.CODE_NONFINITE or code == C.CODE_MOUTH:
+    if over or cut or code == C.CODE_NONFINITE or code == C.CODE_MOUTH:
         RET[b] = -np.inf
     else:
         RET[b] = _row_return(row)
-    PEAK[b] = row[C.O_STATS + Lo.R_PEAK]
+    PEAK[b] = np.inf if cut else row[C.O_STATS + Lo.R_PEAK]
     return steps
 
 
 @njit(cache=True)
-def _plan_returns(row0, A, PARENT, SLOT, START, SOFF, SNAP_STEP, SNAPS, RET, PEAK, B0, BOUND):
+def _plan_returns(row0, A, PARENT, SLOT, START, SOFF, SNAP_STEP, SNAPS, RET, PEAK, B0, BOUND, BUDGET):
     """Roll every plan A[b] out to termination (or A's length). A plan that
     differs from an earlier one (PARENT[b]) only from step START[b] on starts
     from that plan's row before step START[b] (snapshot SNAPS[SLOT[b]], taken
@@ -286,40 +309,45 @@ def _plan_returns(row0, A, PARENT, SLOT, START, SOFF, SNAP_STEP, SNAPS, RET, PEA
     peak exceeds ``BOUND`` (RET -inf, PEAK the running peak at the stop:
     :func:`_roll_plan`; np.inf: none), or, if ``B0 >= 0`` (a plan without
     a parent), plan B0's episode peak: B0 is rolled out first. Why: a plan
-    whose peak is higher than the passive plan's is never adopted.
-    Returns model steps."""
+    whose peak is higher than the passive plan's is never adopted. The plans
+    together take at most ``BUDGET`` model steps (B0 first, then in index
+    order): past it they go unrated (RET -inf, PEAK inf). Returns model steps."""
     steps = 0
     done = np.zeros(SNAPS.shape[0], dtype=np.bool_)
     bound = BOUND
     if B0 >= 0:
-        steps += _roll_plan(B0, row0, A, PARENT, SLOT, START, SOFF, SNAP_STEP, SNAPS, RET, PEAK, done, np.inf)
+        steps += _roll_plan(B0, row0, A, PARENT, SLOT, START, SOFF, SNAP_STEP, SNAPS, RET, PEAK, done, np.inf, BUDGET)
         bound = PEAK[B0]
     for b in range(A.shape[0]):
         if b != B0:
-            steps += _roll_plan(b, row0, A, PARENT, SLOT, START, SOFF, SNAP_STEP, SNAPS, RET, PEAK, done, bound)
+            steps += _roll_plan(b, row0, A, PARENT, SLOT, START, SOFF, SNAP_STEP, SNAPS, RET, PEAK, done, bound,
+                                BUDGET - steps)
     return steps
 
 
 @njit(cache=True, parallel=True)
-def _plan_returns_parallel(row0, A, PARENT, SLOT, START, SOFF, SNAP_STEP, SNAPS, RET, PEAK, B0, BOUND, BIN_OFF, ORDER):
+def _plan_returns_parallel(row0, A, PARENT, SLOT, START, SOFF, SNAP_STEP, SNAPS, RET, PEAK, B0, BOUND, BUDGET,
+                           BIN_OFF, ORDER):
     """:func:`_plan_returns` with the plans' trees shared out over threads:
     bin ``t`` rolls plans ORDER[BIN_OFF[t]:BIN_OFF[t + 1]] out in turn (whole
     trees, parents first), the bins in parallel, after plan B0 (if >= 0).
     Trees share no snapshot, so every plan is rolled out as the serial
-    kernel does it: the same returns bit for bit."""
+    kernel does it: the same returns bit for bit. The budget left after B0
+    is shared equally between the bins."""
     done = np.zeros(SNAPS.shape[0], dtype=np.bool_)
     n = len(BIN_OFF) - 1
     steps = np.zeros(n, dtype=np.int64)
     first = 0
     bound = BOUND
     if B0 >= 0:
-        first = _roll_plan(B0, row0, A, PARENT, SLOT, START, SOFF, SNAP_STEP, SNAPS, RET, PEAK, done, np.inf)
+        first = _roll_plan(B0, row0, A, PARENT, SLOT, START, SOFF, SNAP_STEP, SNAPS, RET, PEAK, done, np.inf, BUDGET)
         bound = PEAK[B0]
+    share = (BUDGET - first) // n
     for t in prange(n):
         for i in range(BIN_OFF[t], BIN_OFF[t + 1]):
             if ORDER[i] != B0:
                 steps[t] += _roll_plan(ORDER[i], row0, A, PARENT, SLOT, START, SOFF, SNAP_STEP, SNAPS, RET, PEAK, done,
-                                       bound)
+                                       bound, share - steps[t])
     return steps.sum() + first
 
 
@@ -421,6 +449,14 @@ def episode_steps(p, control_dt: float) -> int:
     return int(math.ceil(float(p[Lo.P_TEND]) / control_dt - 1e-9))
 
 
+def check_delay(agent: str, delay: int, replan: int) -> None:
+    """A plan computed over ``delay`` control steps must be ready by the next
+    replan (ValueError naming ``agent``)."""
+    if delay > replan:
+        raise ValueError(f"agent '{agent}': delay={delay} is longer than replan={replan} (a plan's computation "
+                         "must end by the next replan)")
+
+
 def parse_floor(agent: str, v: str) -> float:
     """The ``floor=`` setting (mpc's and the shield's): a share in (0, 1]
     (ValueError naming ``agent`` and the key)."""
@@ -481,7 +517,7 @@ def parse_mpc(arg: str | None) -> dict:
             else:
                 n = int(v)
                 if n < {"replan": 1, "lead": 0, "levels": 2, "horizon": 0, "check": 0, "threads": 1, "prune": 0,
-                         "etd": 0}[k] or (k in ("prune", "etd") and n > 1):
+                         "etd": 0, "delay": 0}[k] or (k in ("prune", "etd") and n > 1):
                     raise ValueError
                 st[k] = n
         except ValueError as e:
@@ -490,7 +526,9 @@ def parse_mpc(arg: str | None) -> dict:
             raise ValueError(f"agent 'mpc': {k}={v!r} is not valid (replan >= 1, lead >= 0, levels >= 2, "
                              "horizon >= 0 steps, check >= 0 candidates, switches increasing integers >= 1 "
                              "joined by '/', mass > 0 kg or auto, load > 0, carrier LO/HI kg with LO < HI, "
-                             "floor in (0, 1], coarse in [1, 2], threads >= 1, prune and etd 0 or 1)") from None
+                             "floor in (0, 1], coarse in [1, 2], threads >= 1, prune and etd 0 or 1, "
+                             "delay >= 0 steps)") from None
+    check_delay("mpc", st["delay"], st["replan"])
     if st["mass"] is not None and st["load"] is not None:
         raise ValueError("agent 'mpc': give mass or load, not both")
     return st
@@ -501,7 +539,7 @@ class MPC(Controller):
 
     name = "mpc"
     requires = "full"
-    state_size = S_PLAN + MAX_PLAN
+    state_size = S_PEND + MAX_PLAN
 
     def __init__(self, settings: str | dict | None = None, d_passive: float | None = None):
         super().__init__()
@@ -511,6 +549,7 @@ class MPC(Controller):
         self._templates: dict = {}
         self.stats = {"model_steps": 0, "replans": 0, "plan_seconds": 0.0, "control_steps": 0,
                       "checks_failed": 0}
+        self.last_steps = 0                        # model steps of the last returns_of call
 
     # -- binding: the model's parameter set ------------------------------
     def bind(self, env):
@@ -591,9 +630,11 @@ class MPC(Controller):
             self._templates[key] = t
         return t
 
-    def model_row(self, q, i: int, step: int, mass: float | None = None):
+    def model_row(self, q, i: int, step: int, mass: float | None = None, ahead=None):
         """The model's row (carrier ``mass``, default the model's) with the
-        observed state of row ``i`` at control step ``step``."""
+        observed state of row ``i`` at control step ``step``; with ``ahead``
+        (actions), that row stepped through them: the model's prediction of
+        the state ``len(ahead)`` steps later (None if the entry ends first)."""
         row0, n = self._template(q.speed[i], self.model_mass if mass is None else mass)
         row = row0.copy()
         y = row[C.O_Y:C.O_CTL]
@@ -611,6 +652,11 @@ class MPC(Controller):
         ctl[C.K_E] = ctl[C.K_E0] = 0.0        # a common offset: plans compare by energy at their end
         row[C.O_STATS:C.O_WORK] = 0.0
         row[C.O_STATS + Lo.R_PEAK] = q.peak_contact_force[i]
+        if ahead is not None:
+            for a in ahead:
+                if C.row_step(row, float(a)) != C.CODE_RUNNING:
+                    return None, n
+            self.stats["model_steps"] += len(ahead)
         return row, n
 
     # -- candidates --------------------------------------------------------
@@ -660,11 +706,16 @@ class MPC(Controller):
         """The index of best-passive's constant among :meth:`candidates`' plans."""
         return self.settings["levels"]
 
-    def best_plan(self, q, i: int, step: int, tail, mass: float | None = None, loads=None):
+    def best_plan(self, q, i: int, step: int, tail, mass: float | None = None, loads=None, ahead=None):
         """The best candidate plan for row ``i`` at ``step`` and its model return
-        (``loads``: the check's, default :attr:`check_masses`)."""
-        row, n = self.model_row(q, i, step, mass)
-        H = max(1, n - step)
+        (``loads``: the check's, default :attr:`check_masses`); with ``ahead``
+        (the actions of the next D steps), the plan from the model's
+        prediction of the state D steps later, to start there (``delay=D``;
+        None if the entry ends first)."""
+        row, n = self.model_row(q, i, step, mass, ahead)
+        if row is None:
+            return None, -np.inf
+        H = max(1, n - step - (0 if ahead is None else len(ahead)))
         if self.settings["horizon"]:
             H = min(H, self.settings["horizon"])
         A, *tree = self.candidates(H, tail)
@@ -673,12 +724,13 @@ class MPC(Controller):
         self.stats["replans"] += 1
         b = int(np.argmax(R))
         if self.settings["check"] and b != self.passive_plan:
-            b = self.checked(q, i, step, A, R, PK, loads, rated=self.model_mass if mass is None else mass)
+            b = self.checked(q, i, step, A, R, PK, loads, rated=self.model_mass if mass is None else mass,
+                             ahead=ahead)
         self.stats["plan_seconds"] += time.perf_counter() - t0
         return A[b], float(R[b])
 
-    def returns_of(self, row, plans, tree=None, bound_plan: int = -1, bound: float = np.inf
-                   ) -> tuple[np.ndarray, np.ndarray]:
+    def returns_of(self, row, plans, tree=None, bound_plan: int = -1, bound: float = np.inf,
+                   budget: int | None = None) -> tuple[np.ndarray, np.ndarray]:
         """(model return, episode peak contact force [N]) of each of ``plans``
         (B, H) rolled out from ``row``, their shared prefixes stepped once
         (``tree``: (PARENT, SLOT, START, SOFF, SNAP_STEP), :func:`prefix_tree`'s
@@ -687,7 +739,10 @@ class MPC(Controller):
         ``bound`` [N], or plan ``bound_plan``'s episode peak (>= 0: a plan
         without a parent, rolled out first), is stopped there: return -inf,
         its peak the running peak at the stop (it cannot be adopted); with
-        ``prune=0`` every plan is rolled out in full."""
+        ``prune=0`` every plan is rolled out in full. ``budget``: at most so
+        many model steps in all, ``bound_plan`` first, then in ``plans``'
+        order; the plans past it go unrated (return -inf, peak inf).
+        :attr:`last_steps` holds the model steps taken."""
         parent, slot, start, soff, snap_step = prefix_tree(plans) if tree is None else tree
         if bound_plan >= 0 and parent[bound_plan] >= 0:
             raise ValueError(f"mpc: the bounding plan {bound_plan} departs from another plan")
@@ -696,7 +751,8 @@ class MPC(Controller):
         ret, peak = np.empty(len(plans)), np.empty(len(plans))
         snaps = np.empty((max(1, len(snap_step)), C.ROW_SIZE))
         n = min(self.settings["threads"], numba.config.NUMBA_NUM_THREADS)
-        args = (row, plans, parent, slot, start, soff, snap_step, snaps, ret, peak, int(bound_plan), float(bound))
+        args = (row, plans, parent, slot, start, soff, snap_step, snaps, ret, peak, int(bound_plan), float(bound),
+                NO_BUDGET if budget is None else max(0, int(budget)))
         if n > 1:                                    # the trees over n threads (threads=N)
             before = numba.get_num_threads()
             numba.set_num_threads(n)
@@ -707,25 +763,36 @@ class MPC(Controller):
         else:
             steps = _plan_returns(*args)
         self.stats["model_steps"] += int(steps)
+        self.last_steps = int(steps)
         return ret, peak
 
+    def check_loads(self, loads=None, rated: float | None = None) -> list:
+        """The loads :meth:`checked` rolls out: ``loads`` (default both ends
+        of the load range) but the rated one (its rollouts are the search's)."""
+        return [m for m in (self.check_masses if loads is None else loads)
+                if rated is None or float(m) != float(rated)]
+
     def checked(self, q, i: int, step: int, A, R, PK, loads=None, count: int | None = None,
-                rated: float | None = None) -> int:
+                rated: float | None = None, budget: int | None = None, ahead=None) -> int:
         """The best of the ``count`` (default ``check``) highest-rated plans
         that returns at least the passive plan's, with a peak contact force
         no higher, under the model's load (R, PK: the rollouts at load
         ``rated``) and under each of ``loads`` (default both ends of the load
-        range); else the passive plan (module doc: the load check)."""
+        range); else the passive plan (module doc: the load check). With a
+        ``budget`` of model steps, a plan whose check cannot be finished
+        within it fails; ``ahead``: :meth:`best_plan`'s (each load's row is
+        its own prediction)."""
         jp = self.passive_plan
         top = [int(b) for b in np.argsort(-R, kind="stable")[:self.settings["check"] if count is None else count]
                if R[b] > R[jp] and PK[b] <= PK[jp]]
         if not top:
             return jp
-        # a checked load equal to the rated one would repeat R and PK's rollouts: passed
-        rows = [self.model_row(q, i, step, m)[0] for m in (self.check_masses if loads is None else loads)
-                if rated is None or float(m) != float(rated)]
+        rows = [self.model_row(q, i, step, m, ahead)[0] for m in self.check_loads(loads, rated)]
         if not rows:
             return top[0]
+        if any(r is None for r in rows):
+            return jp
+        left = budget                               # None: no limit
         base = {}                                   # per load: the passive plan's (return, peak)
         # the best-rated plan alone first (where it passes, the others are not rolled
         # out), then the rest, first under the load where it failed; under each
@@ -743,12 +810,16 @@ class MPC(Controller):
                 with_jp = k not in base
                 sub = A[([jp] if with_jp else []) + alive]
                 if with_jp:
-                    ret, peak = self.returns_of(row, sub, bound_plan=0)
+                    ret, peak = self.returns_of(row, sub, bound_plan=0, budget=left)
                     base[k] = (ret[0], peak[0])
                     ret, peak = ret[1:], peak[1:]
                 else:
-                    ret, peak = self.returns_of(row, sub, bound=base[k][1])
-                alive = [b for b, r, pk in zip(alive, ret, peak) if r >= base[k][0] and pk <= base[k][1]]
+                    ret, peak = self.returns_of(row, sub, bound=base[k][1], budget=left)
+                if left is not None:
+                    left -= self.last_steps
+                # an unrated passive plan (budget spent: peak inf) passes nothing
+                alive = [b for b, r, pk in zip(alive, ret, peak)
+                         if np.isfinite(base[k][1]) and r >= base[k][0] and pk <= base[k][1]]
                 if not alive:                       # the rest first under the load the best-rated failed
                     order = [k] + [x for x in order if x != k]
             if alive:
@@ -761,6 +832,7 @@ class MPC(Controller):
         st = np.zeros((n, self.state_size))
         st[:, S_POS] = -np.inf
         st[:, S_PLAN0] = -1.0                      # no plan yet
+        st[:, S_PEND0] = -1.0                      # none being computed
         return st
 
     def estimate(self, q, i: int, state) -> float:
@@ -854,13 +926,28 @@ class MPC(Controller):
                 m, near = self.estimate_loads(q, i, state)
                 mass = m if self.auto else None
                 loads = near if self.loads_auto else None
-            if self.replans_at(q, i) and (k0 < 0 or k - k0 >= self.settings["replan"]):
+            D = self.settings["delay"]
+            if D and int(state[i, S_PEND0]) == k:              # the plan computed over the last D steps
+                state[i, S_PLAN:S_PLAN + MAX_PLAN] = state[i, S_PEND:S_PEND + MAX_PLAN]
+                state[i, S_PLAN0] = k0 = k
+                state[i, S_PEND0] = -1.0
+            if D and int(state[i, S_PEND0]) < 0 and (k0 < 0 or k + D - k0 >= self.settings["replan"]) \
+                    and self.replans_at(q, i, ahead=D):
+                # start the plan for step k + D from the model's prediction of the state
+                # there under the commands of the next D steps (the plan in force's)
+                ahead = np.array([a[i] if k0 < 0 else state[i, S_PLAN + min(k + j - k0, MAX_PLAN - 1)]
+                                  for j in range(D)], dtype=np.float32)
+                since = k + D - k0
+                tail = state[i, S_PLAN + since:] if 0 <= k0 and since < MAX_PLAN else None
+                plan, _ = self.best_plan(q, i, k, tail, mass, loads, ahead=ahead)
+                if plan is not None:
+                    self._store(state, i, S_PEND, plan)
+                    state[i, S_PEND0] = k + D
+            elif not D and self.replans_at(q, i) and (k0 < 0 or k - k0 >= self.settings["replan"]):
                 since = k - k0
                 tail = state[i, S_PLAN + since:] if 0 <= k0 and since < MAX_PLAN else None
                 plan, _ = self.best_plan(q, i, k, tail, mass, loads)
-                m = min(len(plan), MAX_PLAN)
-                state[i, S_PLAN:S_PLAN + m] = plan[:m]
-                state[i, S_PLAN + m:] = plan[m - 1]
+                self._store(state, i, S_PLAN, plan)
                 state[i, S_PLAN0] = k0 = k
             if k0 >= 0:
                 a[i] = state[i, S_PLAN + min(k - k0, MAX_PLAN - 1)]
@@ -868,13 +955,22 @@ class MPC(Controller):
         self.stats["control_steps"] += q.n
         return a, state
 
+    @staticmethod
+    def _store(state, i: int, col: int, plan) -> None:
+        """``plan`` into row ``i``'s plan columns from ``col`` (held at its last command)."""
+        m = min(len(plan), MAX_PLAN)
+        state[i, col:col + m] = plan[:m]
+        state[i, col + m:col + MAX_PLAN] = plan[m - 1]
+
     # -- the planning window; labelling (imitation learning: training/imitate.py)
-    def replans_at(self, q, i: int) -> bool:
+    def replans_at(self, q, i: int, ahead: int = 0) -> bool:
         """Whether row ``i`` of ``q`` lies in the window where this controller
-        plans (from ``lead`` control steps before the mouth until the hinge);
-        outside it the command is ``best-passive``'s, a replan would change nothing."""
-        return bool(planning_window(q.position[i], q.speed[i], self.plant.trumpet_length, self.core.control_dt,
-                                    self.settings["lead"]))
+        plans (from ``lead`` control steps before the mouth until the hinge),
+        or will ``ahead`` control steps later at its speed; outside it the
+        command is ``best-passive``'s, a replan would change nothing."""
+        L, dt = self.plant.trumpet_length, self.core.control_dt
+        x = q.position[i] + ahead * dt * q.speed[i] / L
+        return bool(planning_window(x, q.speed[i], L, dt, self.settings["lead"]))
 
     def label(self, observation, steps) -> np.ndarray:
         """The expert's action (n,) at each observed state, a fresh replan:

@@ -43,6 +43,23 @@ plan out in full, ``etd=1`` integrates the damper's term exactly ("The
 model's steps"): ``plans:models/plan_values/TerminalEntry-v0_1/best,search=16,coarse=2,etd=1``,
 chosen on validation, halves the cost again with the same choices on 88
 of the 100 validation entries.
+
+A bounded decision latency (``budget=S``, ``delay=D``). What a terminal's
+computer must meet is the longest replan, not the average: the search
+above takes up to 63 ms for one replan over the 100 validation entries
+(its 99th percentile 20 ms; this machine, one core), against a control
+period of 10 ms.
+``budget=S`` caps the model steps of each replan (the search's and its
+check's together; the kernels stop where the cap falls, and a plan not
+rated by then cannot be adopted): the plan in force and best-passive's
+are rolled out first, then the network's order, and the steps one plan's
+check needs under every checked load are held back for it. If
+best-passive's own rollout does not fit, best-passive's plan is played.
+``delay=D`` (mpc's) gives the replan D control periods (it starts D steps
+ahead, from the model's prediction). Together they bound the latency by
+the budget times the cost of a model step on the machine
+(``benchmarks/controller_cost.py`` measures both). A budget no replan
+reaches plays the search's own actions (tested).
 """
 from __future__ import annotations
 
@@ -50,7 +67,8 @@ import time
 
 import numpy as np
 
-from .mpc import MPC
+from terminal_entry.envs import core as C
+from .mpc import MPC, check_delay
 from .plan_values import PlanValues
 
 __all__ = ["PlanSearch"]
@@ -62,7 +80,7 @@ class PlanSearch(MPC):
     """``mpc`` searching only the plans the network rates best (module doc)."""
 
     def __init__(self, folder, search: int, d_passive: float | None = None, coarse: float = 1.0, threads: int = 1,
-                 prune: int = 1, etd: int = 0, **overrides):
+                 prune: int = 1, etd: int = 0, budget: int = 0, delay: int = 0, **overrides):
         if not isinstance(search, int) or search < 1:
             raise ValueError(f"agent 'plans': search={search!r} is not valid (the number of plans to search, >= 1)")
         if overrides:
@@ -70,7 +88,8 @@ class PlanSearch(MPC):
                              "with search=K mpc's rule chooses (give one or the other)")
         # mpc's check verifies every searched plan that beats best-passive at the rated load
         super().__init__({**MPC_SETTINGS, "check": search, "coarse": coarse, "threads": threads,
-                          "prune": prune, "etd": etd}, d_passive=d_passive)
+                          "prune": prune, "etd": etd, "budget": budget, "delay": delay}, d_passive=d_passive)
+        check_delay("plans", delay, self.settings["replan"])
         self.policy = PlanValues(folder)
         if self.policy.load_inputs:
             raise ValueError(f"agent 'plans': {folder} reads the load estimate's evidence (load_inputs); "
@@ -87,41 +106,59 @@ class PlanSearch(MPC):
                              f"({self.policy.nb} plans) than mpc's ({len(first)}) with this damper range")
         return self
 
-    def rate(self, q, i: int, mass: float) -> np.ndarray:
+    def rate(self, q, i: int, mass: float, obs=None) -> np.ndarray:
         """The network's predicted gain of every plan of its set from row
-        ``i``'s state (at carrier ``mass`` for a mass-input network); the
-        search order. Its predicted peak rises are not used: the model's
-        rollouts test every searched plan's peak (on validation, filtering
-        by them first searched fewer plans for less: +0.0490 against +0.0498
-        at K = 8)."""
-        gain, _ = self.policy.values_at(q.raw[i:i + 1], [mass])
+        ``i``'s state, or from observation ``obs`` (at carrier ``mass`` for a
+        mass-input network); the search order. Its predicted peak rises are
+        not used: the model's rollouts test every searched plan's peak (on
+        validation, filtering by them first searched fewer plans for less:
+        +0.0490 against +0.0498 at K = 8)."""
+        gain, _ = self.policy.values_at(q.raw[i:i + 1] if obs is None else obs[None], [mass])
         self.stats["rated"] += 1
         return gain[0]
 
-    def best_plan(self, q, i: int, step: int, tail, mass: float | None = None, loads=None):
+    def best_plan(self, q, i: int, step: int, tail, mass: float | None = None, loads=None, ahead=None):
         """``mpc``'s choice among the ``search`` plans the network rates best,
-        best-passive's and the plan in force (module doc)."""
+        best-passive's and the plan in force (module doc); ``ahead``: mpc's
+        (``delay=D``: the plan from the model's prediction D steps on, the
+        network asked at the predicted observation)."""
         m = self.model_mass if mass is None else mass
-        row, n = self.model_row(q, i, step, m)
-        A = self.candidates(max(n - step, self.min_horizon), tail)[0]
         t0 = time.perf_counter()
-        r = self.rate(q, i, m)
+        row, n = self.model_row(q, i, step, m, ahead)
+        if row is None:
+            return None, -np.inf
+        D = 0 if ahead is None else len(ahead)
+        A = self.candidates(max(n - step - D, self.min_horizon), tail)[0]
+        obs = None
+        if D:    # the observation as the environment would give it (float32)
+            obs = row[C.O_OBS:C.O_OBS + q.raw.shape[1]].astype(np.float32).astype(np.float64)
+        r = self.rate(q, i, m, obs)
         jp = self.passive_plan
         top = [int(b) for b in np.argsort(-r, kind="stable") if b != jp][:self.settings["check"]]
         self.stats["replans"] += 1
-        rows = [jp] + top + list(range(len(r), len(A)))       # the plan in force (tail) is the last candidate
+        tail = list(range(len(r), len(A)))                    # the plan in force (tail) is the last candidate
+        budget = self.settings["budget"] or None
+        if budget is None:
+            rows, main = [jp] + top + tail, None
+        else:                                                 # the incumbent first, then the network's order,
+            rows = [jp] + tail + top                          # and one plan's check kept in reserve
+            n_loads = len(self.check_loads(loads, m))
+            main = max(0, budget - 2 * n_loads * A.shape[1])
         # a plan whose peak passes best-passive's is never adopted: its rollout stops there
-        ret, peak = self.returns_of(row, A[rows], bound_plan=0)
+        ret, peak = self.returns_of(row, A[rows], bound_plan=0, budget=main)
+        used = self.last_steps
         R, PK = np.full(len(A), -np.inf), np.full(len(A), np.inf)
         R[rows], PK[rows] = ret, peak
-        b = int(np.argmax(R))
+        b = int(np.argmax(R)) if np.isfinite(PK[jp]) else jp    # best-passive unrated: nothing can be adopted
         if b != jp:
             self.stats["checked"] += 1
-            b = self.checked(q, i, step, A, R, PK, loads, count=len(rows), rated=m)   # every searched plan
+            b = self.checked(q, i, step, A, R, PK, loads, count=len(rows), rated=m,   # every searched plan
+                             budget=None if budget is None else budget - used, ahead=ahead)
         self.stats["plan_seconds"] += time.perf_counter() - t0
         return A[b], float(R[b])
 
     def params(self):
         return {"folder": str(self.policy.folder), "search": self.settings["check"], "mass": "auto", "loads": "auto",
                 "coarse": self.settings["coarse"], "threads": self.settings["threads"],
-                "prune": self.settings["prune"], "etd": self.settings["etd"]}
+                "prune": self.settings["prune"], "etd": self.settings["etd"], "budget": self.settings["budget"],
+                "delay": self.settings["delay"]}

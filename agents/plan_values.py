@@ -72,13 +72,15 @@ WEIGHTS = "plan_values.npz"
 META = "plan_values.json"
 ACTIVATIONS = ("tanh", "relu")
 SETTINGS = ("min_gain", "peak_margin")
-SEARCH_SETTINGS = ("search", "coarse", "threads", "prune", "etd")      # the plan search's (agents.plan_search)
+SEARCH_SETTINGS = ("search", "coarse", "threads", "prune", "etd", "budget", "delay")  # the plan search's (agents.plan_search)
 # the search's integer settings: (least, largest or None, what a valid value is)
 SEARCH_INTEGERS = {"search": (0, None, "the number of plans to search, >= 0"),
                    "threads": (1, None, "the search's rollout threads, >= 1"),
                    "prune": (0, 1, "0 or 1: whether the search stops a plan's rollout where its peak passes "
                                    "best-passive's"),
-                   "etd": (0, 1, "0 or 1: whether its model integrates the damper's term exactly")}
+                   "etd": (0, 1, "0 or 1: whether its model integrates the damper's term exactly"),
+                   "budget": (0, None, "the model steps a replan may take, >= 0; 0: no limit"),
+                   "delay": (0, None, "the control steps a replan is computed over, 0 to mpc's replan")}
 CLIP = 10.0                    # normalized observations are clipped to +-10 (VecNormalize's default)
 
 
@@ -164,11 +166,12 @@ def split_ensemble(layers, k: int):
 
 
 def parse_plans_spec(arg: str) -> tuple[str, dict]:
-    """``FOLDER[,min_gain=G][,peak_margin=N][,search=K[,coarse=F][,threads=N][,prune=0][,etd=1]]`` -> (folder,
-    overrides; ``search`` an integer >= 0: the best-rated plans ``mpc`` searches, agents.plan_search;
+    """``FOLDER[,min_gain=G][,peak_margin=N][,search=K[,coarse=F][,threads=N][,prune=0][,etd=1][,budget=S][,delay=D]]``
+    -> (folder, overrides; ``search`` an integer >= 0: the best-rated plans ``mpc`` searches, agents.plan_search;
     ``coarse`` its model's step factor, ``threads`` its rollouts' threads, ``prune`` whether its
     rollouts stop where a plan's peak passes best-passive's, ``etd`` whether its model integrates
-    the damper's term exactly, agents.mpc)."""
+    the damper's term exactly, agents.mpc; ``budget`` the model steps a replan may take, ``delay``
+    the control steps its computation spans)."""
     parts = [p.strip() for p in arg.split(",")]
     folder, over = parts[0], {}
     if not folder:

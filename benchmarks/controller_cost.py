@@ -23,11 +23,32 @@ import os
 import sys
 import time
 
+import numpy as np
+
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
 
 from terminal_entry.agents import make_agent  # noqa: E402
 from terminal_entry.agents.rollout import rollout  # noqa: E402
 from terminal_entry.training import evaluate as E  # noqa: E402
+
+
+class Latency:
+    """Times every ``predict`` / ``predict_rows`` call of a controller."""
+
+    def __init__(self, ctrl):
+        self.times = []
+        for name in ("predict", "predict_rows"):
+            f = getattr(ctrl, name, None)
+            if f is not None:
+                setattr(ctrl, name, self._timed(f))
+
+    def _timed(self, f):
+        def call(*a, **k):
+            t0 = time.perf_counter()
+            out = f(*a, **k)
+            self.times.append(time.perf_counter() - t0)
+            return out
+        return call
 
 
 def timed_rollout(ctrl, entries):
@@ -69,10 +90,16 @@ def main(argv=None) -> int:
     ctrls = {s: make_agent(s, E.make_env()) for s in specs}
     for c in ctrls.values():
         rollout(c, entries[:1], chunk=1)                 # compile
+    lat = {s: Latency(c) for s, c in ctrls.items()}      # after compiling: its calls are not timed
     runs = {s: [] for s in ctrls}
+    lats = {s: [] for s in ctrls}
     for _ in range(a.repeats):
         for s, c in ctrls.items():
+            lat[s].times.clear()
             runs[s].append(cost(c, entries))
+            t = np.array(lat[s].times)
+            lats[s].append((1e3 * np.percentile(t, 99), 1e3 * t.max()))
+    dt_ms = 1e3 * E.make_env().core.control_dt
     print(f"{a.entries} validation entries, {a.repeats} rounds, one process, load average "
           f"{os.getloadavg()[0]:.2f} at the end")
     for s, r in runs.items():
@@ -80,6 +107,9 @@ def main(argv=None) -> int:
         print(f"{s:>26}: {min(ms):8.3f} to {max(ms):8.3f} ms per control step, real-time factor "
               f"{min(rtf):8.2f} to {max(rtf):8.2f} (slowest entry {min(worst):6.2f} to {max(worst):6.2f}), "
               f"{model[0]:7.0f} model steps per control step")
+        p99, top = zip(*lats[s])
+        print(f"{'':>26}  decision latency: 99th percentile {min(p99):7.2f} to {max(p99):7.2f} ms, largest "
+              f"{min(top):7.2f} to {max(top):7.2f} ms (control period {dt_ms:g} ms)")
     return 0
 
 

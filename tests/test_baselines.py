@@ -145,11 +145,12 @@ def test_mpc_prefix_tree_equals_separate_rollouts():
     assert (par >= 0).sum() > 0
     tree, flat = np.empty(len(A)), np.empty(len(A))
     pk1, pk2 = np.empty(len(A)), np.empty(len(A))
-    s1 = M._plan_returns(row, A, par, slot, start, soff, ss, np.empty((len(ss), C.ROW_SIZE)), tree, pk1, -1, np.inf)
+    s1 = M._plan_returns(row, A, par, slot, start, soff, ss, np.empty((len(ss), C.ROW_SIZE)), tree, pk1, -1, np.inf,
+                         M.NO_BUDGET)
     B = len(A)
     none = -np.ones(B, np.int64)
     s2 = M._plan_returns(row, A, none, none, np.zeros(B, np.int64), np.zeros(B + 1, np.int64),
-                         np.zeros(0, np.int64), np.empty((1, C.ROW_SIZE)), flat, pk2, -1, np.inf)
+                         np.zeros(0, np.int64), np.empty((1, C.ROW_SIZE)), flat, pk2, -1, np.inf, M.NO_BUDGET)
     np.testing.assert_array_equal(tree, flat)
     np.testing.assert_array_equal(pk1, pk2)
     assert np.all(pk1 >= ctrl.view(obs).peak_contact_force[0])     # the peak so far carries over
@@ -657,8 +658,9 @@ def test_the_probe_floors_separate_the_model_class():
 def test_controller_cost_reports_model_steps_and_the_slowest_entry(capsys):
     """benchmarks/controller_cost.py, small: per spec the wall time per
     control step, the real-time factor, the slowest entry's factor (no higher
-    than the whole round's) and the model's steps per control step (0 for a
-    controller without a model)."""
+    than the whole round's), the model's steps per control step (0 for a
+    controller without a model) and the decision latency (its 99th
+    percentile no higher than its largest)."""
     import re
     import sys
     sys.path.insert(0, str(ROOT / "benchmarks"))
@@ -676,3 +678,8 @@ def test_controller_cost_reports_model_steps_and_the_slowest_entry(capsys):
     for ms, rtf, worst, _ in rows.values():
         assert ms > 0 and 0 < worst <= rtf
     assert rows["best-passive"][3] == 0 and rows["mpc:levels=2,switches=10"][3] > 0
+    lat = [tuple(float(x) for x in m) for m in re.findall(
+        r"decision latency: 99th percentile +([\d.]+) to +[\d.]+ ms, largest +([\d.]+) to +[\d.]+ ms "
+        r"\(control period (\d+) ms\)", out)]
+    assert len(lat) == 2 and all(p99 <= top and period == 10 for p99, top, period in lat)
+    assert lat[1][1] > lat[0][1]                # mpc's replans against best-passive's constant

@@ -245,7 +245,7 @@ def test_a_mass_input_policy_rates_under_the_estimate_and_checks_every_load(tmp_
 
 @pytest.mark.parametrize("spec, words", [
     ("plans:", "give the model folder"),
-    ("plans:{f},gain=1", "expected min_gain, peak_margin, search, coarse, threads, prune or etd=VALUE"),
+    ("plans:{f},gain=1", "expected min_gain, peak_margin, search, coarse, threads, prune, etd, budget or delay=VALUE"),
     ("plans:{f},search=2,etd=2", "etd=.2. is not valid"),
     ("plans:{f},prune=0", "give search=K too"),
     ("plans:{f},search=2,prune=2", "prune='2' is not valid"),

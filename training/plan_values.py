@@ -273,12 +273,12 @@ class Labeller:
 
     def label(self, row, step: int, n_steps: int):
         """(plans (B, H), gain (B,), peak rise [N] (B,)) from ``row`` at control step ``step``."""
-        from terminal_entry.agents.mpc import _plan_returns
+        from terminal_entry.agents.mpc import NO_BUDGET, _plan_returns
         from terminal_entry.envs import core as C
         A, parent, slot, start, soff, snap = self.candidates(max(n_steps - step, self.min_horizon))
         R, PK = np.empty(len(A)), np.empty(len(A))
         snaps = np.empty((max(1, len(snap)), C.ROW_SIZE))
-        _plan_returns(row.copy(), A, parent, slot, start, soff, snap, snaps, R, PK, -1, np.inf)
+        _plan_returns(row.copy(), A, parent, slot, start, soff, snap, snaps, R, PK, -1, np.inf, NO_BUDGET)
         return A, R - R[self.jp], PK - PK[self.jp]
 
     def in_window(self, obs: np.ndarray, lead: int) -> bool:
