@@ -615,8 +615,9 @@ class MPC(Controller):
         key = (float(speed), float(mass))
         t = self._templates.get(key)
         if t is None:
-            s = self.core.scenario({}, {**self.overrides(mass), "speed": key[0]})
-            p, y0, aux = self.core.entry(s)
+            # the environment's fast path for drawn entries (speed, carrier mass and inertia
+            # patched into the base's packed arrays; bit for bit the general path's, tested)
+            p, y0, aux, _ = self.core.prepare({**self.overrides(mass), "speed": key[0]}, None)
             row = np.zeros(C.ROW_SIZE)
             v = C.row_views(row)
             v["p"][:], v["y"][:], v["aux"][:] = p, y0, aux
@@ -629,6 +630,18 @@ class MPC(Controller):
                 self._templates.clear()
             self._templates[key] = t
         return t
+
+    def prepare_rows(self, speed: float) -> None:
+        """Build the model's rows at reset for line ``speed`` and every load it
+        may rate, check or estimate at, so that no replan has to: on an
+        entry's first step, while the sheave is still far from the mouth (a
+        terminal knows the line speed before the vehicle arrives). The same
+        choices."""
+        loads = {self.model_mass, *self.check_masses}
+        if self.auto or self.loads_auto:
+            loads.update(self.mass_grid)
+        for m in sorted(loads):
+            self._template(speed, m)
 
     def model_row(self, q, i: int, step: int, mass: float | None = None, ahead=None):
         """The model's row (carrier ``mass``, default the model's) with the
@@ -920,6 +933,8 @@ class MPC(Controller):
         a = self._passive_actions(q)
         for i in range(q.n):
             k = step_count(self, state, i, q.position[i])
+            if k == 0:
+                self.prepare_rows(q.speed[i])
             k0 = int(state[i, S_PLAN0])
             mass = loads = None
             if self.auto or self.loads_auto:                  # the estimate sees every step

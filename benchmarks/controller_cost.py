@@ -12,9 +12,17 @@ interleaved, so every spec meets the same machine load. Prints per spec the
 wall time per control step [ms] and the real-time factor (simulated seconds
 per wall second: above 1, faster than real time; the environment's own
 stepping included) over the rounds, min to max, the slowest entry's
-factor (a terminal must meet it on every entry, not on average), and the
+factor (a terminal must meet it on every entry, not on average), the
 control steps its model rollouts took per control step (the same every
-round).
+round), and the decision latency: the wall time of the controller's own
+call at each control step (its replans and estimate, not the plant's
+step), its 99th percentile and its largest, against the control period.
+A controller that acts from the state sampled at a control step must have
+its command by the next one (``delay=D``: D periods later), so the
+largest latency, not the average, is what a terminal's computer must
+meet. For a model-based controller also the most wall time per model
+step among its calls of 500 model steps or more: a ``budget=S`` replan
+takes about S times that, the figure to size S for a machine by.
 """
 from __future__ import annotations
 
@@ -33,10 +41,12 @@ from terminal_entry.training import evaluate as E  # noqa: E402
 
 
 class Latency:
-    """Times every ``predict`` / ``predict_rows`` call of a controller."""
+    """Times every ``predict`` / ``predict_rows`` call of a controller, with
+    the model steps it took (0 without a model)."""
 
     def __init__(self, ctrl):
-        self.times = []
+        self.times, self.steps = [], []
+        self.stats = getattr(ctrl, "stats", {})
         for name in ("predict", "predict_rows"):
             f = getattr(ctrl, name, None)
             if f is not None:
@@ -44,9 +54,11 @@ class Latency:
 
     def _timed(self, f):
         def call(*a, **k):
+            s0 = self.stats.get("model_steps", 0)
             t0 = time.perf_counter()
             out = f(*a, **k)
             self.times.append(time.perf_counter() - t0)
+            self.steps.append(self.stats.get("model_steps", 0) - s0)
             return out
         return call
 
@@ -96,9 +108,12 @@ def main(argv=None) -> int:
     for _ in range(a.repeats):
         for s, c in ctrls.items():
             lat[s].times.clear()
+            lat[s].steps.clear()
             runs[s].append(cost(c, entries))
-            t = np.array(lat[s].times)
-            lats[s].append((1e3 * np.percentile(t, 99), 1e3 * t.max()))
+            t, n = np.array(lat[s].times), np.array(lat[s].steps)
+            big = n >= 500
+            per = 1e6 * (t[big] / n[big]).max() if big.any() else np.nan
+            lats[s].append((1e3 * np.percentile(t, 99), 1e3 * t.max(), per))
     dt_ms = 1e3 * E.make_env().core.control_dt
     print(f"{a.entries} validation entries, {a.repeats} rounds, one process, load average "
           f"{os.getloadavg()[0]:.2f} at the end")
@@ -107,9 +122,11 @@ def main(argv=None) -> int:
         print(f"{s:>26}: {min(ms):8.3f} to {max(ms):8.3f} ms per control step, real-time factor "
               f"{min(rtf):8.2f} to {max(rtf):8.2f} (slowest entry {min(worst):6.2f} to {max(worst):6.2f}), "
               f"{model[0]:7.0f} model steps per control step")
-        p99, top = zip(*lats[s])
+        p99, top, per = zip(*lats[s])
+        step_cost = "" if np.isnan(per).all() else \
+            f"; {np.nanmin(per):.1f} to {np.nanmax(per):.1f} us per model step at most, in calls of 500 or more"
         print(f"{'':>26}  decision latency: 99th percentile {min(p99):7.2f} to {max(p99):7.2f} ms, largest "
-              f"{min(top):7.2f} to {max(top):7.2f} ms (control period {dt_ms:g} ms)")
+              f"{min(top):7.2f} to {max(top):7.2f} ms (control period {dt_ms:g} ms){step_cost}")
     return 0
 
 

@@ -163,3 +163,23 @@ def test_delay_and_budget_are_checked_where_they_enter():
         make_agent("plans:models/plan_values/TerminalEntry-v0_1/best,budget=100", env)
     p = make_agent(f"{SEARCH},budget=900,delay=2", env).params()
     assert p["budget"] == 900 and p["delay"] == 2
+
+
+def test_the_models_rows_are_built_by_the_fast_path_bit_for_bit_and_before_any_replan():
+    """mpc's model rows at reset come from the environment's fast path for
+    drawn entries (about 0.03 ms instead of 1.2 ms each): the packed arrays
+    are the general path's bit for bit at every load of the estimate's grid;
+    and an entry's first step builds them all, so no replan does."""
+    ctrl = make_agent("mpc:mass=auto,loads=auto,coarse=2,etd=1", make_env())
+    for speed in (1.3, 6.9):
+        for m in ctrl.mass_grid:
+            over = {**ctrl.overrides(m), "speed": speed}
+            slow = ctrl.core.entry(ctrl.core.scenario({}, over))
+            fast = ctrl.core.prepare(over, None)[:3]
+            assert all(np.array_equal(a, b) for a, b in zip(slow, fast))
+    env = make_env()
+    obs, _ = env.reset(options=suite_entries("validation")[60])
+    ctrl._templates.clear()
+    ctrl.predict(obs)
+    speed = float(ctrl.view(obs.reshape(1, -1)).speed[0])
+    assert {m for s, m in ctrl._templates if s == speed} >= set(ctrl.mass_grid)
