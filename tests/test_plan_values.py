@@ -452,19 +452,19 @@ def test_the_committed_policy_reproduces_its_validation_score_and_held_out_episo
 def test_the_committed_plan_search_reproduces_its_held_out_episodes():
     """plans:models/plan_values/TerminalEntry-v0_1/best,search=16: the first
     test and grid entry of its committed addition, as the evaluator plays
-    them; the first grid entry of its coarse=2 addition and the first test
-    entry of its coarse=2,etd=1 addition too."""
+    them; the first grid entry of its coarse=2 addition, the first test
+    entry of its coarse=2,etd=1 addition and the first two of its
+    delay=2,budget=1200 addition (the second one where the budget binds)."""
     import csv
     from terminal_entry.agents import ROOT
     from terminal_entry.training.evaluate import evaluate, slug
-    for spec, suite in (("plans:models/plan_values/TerminalEntry-v0_1/best,search=16", "test"),
-                        ("plans:models/plan_values/TerminalEntry-v0_1/best,search=16", "envelope"),
-                        ("plans:models/plan_values/TerminalEntry-v0_1/best,search=16,coarse=2", "envelope"),
-                        ("plans:models/plan_values/TerminalEntry-v0_1/best,search=16,coarse=2,etd=1", "test")):
+    s = "plans:models/plan_values/TerminalEntry-v0_1/best,search=16"
+    for spec, suite, n in ((s, "test", 1), (s, "envelope", 1), (f"{s},coarse=2", "envelope", 1),
+                           (f"{s},coarse=2,etd=1", "test", 1), (f"{s},coarse=2,etd=1,delay=2,budget=1200", "test", 2)):
         path = ROOT / "benchmarks" / "results" / "added" / suite / "episodes" / f"{slug(spec)}.csv"
         with open(path) as f:
-            committed = [float(r["return"]) for r in csv.DictReader(f)][:1]
-        res = evaluate(spec, suite, episodes=1, compare=False)
+            committed = [float(r["return"]) for r in csv.DictReader(f)][:n]
+        res = evaluate(spec, suite, episodes=n, compare=False)
         assert [r["return"] for r in res["rows"]] == pytest.approx(committed, abs=1e-12)
 
 

@@ -218,3 +218,28 @@ def test_the_cheaper_model_searches_are_paired_level_with_the_search_before(tmp_
         x = rep["paired"][suite][fine]
         assert x["equal_entries"] == equal[suite] and abs(x["diff"]) < within and x["ci_low"] > -3e-4
         assert rep["suites"][suite][spec]["all_met"] and old["suites"][suite][spec]["all_met"]
+
+
+def test_the_search_with_a_bounded_latency_meets_every_criterion_on_both_suites(tmp_path, capsys):
+    """plans:...,search=16,coarse=2,etd=1,delay=2,budget=1200 (each replan
+    capped at 1200 model steps and started two control steps ahead),
+    recomputed from the committed episodes as its committed verdict holds
+    it: every criterion met on test and on the grid; paired against the
+    same search without the cap or the delay, level on test and 0.0073
+    below it on the grid."""
+    spec = f"{_SEARCH},coarse=2,etd=1,delay=2,budget=1200"
+    before = f"{_SEARCH},coarse=2,etd=1"
+    res = ROOT / "benchmarks" / "results"
+    assert V.main(["--policy", spec, "--compare", "mpc", "--paired", before,
+                   "--suite", f"test={res / 'added' / 'test'}:{res}",
+                   "--suite", f"envelope={res / 'added' / 'envelope'}:{res / 'envelope'}",
+                   "--out", str(tmp_path / "v")]) == 0
+    capsys.readouterr()
+    rep = json.loads((tmp_path / "v" / "verdict.json").read_text())
+    old = json.loads((res / "added" / "verdict" / V.slug(spec) / "verdict.json").read_text())
+    for suite in ("test", "envelope"):
+        assert rep["paired"][suite][before] == old["paired"][suite][before]
+        assert rep["suites"][suite][spec]["all_met"] and old["suites"][suite][spec]["all_met"]
+    t, g = rep["paired"]["test"][before], rep["paired"]["envelope"][before]
+    assert t["ci_low"] < 0 < t["ci_high"] and t["equal_entries"] == 150
+    assert g["ci_high"] < 0 and g["diff"] == pytest.approx(-0.0073, abs=5e-5)
