@@ -633,9 +633,9 @@ class MPC(Controller):
 
     def prepare_rows(self, speed: float) -> None:
         """Build the model's rows at reset for line ``speed`` and every load it
-        may rate, check or estimate at, so that no replan has to: on an
-        entry's first step, while the sheave is still far from the mouth (a
-        terminal knows the line speed before the vehicle arrives). The same
+        may rate, check or estimate at, so that no later replan has to: on
+        an entry's first step (a terminal knows the line speed before the
+        vehicle arrives, so it could build them earlier still). The same
         choices."""
         loads = {self.model_mass, *self.check_masses}
         if self.auto or self.loads_auto:

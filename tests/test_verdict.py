@@ -192,6 +192,19 @@ def test_the_paired_difference_to_another_controller_is_in_the_verdict(tmp_path,
 _SEARCH = "plans:models/plan_values/TerminalEntry-v0_1/best,search=16"
 
 
+def _added_verdict(tmp_path, capsys, spec, paired):
+    """(recomputed, committed) verdict.json of the held-out addition ``spec``,
+    against mpc, with the ``paired`` labels."""
+    res = ROOT / "benchmarks" / "results"
+    assert V.main(["--policy", spec, "--compare", "mpc", *[x for p in paired for x in ("--paired", p)],
+                   "--suite", f"test={res / 'added' / 'test'}:{res}",
+                   "--suite", f"envelope={res / 'added' / 'envelope'}:{res / 'envelope'}",
+                   "--out", str(tmp_path / "v")]) == 0
+    capsys.readouterr()
+    return (json.loads((tmp_path / "v" / "verdict.json").read_text()),
+            json.loads((res / "added" / "verdict" / V.slug(spec) / "verdict.json").read_text()))
+
+
 @pytest.mark.parametrize("spec, fine, equal, within", [
     (f"{_SEARCH},coarse=2", _SEARCH, {"test": 217, "envelope": 81}, 1.5e-4),
     (f"{_SEARCH},coarse=2,etd=1", f"{_SEARCH},coarse=2", {"test": 208, "envelope": 88}, 5e-4),
@@ -204,15 +217,7 @@ def test_the_cheaper_model_searches_are_paired_level_with_the_search_before(tmp_
     the committed episodes as each committed verdict holds it: the same
     return on most entries, a mean difference within ``within`` on either
     suite, and every criterion met on both."""
-    res = ROOT / "benchmarks" / "results"
-    other = "mpc:mass=auto,loads=auto"
-    assert V.main(["--policy", spec, "--compare", "mpc", "--paired", fine, "--paired", other,
-                   "--suite", f"test={res / 'added' / 'test'}:{res}",
-                   "--suite", f"envelope={res / 'added' / 'envelope'}:{res / 'envelope'}",
-                   "--out", str(tmp_path / "v")]) == 0
-    capsys.readouterr()
-    rep = json.loads((tmp_path / "v" / "verdict.json").read_text())
-    old = json.loads((res / "added" / "verdict" / V.slug(spec) / "verdict.json").read_text())
+    rep, old = _added_verdict(tmp_path, capsys, spec, [fine, "mpc:mass=auto,loads=auto"])
     assert rep["paired"] == old["paired"]
     for suite in ("test", "envelope"):
         x = rep["paired"][suite][fine]
@@ -229,14 +234,7 @@ def test_the_search_with_a_bounded_latency_meets_every_criterion_on_both_suites(
     below it on the grid."""
     spec = f"{_SEARCH},coarse=2,etd=1,delay=2,budget=1200"
     before = f"{_SEARCH},coarse=2,etd=1"
-    res = ROOT / "benchmarks" / "results"
-    assert V.main(["--policy", spec, "--compare", "mpc", "--paired", before,
-                   "--suite", f"test={res / 'added' / 'test'}:{res}",
-                   "--suite", f"envelope={res / 'added' / 'envelope'}:{res / 'envelope'}",
-                   "--out", str(tmp_path / "v")]) == 0
-    capsys.readouterr()
-    rep = json.loads((tmp_path / "v" / "verdict.json").read_text())
-    old = json.loads((res / "added" / "verdict" / V.slug(spec) / "verdict.json").read_text())
+    rep, old = _added_verdict(tmp_path, capsys, spec, [before])
     for suite in ("test", "envelope"):
         assert rep["paired"][suite][before] == old["paired"][suite][before]
         assert rep["suites"][suite][spec]["all_met"] and old["suites"][suite][spec]["all_met"]
