@@ -22,7 +22,8 @@ its command by the next one (``delay=D``: D periods later), so the
 largest latency, not the average, is what a terminal's computer must
 meet. For a model-based controller also the most wall time per model
 step among its calls of 500 model steps or more: a ``budget=S`` replan
-takes about S times that, the figure to size S for a machine by.
+takes about S times that, the figure to size S for a machine by (printed:
+the budget that fits 80 % of one control period at the largest of them).
 """
 from __future__ import annotations
 
@@ -124,7 +125,9 @@ def main(argv=None) -> int:
               f"{model[0]:7.0f} model steps per control step")
         p99, top, per = zip(*lats[s])
         step_cost = "" if np.isnan(per).all() else \
-            f"; {np.nanmin(per):.1f} to {np.nanmax(per):.1f} us per model step at most, in calls of 500 or more"
+            (f"; {np.nanmin(per):.1f} to {np.nanmax(per):.1f} us per model step at most, in calls of 500 or more: "
+             f"budget={int(0.8 * dt_ms * 1e3 / np.nanmax(per))} fits 80 % of a control period here "
+             "(times D with delay=D)")
         print(f"{'':>26}  decision latency: 99th percentile {min(p99):7.2f} to {max(p99):7.2f} ms, largest "
               f"{min(top):7.2f} to {max(top):7.2f} ms (control period {dt_ms:g} ms){step_cost}")
     return 0
