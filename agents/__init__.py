@@ -30,7 +30,9 @@ spec                        controller
                             ``agents.plan_search.PlanSearch``: ``mpc``
                             searching only the K plans it rates best
                             (``,coarse=2``: its model at twice the
-                            plant's steps)
+                            plant's steps; ``,budget=S,delay=D``: each
+                            replan at most S model steps, begun D
+                            control steps ahead)
 ``learned``                 the shipped policy chosen on validation: the model
                             folder named in ``models/learned.json`` (the one
                             place that says which; :func:`learned_model`)
