@@ -544,6 +544,7 @@ class MPC(Controller):
     def __init__(self, settings: str | dict | None = None, d_passive: float | None = None):
         super().__init__()
         self.settings = parse_mpc(settings) if not isinstance(settings, dict) else {**DEFAULTS, **settings}
+        check_delay(self.name, self.settings["delay"], self.settings["replan"])    # (parse_mpc's own, for a dict)
         self.d_passive = d_passive
         self.core = None
         self._templates: dict = {}
@@ -946,24 +947,22 @@ class MPC(Controller):
                 state[i, S_PLAN:S_PLAN + MAX_PLAN] = state[i, S_PEND:S_PEND + MAX_PLAN]
                 state[i, S_PLAN0] = k0 = k
                 state[i, S_PEND0] = -1.0
-            if D and int(state[i, S_PEND0]) < 0 and (k0 < 0 or k + D - k0 >= self.settings["replan"]) \
-                    and self.replans_at(q, i, ahead=D):
-                # start the plan for step k + D from the model's prediction of the state
-                # there under the commands of the next D steps (the plan in force's)
-                ahead = np.array([a[i] if k0 < 0 else state[i, S_PLAN + min(k + j - k0, MAX_PLAN - 1)]
-                                  for j in range(D)], dtype=np.float32)
-                since = k + D - k0
+            due = k + D                                        # the step the plan started now takes over at
+            kw = {"ahead": D} if D else {}                     # (D = 0: the calls as without the delay)
+            if int(state[i, S_PEND0]) < 0 and (k0 < 0 or due - k0 >= self.settings["replan"]) \
+                    and self.replans_at(q, i, **kw):
+                if D:    # from the model's prediction at step k + D under the next D commands (the plan in force's)
+                    kw["ahead"] = np.array([a[i] if k0 < 0 else state[i, S_PLAN + min(k + j - k0, MAX_PLAN - 1)]
+                                            for j in range(D)], dtype=np.float32)
+                since = due - k0
                 tail = state[i, S_PLAN + since:] if 0 <= k0 and since < MAX_PLAN else None
-                plan, _ = self.best_plan(q, i, k, tail, mass, loads, ahead=ahead)
-                if plan is not None:
+                plan, _ = self.best_plan(q, i, k, tail, mass, loads, **kw)
+                if not D:
+                    self._store(state, i, S_PLAN, plan)
+                    state[i, S_PLAN0] = k0 = k
+                elif plan is not None:                  # (None: the entry ends within the D steps)
                     self._store(state, i, S_PEND, plan)
-                    state[i, S_PEND0] = k + D
-            elif not D and self.replans_at(q, i) and (k0 < 0 or k - k0 >= self.settings["replan"]):
-                since = k - k0
-                tail = state[i, S_PLAN + since:] if 0 <= k0 and since < MAX_PLAN else None
-                plan, _ = self.best_plan(q, i, k, tail, mass, loads)
-                self._store(state, i, S_PLAN, plan)
-                state[i, S_PLAN0] = k0 = k
+                    state[i, S_PEND0] = due
             if k0 >= 0:
                 a[i] = state[i, S_PLAN + min(k - k0, MAX_PLAN - 1)]
             self.remember(q, i, state, k, a[i])

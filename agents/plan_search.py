@@ -68,7 +68,7 @@ import time
 import numpy as np
 
 from terminal_entry.envs import core as C
-from .mpc import MPC, check_delay
+from .mpc import MPC
 from .plan_values import PlanValues
 
 __all__ = ["PlanSearch"]
@@ -78,6 +78,8 @@ MPC_SETTINGS = {"mass": "auto", "loads": "auto"}
 
 class PlanSearch(MPC):
     """``mpc`` searching only the plans the network rates best (module doc)."""
+
+    name = "plans"
 
     def __init__(self, folder, search: int, d_passive: float | None = None, coarse: float = 1.0, threads: int = 1,
                  prune: int = 1, etd: int = 0, budget: int = 0, delay: int = 0, **overrides):
@@ -89,12 +91,10 @@ class PlanSearch(MPC):
         # mpc's check verifies every searched plan that beats best-passive at the rated load
         super().__init__({**MPC_SETTINGS, "check": search, "coarse": coarse, "threads": threads,
                           "prune": prune, "etd": etd, "budget": budget, "delay": delay}, d_passive=d_passive)
-        check_delay("plans", delay, self.settings["replan"])
         self.policy = PlanValues(folder)
         if self.policy.load_inputs:
             raise ValueError(f"agent 'plans': {folder} reads the load estimate's evidence (load_inputs); "
                              "search=K asks a network of the observation, or of it and the carrier mass")
-        self.name = "plans"
         self.stats.update(rated=0, checked=0)
 
     def bind(self, env):
@@ -136,14 +136,13 @@ class PlanSearch(MPC):
         jp = self.passive_plan
         top = [int(b) for b in np.argsort(-r, kind="stable") if b != jp][:self.settings["check"]]
         self.stats["replans"] += 1
-        tail = list(range(len(r), len(A)))                    # the plan in force (tail) is the last candidate
+        # best-passive's, the plan in force (the last candidate: the tail), then the
+        # network's order (the order changes no rating; it is what a budget reaches)
+        rows = [jp] + list(range(len(r), len(A))) + top
         budget = self.settings["budget"] or None
-        if budget is None:
-            rows, main = [jp] + top + tail, None
-        else:                                                 # the incumbent first, then the network's order,
-            rows = [jp] + tail + top                          # and one plan's check kept in reserve
-            n_loads = len(self.check_loads(loads, m))
-            main = max(0, budget - 2 * n_loads * A.shape[1])
+        main = None                                           # one plan's check kept in reserve
+        if budget is not None:
+            main = max(0, budget - 2 * len(self.check_loads(loads, m)) * A.shape[1])
         # a plan whose peak passes best-passive's is never adopted: its rollout stops there
         ret, peak = self.returns_of(row, A[rows], bound_plan=0, budget=main)
         used = self.last_steps

@@ -31,21 +31,25 @@ KERNEL_FOLDERS = ("envs", "agents", "training")
 MARKERS = (b"@njit", b"@jit", b"numba.njit", b"numba.jit")
 
 
-def kernel_files(root: Path, folders=KERNEL_FOLDERS) -> list[Path]:
-    """The .py files under root/folder that define compiled kernels, sorted."""
-    out = []
+def _kernel_sources(root: Path, folders):
+    """(path, content) of each .py file under root/folder that defines compiled kernels, sorted."""
     for folder in folders:
         for f in sorted((root / folder).rglob("*.py")):
-            if any(m in f.read_bytes() for m in MARKERS):
-                out.append(f)
-    return out
+            data = f.read_bytes()
+            if any(m in data for m in MARKERS):
+                yield f, data
+
+
+def kernel_files(root: Path, folders=KERNEL_FOLDERS) -> list[Path]:
+    """The .py files under root/folder that define compiled kernels, sorted."""
+    return [f for f, _ in _kernel_sources(root, folders)]
 
 
 def kernel_digest(root: Path, folders=KERNEL_FOLDERS) -> str:
-    """sha256 over the names and contents of :func:`kernel_files`."""
+    """sha256 over the names and contents of :func:`kernel_files` (each file read once)."""
     h = hashlib.sha256()
-    for f in kernel_files(root, folders):
-        h.update(f.relative_to(root).as_posix().encode() + b"\0" + f.read_bytes() + b"\0")
+    for f, data in _kernel_sources(root, folders):
+        h.update(f.relative_to(root).as_posix().encode() + b"\0" + data + b"\0")
     return h.hexdigest()
 
 
