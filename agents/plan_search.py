@@ -46,9 +46,9 @@ of the 100 validation entries.
 
 A bounded decision latency (``budget=S``, ``delay=D``). What a terminal's
 computer must meet is the longest replan, not the average: the search
-above takes up to 63 ms for one replan over the 100 validation entries
-(its 99th percentile 20 ms; this machine, one core), against a control
-period of 10 ms.
+above takes up to 60 to 74 ms for one replan over the 100 validation
+entries (its 99th percentile 20 to 22 ms; three runs on this machine, one
+core), against a control period of 10 ms.
 ``budget=S`` caps the model steps of each replan (the search's and its
 check's together; the kernels stop where the cap falls, and a plan not
 rated by then cannot be adopted): the plan in force and best-passive's
