@@ -21,7 +21,9 @@ spec                        controller
                             ``scheduled-passive:PATH.json`` another)
 ``mpc``                     ``agents.mpc.MPC``: model-predictive control from
                             the full state, nominal carrier mass
-                            (``mpc:replan=4,mass=600|auto,...``)
+                            (``mpc:replan=4,mass=600|auto,...``;
+                            ``,budget=S,delay=D``: each replan at most
+                            S model steps, begun D control steps ahead)
 ``sb3:PATH.zip``            ``agents.policy.load_sb3_agent(PATH, env)``
 ``plans:FOLDER``            ``agents.plan_values.PlanValues``: a learned
                             plan-value policy (``terminal-entry plan-values``;

@@ -193,11 +193,27 @@ load estimate is step k - D's. So the computation has D control periods,
 and nothing observed after step k - D enters it (tested). The first plan
 takes over where the window opens, as without the delay.
 
+A work budget per replan (``budget=S``, default 0: none)
+--------------------------------------------------------
+The delay gives a replan D control periods; what fills them is its
+rollouts. ``budget=S`` caps each replan at S model steps, the rating's and
+the check's together, so its latency is at most about S times the wall
+time of a model step on the computer at hand (``benchmarks/controller_cost.py``
+measures both). The plans are rolled out in a fixed order: best-passive's,
+the plan in force, then the candidate list (constant levels, then the
+bang-bang plans by switch time); the kernels stop where the cap falls,
+and a plan not rated by then cannot be adopted. The steps of one plan's
+check and best-passive's under every checked load are held back for the
+check; if best-passive's own rollout does not fit, its plan is played. A
+budget no replan reaches plays the same actions as none (tested).
+``agents.plan_search`` uses the same rule with a learned order.
+
 Spec: ``mpc`` or ``mpc:replan=4,lead=10,levels=6,switches=2/5/10/15/20/30/45/60,mass=600,horizon=0,check=8``
 (``mass=auto``: the online load estimate; ``loads=auto``: the check on it; ``floor=0.05``: when the estimate
 is trusted; ``load=1``: the set's empty carrier; ``coarse=2``: the model at twice the plant's steps; ``threads=2``: its rollouts on two threads;
 ``prune=0``: no rollout stopped early, the same choices; ``etd=1``: the damper's term exactly; ``delay=2``: each replan
-started two steps ahead; ``mass`` and ``load`` left out: the nominal load).
+started two steps ahead; ``budget=1200``: at most 1200 model steps per replan; ``mass`` and ``load`` left out:
+the nominal load).
 Cost counters (``stats``): model steps, replans, their wall time, control
 steps; ``benchmarks/strong_baselines.py`` reports them per control step
 and the real-time factor.
@@ -229,7 +245,7 @@ _FORCE = C.FULL_NAMES.index("contact_force")
 MAX_PLAN = 1024                # control steps a plan holds (episodes: 80 to 300)
 DEFAULTS = {"replan": 4, "lead": 10, "levels": 6, "switches": (2, 5, 10, 15, 20, 30, 45, 60),
             "mass": None, "load": None, "carrier": None, "horizon": 0, "check": 8, "loads": "range",
-            "floor": 0.05, "coarse": 1.0, "threads": 1, "prune": 1, "etd": 0, "delay": 0}
+            "floor": 0.05, "coarse": 1.0, "threads": 1, "prune": 1, "etd": 0, "delay": 0, "budget": 0}
 COARSE_MAX = 2.0               # the model's step factor at which every step rule stays in RK4's stability
 LOADS = ("range", "auto")      # the load check's loads: the range's ends, or the estimate and its neighbours
 # state columns: step count, last position, step the plan started at, the
@@ -517,7 +533,7 @@ def parse_mpc(arg: str | None) -> dict:
             else:
                 n = int(v)
                 if n < {"replan": 1, "lead": 0, "levels": 2, "horizon": 0, "check": 0, "threads": 1, "prune": 0,
-                         "etd": 0, "delay": 0}[k] or (k in ("prune", "etd") and n > 1):
+                         "etd": 0, "delay": 0, "budget": 0}[k] or (k in ("prune", "etd") and n > 1):
                     raise ValueError
                 st[k] = n
         except ValueError as e:
@@ -527,7 +543,7 @@ def parse_mpc(arg: str | None) -> dict:
                              "horizon >= 0 steps, check >= 0 candidates, switches increasing integers >= 1 "
                              "joined by '/', mass > 0 kg or auto, load > 0, carrier LO/HI kg with LO < HI, "
                              "floor in (0, 1], coarse in [1, 2], threads >= 1, prune and etd 0 or 1, "
-                             "delay >= 0 steps)") from None
+                             "delay >= 0 steps, budget >= 0 model steps)") from None
     check_delay("mpc", st["delay"], st["replan"])
     if st["mass"] is not None and st["load"] is not None:
         raise ValueError("agent 'mpc': give mass or load, not both")
@@ -601,7 +617,8 @@ class MPC(Controller):
                 "model_mass": "auto" if self.auto else self.model_mass,
                 "carrier": "/".join(f"{x:g}" for x in self.carrier_range),
                 "horizon": s["horizon"], "check": s["check"], "loads": s["loads"], "floor": s["floor"],
-                "coarse": s["coarse"], "threads": s["threads"], "prune": s["prune"], "etd": s["etd"]}
+                "coarse": s["coarse"], "threads": s["threads"], "prune": s["prune"], "etd": s["etd"],
+                "delay": s["delay"], "budget": s["budget"]}
 
     def overrides(self, mass: float) -> dict:
         """The model scenario's carrier keys at ``mass`` (inertia scaled with it)."""
@@ -734,14 +751,50 @@ class MPC(Controller):
             H = min(H, self.settings["horizon"])
         A, *tree = self.candidates(H, tail)
         t0 = time.perf_counter()
-        R, PK = self.returns_of(row, A, tree)
+        rated = self.model_mass if mass is None else mass
         self.stats["replans"] += 1
-        b = int(np.argmax(R))
-        if self.settings["check"] and b != self.passive_plan:
-            b = self.checked(q, i, step, A, R, PK, loads, rated=self.model_mass if mass is None else mass,
-                             ahead=ahead)
+        if self.settings["budget"]:
+            # best-passive's, the plan in force (the tail: the last candidate), then the list
+            jp, base = self.passive_plan, len(A) - int(tail is not None and len(tail) > 0)
+            rows = [jp] + list(range(base, len(A))) + [b for b in range(base) if b != jp]
+            b = self.rated_in_order(q, i, step, row, A, rows, rated, loads, ahead)[0]
+        else:
+            R, PK = self.returns_of(row, A, tree)
+            b = int(np.argmax(R))
+            if self.settings["check"] and b != self.passive_plan:
+                b = self.checked(q, i, step, A, R, PK, loads, rated=rated, ahead=ahead)
+            self.last_return = float(R[b])
         self.stats["plan_seconds"] += time.perf_counter() - t0
-        return A[b], float(R[b])
+        return A[b], self.last_return
+
+    def rated_in_order(self, q, i: int, step: int, row, A, rows, rated: float, loads=None, ahead=None,
+                       count: int | None = None, bound_plan: int = -1) -> tuple[int, bool]:
+        """mpc's rule over the plans ``rows`` of ``A`` (best-passive's first),
+        rolled out from ``row`` in that order within ``budget`` model steps
+        (module doc, "A bounded decision latency"): (the chosen plan, whether
+        the check ran). The steps of one plan's check and best-passive's under
+        every checked load are held back for the check; a plan not rated
+        within the rest cannot be adopted, and if best-passive's own rollout
+        does not fit, best-passive's plan is played. ``count``, ``ahead``:
+        :meth:`checked`'s; ``bound_plan=0`` stops a plan's rollout where its
+        peak passes best-passive's (``prune``). :attr:`last_return` holds the
+        chosen plan's model return."""
+        jp = self.passive_plan
+        budget = self.settings["budget"] or None
+        main = None
+        if budget is not None:
+            main = max(0, budget - 2 * len(self.check_loads(loads, rated)) * A.shape[1])
+        ret, peak = self.returns_of(row, A[rows], bound_plan=bound_plan, budget=main)
+        used = self.last_steps
+        R, PK = np.full(len(A), -np.inf), np.full(len(A), np.inf)
+        R[rows], PK[rows] = ret, peak
+        b = int(np.argmax(R)) if np.isfinite(PK[jp]) else jp    # best-passive unrated: nothing can be adopted
+        ran = b != jp and bool(self.settings["check"])
+        if ran:
+            b = self.checked(q, i, step, A, R, PK, loads, count=count, rated=rated,
+                             budget=None if budget is None else budget - used, ahead=ahead)
+        self.last_return = float(R[b])
+        return b, ran
 
     def returns_of(self, row, plans, tree=None, bound_plan: int = -1, bound: float = np.inf,
                    budget: int | None = None) -> tuple[np.ndarray, np.ndarray]:

@@ -139,22 +139,11 @@ class PlanSearch(MPC):
         # best-passive's, the plan in force (the last candidate: the tail), then the
         # network's order (the order changes no rating; it is what a budget reaches)
         rows = [jp] + list(range(len(r), len(A))) + top
-        budget = self.settings["budget"] or None
-        main = None                                           # one plan's check kept in reserve
-        if budget is not None:
-            main = max(0, budget - 2 * len(self.check_loads(loads, m)) * A.shape[1])
         # a plan whose peak passes best-passive's is never adopted: its rollout stops there
-        ret, peak = self.returns_of(row, A[rows], bound_plan=0, budget=main)
-        used = self.last_steps
-        R, PK = np.full(len(A), -np.inf), np.full(len(A), np.inf)
-        R[rows], PK[rows] = ret, peak
-        b = int(np.argmax(R)) if np.isfinite(PK[jp]) else jp    # best-passive unrated: nothing can be adopted
-        if b != jp:
-            self.stats["checked"] += 1
-            b = self.checked(q, i, step, A, R, PK, loads, count=len(rows), rated=m,   # every searched plan
-                             budget=None if budget is None else budget - used, ahead=ahead)
+        b, ran = self.rated_in_order(q, i, step, row, A, rows, m, loads, ahead, count=len(rows), bound_plan=0)
+        self.stats["checked"] += ran
         self.stats["plan_seconds"] += time.perf_counter() - t0
-        return A[b], float(R[b])
+        return A[b], self.last_return
 
     def params(self):
         return {"folder": str(self.policy.folder), "search": self.settings["check"], "mass": "auto", "loads": "auto",

@@ -84,6 +84,30 @@ def test_the_search_keeps_each_replan_within_its_budget_and_is_unchanged_by_a_la
     assert np.array_equal(a.actions[0], b.actions[0])
 
 
+MPC_AUTO = "mpc:mass=auto,loads=auto,coarse=2,etd=1"
+
+
+def test_mpc_keeps_each_replan_within_its_budget_and_is_unchanged_by_a_large_one():
+    """mpc's own search under budget=S (best-passive's plan, the plan in
+    force, then its candidate list): on the slowest validation entry no
+    replan takes more model steps than the budget (plus the D steps of its
+    prediction under each load), the budget binds, and a budget no replan
+    reaches plays mpc's actions step for step."""
+    entry = suite_entries("validation")[60]
+    budget, delay = 700, 2
+    ctrl = make_agent(f"{MPC_AUTO},budget={budget},delay={delay}", make_env())
+    steps = _replan_steps(ctrl)
+    rollout(ctrl, [entry], chunk=1)
+    assert steps and max(steps) <= budget + delay * 4
+    assert max(steps) > budget // 2
+    free, big = (make_agent(s, make_env()) for s in (MPC_AUTO, f"{MPC_AUTO},budget=100000000"))
+    a, b = (rollout(c, [entry], chunk=1, record=True) for c in (free, big))
+    assert np.array_equal(a.actions[0], b.actions[0])
+    assert make_agent(f"{MPC_AUTO},budget=900", make_env()).params()["budget"] == 900
+    with pytest.raises(ValueError, match="budget='-1' is not valid"):
+        make_agent(f"{MPC_AUTO},budget=-1", make_env())
+
+
 def _obs_and_plans(ctrl, entry):
     """The observations of an episode played by ``ctrl`` and, per step, the
     step the plan in force was adopted at."""

@@ -3,14 +3,15 @@
 AGENT is a controller spec of agents.make_agent: passive:5000 (a fixed
 coefficient in N s/m), best-passive, asymmetric-passive, balance, force-limit,
 skyhook, scheduled-passive, mpc (mpc:replan=4,...; mpc:mass=auto,loads=auto
-plans and checks on its online load estimate), oracle, sb3:PATH.zip (a
+plans and checks on its online load estimate; ...,budget=S,delay=D each
+replan at most S model steps, begun D control steps ahead), oracle, sb3:PATH.zip (a
 trained Stable-Baselines3 model, read without running code from it; its
 statistics are found beside it, RL-Zoo's RUN/TerminalEntry-v0/vecnormalize.pkl
 included, and named in summary.json; a model without them is warned about on
 stderr; docs/security.md), learned (the shipped policy chosen on validation,
 models/learned.json), plans:FOLDER (a plan-value policy; plans:FOLDER,search=K
-mpc searching the K plans it rates best, ...,budget=S,delay=D each replan at
-most S model steps, begun D control steps ahead), shield:SPEC (SPEC's actions where mpc's load check
+mpc searching the K plans it rates best, budget and delay as mpc's),
+shield:SPEC (SPEC's actions where mpc's load check
 passes them, else best-passive's; shield[replan=4,lead=10,loads=auto]:learned
 checks on the online load estimate). SUITE is a named suite (train, validation, test,
 envelope, DIST/NAME such as envelope/test) or a file of your own entries: a
