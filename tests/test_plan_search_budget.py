@@ -65,47 +65,28 @@ def _replan_steps(ctrl):
     return out
 
 
-def test_the_search_keeps_each_replan_within_its_budget_and_is_unchanged_by_a_large_one():
+MPC_AUTO = "mpc:mass=auto,loads=auto,coarse=2,etd=1"
+
+
+@pytest.mark.parametrize("spec", [SEARCH, MPC_AUTO])
+def test_each_replan_stays_within_its_budget_and_a_large_one_changes_nothing(spec):
     """On the slowest validation entry (1.99 m/s, 937 kg: the longest
     rollouts) no replan takes more model steps than its budget (plus the
-    D steps of its prediction under each load), and a budget no replan
-    reaches plays the unbudgeted search's actions step for step (the
-    budgeted search rolls the plan in force out before the network's
-    order: the order changes no rating)."""
+    D steps of its prediction under each load), the budget binds, and a
+    budget no replan reaches plays the unbudgeted controller's actions step
+    for step: the plan search's (it rolls the plan in force out before the
+    network's order: the order changes no rating) and mpc's own (its
+    candidate list after best-passive's and the plan in force)."""
     entry = suite_entries("validation")[60]
     budget, delay = 700, 2
-    ctrl = make_agent(f"{SEARCH},budget={budget},delay={delay}", make_env())
+    ctrl = make_agent(f"{spec},budget={budget},delay={delay}", make_env())
     steps = _replan_steps(ctrl)
     rollout(ctrl, [entry], chunk=1)
     assert steps and max(steps) <= budget + delay * 4
     assert max(steps) > budget // 2                      # the budget is what binds here
-    free, big = (make_agent(s, make_env()) for s in (SEARCH, f"{SEARCH},budget=100000000"))
+    free, big = (make_agent(s, make_env()) for s in (spec, f"{spec},budget=100000000"))
     a, b = (rollout(c, [entry], chunk=1, record=True) for c in (free, big))
     assert np.array_equal(a.actions[0], b.actions[0])
-
-
-MPC_AUTO = "mpc:mass=auto,loads=auto,coarse=2,etd=1"
-
-
-def test_mpc_keeps_each_replan_within_its_budget_and_is_unchanged_by_a_large_one():
-    """mpc's own search under budget=S (best-passive's plan, the plan in
-    force, then its candidate list): on the slowest validation entry no
-    replan takes more model steps than the budget (plus the D steps of its
-    prediction under each load), the budget binds, and a budget no replan
-    reaches plays mpc's actions step for step."""
-    entry = suite_entries("validation")[60]
-    budget, delay = 700, 2
-    ctrl = make_agent(f"{MPC_AUTO},budget={budget},delay={delay}", make_env())
-    steps = _replan_steps(ctrl)
-    rollout(ctrl, [entry], chunk=1)
-    assert steps and max(steps) <= budget + delay * 4
-    assert max(steps) > budget // 2
-    free, big = (make_agent(s, make_env()) for s in (MPC_AUTO, f"{MPC_AUTO},budget=100000000"))
-    a, b = (rollout(c, [entry], chunk=1, record=True) for c in (free, big))
-    assert np.array_equal(a.actions[0], b.actions[0])
-    assert make_agent(f"{MPC_AUTO},budget=900", make_env()).params()["budget"] == 900
-    with pytest.raises(ValueError, match="budget='-1' is not valid"):
-        make_agent(f"{MPC_AUTO},budget=-1", make_env())
 
 
 def _obs_and_plans(ctrl, entry):
@@ -185,8 +166,11 @@ def test_delay_and_budget_are_checked_where_they_enter():
         make_agent(f"{SEARCH},budget=-1", env)
     with pytest.raises(ValueError, match="give search=K too"):
         make_agent("plans:models/plan_values/TerminalEntry-v0_1/best,budget=100", env)
-    p = make_agent(f"{SEARCH},budget=900,delay=2", env).params()
-    assert p["budget"] == 900 and p["delay"] == 2
+    with pytest.raises(ValueError, match="budget='-1' is not valid"):
+        make_agent(f"{MPC_AUTO},budget=-1", env)
+    for spec in (SEARCH, MPC_AUTO):
+        p = make_agent(f"{spec},budget=900,delay=2", env).params()
+        assert p["budget"] == 900 and p["delay"] == 2
 
 
 def test_the_models_rows_are_built_by_the_fast_path_bit_for_bit_and_before_any_replan():
