@@ -16,7 +16,9 @@ factor (a terminal must meet it on every entry, not on average), the
 control steps its model rollouts took per control step (the same every
 round), and the decision latency: the wall time of the controller's own
 call at each control step (its replans and estimate, not the plant's
-step), its 99th percentile and its largest, against the control period.
+step), its 99th percentile and its largest, against the control period,
+and how many decisions of a round missed their deadline (the next control
+step; with ``delay=D``, D control steps after the call).
 A controller that acts from the state sampled at a control step must have
 its command by the next one (``delay=D``: D periods later), so the
 largest latency, not the average, is what a terminal's computer must
@@ -64,6 +66,13 @@ class Latency:
         return call
 
 
+def deadline(ctrl, dt: float) -> float:
+    """When a decision must be ready [s]: by the next control step, or with
+    ``delay=D`` (a replan begun D steps ahead) D steps after its call."""
+    st = getattr(ctrl, "settings", None)
+    return max(1, int(st.get("delay", 0) or 0) if isinstance(st, dict) else 1) * dt
+
+
 def timed_rollout(ctrl, entries):
     """(rollout result, wall seconds, simulated seconds) of ``ctrl`` on
     ``entries``, one entry at a time (``chunk=1``), in this process."""
@@ -104,6 +113,8 @@ def main(argv=None) -> int:
     for c in ctrls.values():
         rollout(c, entries[:1], chunk=1)                 # compile
     lat = {s: Latency(c) for s, c in ctrls.items()}      # after compiling: its calls are not timed
+    dt = E.make_env().core.control_dt
+    dt_ms = 1e3 * dt
     runs = {s: [] for s in ctrls}
     lats = {s: [] for s in ctrls}
     for _ in range(a.repeats):
@@ -114,8 +125,8 @@ def main(argv=None) -> int:
             t, n = np.array(lat[s].times), np.array(lat[s].steps)
             big = n >= 500
             per = 1e6 * (t[big] / n[big]).max() if big.any() else np.nan
-            lats[s].append((1e3 * np.percentile(t, 99), 1e3 * t.max(), per))
-    dt_ms = 1e3 * E.make_env().core.control_dt
+            late = int((t > deadline(c, dt)).sum())
+            lats[s].append((1e3 * np.percentile(t, 99), 1e3 * t.max(), per, late, len(t)))
     print(f"{a.entries} validation entries, {a.repeats} rounds, one process, load average "
           f"{os.getloadavg()[0]:.2f} at the end")
     for s, r in runs.items():
@@ -123,13 +134,14 @@ def main(argv=None) -> int:
         print(f"{s:>26}: {min(ms):8.3f} to {max(ms):8.3f} ms per control step, real-time factor "
               f"{min(rtf):8.2f} to {max(rtf):8.2f} (slowest entry {min(worst):6.2f} to {max(worst):6.2f}), "
               f"{model[0]:7.0f} model steps per control step")
-        p99, top, per = zip(*lats[s])
+        p99, top, per, late, calls = zip(*lats[s])
         step_cost = "" if np.isnan(per).all() else \
             (f"; {np.nanmin(per):.1f} to {np.nanmax(per):.1f} us per model step at most, in calls of 500 or more: "
              f"budget={int(0.8 * dt_ms * 1e3 / np.nanmax(per))} fits 80 % of a control period here "
              "(times D with delay=D)")
         print(f"{'':>26}  decision latency: 99th percentile {min(p99):7.2f} to {max(p99):7.2f} ms, largest "
-              f"{min(top):7.2f} to {max(top):7.2f} ms (control period {dt_ms:g} ms){step_cost}")
+              f"{min(top):7.2f} to {max(top):7.2f} ms (control period {dt_ms:g} ms), past the deadline of "
+              f"{1e3 * deadline(ctrls[s], dt):g} ms: {min(late)} to {max(late)} of {calls[0]} decisions{step_cost}")
     return 0
 
 

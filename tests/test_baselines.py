@@ -660,7 +660,8 @@ def test_controller_cost_reports_model_steps_and_the_slowest_entry(capsys):
     control step, the real-time factor, the slowest entry's factor (no higher
     than the whole round's), the model's steps per control step (0 for a
     controller without a model) and the decision latency (its 99th
-    percentile no higher than its largest)."""
+    percentile no higher than its largest, the decisions past their
+    deadline counted)."""
     import re
     import sys
     sys.path.insert(0, str(ROOT / "benchmarks"))
@@ -680,6 +681,10 @@ def test_controller_cost_reports_model_steps_and_the_slowest_entry(capsys):
     assert rows["best-passive"][3] == 0 and rows["mpc:levels=2,switches=10"][3] > 0
     lat = [tuple(float(x) for x in m) for m in re.findall(
         r"decision latency: 99th percentile +([\d.]+) to +[\d.]+ ms, largest +([\d.]+) to +[\d.]+ ms "
-        r"\(control period (\d+) ms\)", out)]
-    assert len(lat) == 2 and all(p99 <= top and period == 10 for p99, top, period in lat)
+        r"\(control period (\d+) ms\), past the deadline of (\d+) ms: (\d+) to (\d+) of (\d+) decisions", out)]
+    assert len(lat) == 2 and all(p99 <= top and period == 10 == due for p99, top, period, due, *_ in lat)
+    assert all(lo <= hi <= n and n > 0 for *_, lo, hi, n in lat)
+    env = controller_cost.E.make_env()          # a decision begun D steps ahead is due D steps later
+    assert controller_cost.deadline(make_agent("mpc:delay=2", env), 0.01) == 0.02
+    assert controller_cost.deadline(make_agent("best-passive", env), 0.01) == 0.01
     assert lat[1][1] > lat[0][1]                # mpc's replans against best-passive's constant
