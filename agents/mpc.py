@@ -343,13 +343,15 @@ def _plan_returns(row0, A, PARENT, SLOT, START, SOFF, SNAP_STEP, SNAPS, RET, PEA
 
 @njit(cache=True, parallel=True)
 def _plan_returns_parallel(row0, A, PARENT, SLOT, START, SOFF, SNAP_STEP, SNAPS, RET, PEAK, B0, BOUND, BUDGET,
-                           BIN_OFF, ORDER):
+                           BIN_OFF, ORDER, BIN_WORK):
     """:func:`_plan_returns` with the plans' trees shared out over threads:
     bin ``t`` rolls plans ORDER[BIN_OFF[t]:BIN_OFF[t + 1]] out in turn (whole
     trees, parents first), the bins in parallel, after plan B0 (if >= 0).
     Trees share no snapshot, so every plan is rolled out as the serial
     kernel does it: the same returns bit for bit. The budget left after B0
-    is shared equally between the bins."""
+    is shared between the bins in proportion to their planned model steps
+    ``BIN_WORK`` (a bin with nothing to do takes none: a check of one plan
+    gets it all)."""
     done = np.zeros(SNAPS.shape[0], dtype=np.bool_)
     n = len(BIN_OFF) - 1
     steps = np.zeros(n, dtype=np.int64)
@@ -358,8 +360,9 @@ def _plan_returns_parallel(row0, A, PARENT, SLOT, START, SOFF, SNAP_STEP, SNAPS,
     if B0 >= 0:
         first = _roll_plan(B0, row0, A, PARENT, SLOT, START, SOFF, SNAP_STEP, SNAPS, RET, PEAK, done, np.inf, BUDGET)
         bound = PEAK[B0]
-    share = (BUDGET - first) // n
+    total = BIN_WORK.sum()
     for t in prange(n):
+        share = np.int64((BUDGET - first) * (BIN_WORK[t] / total)) if total > 0 else np.int64(0)
         for i in range(BIN_OFF[t], BIN_OFF[t + 1]):
             if ORDER[i] != B0:
                 steps[t] += _roll_plan(ORDER[i], row0, A, PARENT, SLOT, START, SOFF, SNAP_STEP, SNAPS, RET, PEAK, done,
@@ -367,11 +370,15 @@ def _plan_returns_parallel(row0, A, PARENT, SLOT, START, SOFF, SNAP_STEP, SNAPS,
     return steps.sum() + first
 
 
-def tree_bins(A, parent, start, n: int) -> tuple[np.ndarray, np.ndarray]:
+def tree_bins(A, parent, start, n: int, in_order: bool = False) -> tuple[np.ndarray, np.ndarray]:
     """(BIN_OFF, ORDER) for :func:`_plan_returns_parallel`: the plans' trees
     (a root and the plans departing from it, at any depth) in ``n`` bins of
-    about equal model steps (the largest tree first into the lightest bin),
-    each bin's plans in index order, so parents come first."""
+    about equal model steps, each bin's plans in index order, so parents
+    come first. The largest tree goes first into the lightest bin; with
+    ``in_order`` (a work budget: the plans' order is what it reaches) the
+    trees go in the order of their roots, each into the lightest bin, so
+    that every bin's equal share of the budget reaches the plans earliest
+    in the order first."""
     B, H = A.shape
     root = np.arange(B)
     for b in range(B):
@@ -379,7 +386,7 @@ def tree_bins(A, parent, start, n: int) -> tuple[np.ndarray, np.ndarray]:
             root[b] = root[parent[b]]
     cost = np.bincount(root, weights=H - np.asarray(start), minlength=B)
     load, bins = np.zeros(n), [[] for _ in range(n)]
-    for r in sorted(np.flatnonzero(cost), key=lambda r: -cost[r]):
+    for r in (np.flatnonzero(cost) if in_order else sorted(np.flatnonzero(cost), key=lambda r: -cost[r])):
         k = int(np.argmin(load))
         bins[k].append(r)
         load[k] += cost[r]
@@ -824,7 +831,11 @@ class MPC(Controller):
             before = numba.get_num_threads()
             numba.set_num_threads(n)
             try:
-                steps = _plan_returns_parallel(*args, *tree_bins(plans, parent, start, n))
+                off, order = tree_bins(plans, parent, start, n, budget is not None)
+                work = (plans.shape[1] - np.asarray(start, dtype=np.float64))[order]
+                work[order == bound_plan] = 0.0                  # rolled out before the bins
+                cum = np.concatenate(([0.0], np.cumsum(work)))
+                steps = _plan_returns_parallel(*args, off, order, cum[off[1:]] - cum[off[:-1]])
             finally:
                 numba.set_num_threads(before)        # the caller's (the vector environment's batch step) kept
         else:

@@ -51,6 +51,37 @@ def test_a_budget_bounds_the_model_steps_and_rates_what_it_reaches_exactly(threa
             assert 0 < rated.sum() < len(A)
 
 
+def test_on_two_threads_the_budget_goes_where_the_work_is():
+    """The budget left after best-passive's plan is shared between the
+    threads' bins in proportion to their planned steps: one plan checked
+    beside best-passive's (one bin empty) gets all of it, so two threads
+    rate it under exactly the budgets one thread does (an equal share gave
+    it half); and under a budget the trees go to the bins in the plans'
+    order, every tree in one bin."""
+    one, two = (make_agent(f"mpc:mass=auto,loads=auto,threads={t}", make_env()) for t in (1, 2))
+    row, n = _row_in_window(one, suite_entries("validation")[3])
+    A = one.candidates(n - 30, None)[0]
+    jp = one.passive_plan
+    sub = A[[jp, len(A) - 1]]
+    one.returns_of(row, sub[:1])
+    first = one.last_steps
+    one.returns_of(row, sub, bound_plan=0)
+    need = one.last_steps
+    assert need > first
+    for budget in (first, (first + need) // 2, need - 1, need):
+        r1, p1 = one.returns_of(row, sub, bound_plan=0, budget=budget)
+        r2, p2 = two.returns_of(row, sub, bound_plan=0, budget=budget)
+        assert np.array_equal(r1, r2) and np.array_equal(p1, p2)
+        assert np.isfinite(p1[1]) == (budget == need)          # rated (a finite peak) only with all it needs
+    parent, start = M.prefix_tree(A)[0], M.prefix_tree(A)[2]
+    off, order = M.tree_bins(A, parent, start, 2, in_order=True)
+    assert sorted(order) == list(range(len(A)))
+    roots = [np.flatnonzero(parent[order[off[k]:off[k + 1]]] < 0) for k in range(2)]
+    assert all(len(r) for r in roots)
+    first_roots = sorted(order[off[k]:off[k + 1]][parent[order[off[k]:off[k + 1]]] < 0][0] for k in range(2))
+    assert first_roots == [0, 1]                     # the first two trees of the order, one in each bin
+
+
 def _replan_steps(ctrl):
     """Model steps taken in each best_plan call of ``ctrl`` (a list it fills)."""
     out = []
