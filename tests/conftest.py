@@ -6,6 +6,8 @@ every key, or on explicit scenarios.
 """
 from __future__ import annotations
 
+import importlib
+import sys
 from pathlib import Path
 
 import pytest
@@ -17,6 +19,19 @@ from terminal_entry.envs.physics.params import NUMERICS_DEFAULTS, load_scenario
 VECTORS_DIR = Path(__file__).resolve().parent / "vectors"
 VECTOR_NAMES = ("v1_articulated_400kg_3ms", "v2_rigid_250kg_5ms_spline_r006",
                 "v3_double_500kg_2ms_asym", "v4_articulated_400kg_3ms_d80k")
+BENCHMARKS_DIR = Path(__file__).resolve().parents[1] / "benchmarks"
+
+
+def benchmark_module(name: str):
+    """The script ``benchmarks/NAME.py`` imported as a module (the folder on
+    the path only while it imports, for its sibling imports)."""
+    sys.path.insert(0, str(BENCHMARKS_DIR))
+    try:
+        return importlib.import_module(name)
+    finally:
+        sys.path.pop(0)
+
+
 # the compliant integrator's documented default numerics
 DEFAULT_NUMERICS = {f"numerics.{k}": NUMERICS_DEFAULTS[k]
                     for k in ("max_step", "contact_step", "event_tol", "step_scale")}

@@ -21,7 +21,7 @@ from terminal_entry.envs.physics import layout as Lo
 from terminal_entry.envs.scenarios import carrier_key, suite
 from terminal_entry.envs.terminal_entry import TerminalEntryEnv
 
-from conftest import cli
+from conftest import benchmark_module, cli
 
 ROOT = Path(__file__).resolve().parents[1]
 EPISODES = ROOT / "benchmarks" / "results" / "episodes"
@@ -521,12 +521,7 @@ def test_group_breakdown():
 
 # ---------------------------------------------------------------- the figures' script
 def test_strong_baselines_script_small(tmp_path):
-    import sys
-    sys.path.insert(0, str(ROOT / "benchmarks"))
-    try:
-        import strong_baselines as SB
-    finally:
-        sys.path.pop(0)
+    SB = benchmark_module("strong_baselines")
     share, lo, hi = SB.headroom_ci(np.array([1.0, 2.0, 0.5]), np.zeros(3), np.array([2.0, 2.0, 1.0]))
     assert share == pytest.approx(3.5 / 5.0) and lo <= share <= hi <= 1.0
     out = tmp_path / "sb"
@@ -544,12 +539,7 @@ def test_load_knowledge_script_small(tmp_path):
     """The diagnosis of what the load is worth to mpc: the known-load spec is
     mpc told the mass and checked under it alone; the script runs the four
     variants on validation and refuses a held-out suite."""
-    import sys
-    sys.path.insert(0, str(ROOT / "benchmarks"))
-    try:
-        import load_knowledge as LK
-    finally:
-        sys.path.pop(0)
+    LK = benchmark_module("load_knowledge")
     assert LK.with_settings("mpc", "mass=auto") == "mpc:mass=auto"
     spec = LK.known_spec("mpc:mass=auto,replan=6", 650.0)
     ctrl = make_agent(spec, TerminalEntryEnv(distribution=None))
@@ -605,17 +595,11 @@ def test_the_committed_check_outside_the_model_class_reproduces():
     estimate loses 0.17 on one entry), it is above trusting every estimate
     (paired); the shortest entry on which the two differ replays to the
     committed returns."""
-    import sys
-
     import yaml
 
     from terminal_entry.training import evaluate as E
     from terminal_entry.training.stats import paired_difference_ci
-    sys.path.insert(0, str(ROOT / "benchmarks"))
-    try:
-        import outside_model_class as OMC
-    finally:
-        sys.path.pop(0)
+    OMC = benchmark_module("outside_model_class")
     res = ROOT / "benchmarks" / "results" / "load_knowledge" / "outside_model_class"
     entries = OMC.outside_entries()
     assert yaml.safe_load((res / "entries.yaml").read_text()) == entries
@@ -641,12 +625,7 @@ def test_the_probe_floors_separate_the_model_class():
     """outside_model_class.floors (what chose floor=0.05): on a fast validation
     entry the floor stays below 0.05 after the first contact step; with the
     empty cabin's inertia under 1200 kg it rises above it."""
-    import sys
-    sys.path.insert(0, str(ROOT / "benchmarks"))
-    try:
-        import outside_model_class as OMC
-    finally:
-        sys.path.pop(0)
+    OMC = benchmark_module("outside_model_class")
     env = TerminalEntryEnv(distribution=None)
     fast = max((e for e in suite("validation") if e["swing.amplitude"] > 0.15), key=lambda e: e["speed"])
     f = OMC.floors(fast, env)
@@ -663,12 +642,7 @@ def test_controller_cost_reports_model_steps_and_the_slowest_entry(capsys):
     percentile no higher than its largest, the decisions past their
     deadline counted)."""
     import re
-    import sys
-    sys.path.insert(0, str(ROOT / "benchmarks"))
-    try:
-        import controller_cost
-    finally:
-        sys.path.pop(0)
+    controller_cost = benchmark_module("controller_cost")
     assert controller_cost.main(["--spec", "best-passive", "--spec", "mpc:levels=2,switches=10",
                                  "--entries", "2", "--repeats", "1"]) == 0
     out = capsys.readouterr().out

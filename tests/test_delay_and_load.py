@@ -1,9 +1,9 @@
 """benchmarks/delay_and_load.py: the delay's cost with the load estimated and known."""
 import json
-import sys
 from pathlib import Path
 
 import pytest
+from conftest import benchmark_module
 
 ROOT = Path(__file__).resolve().parents[1]
 RESULT = ROOT / "benchmarks" / "results" / "delay_and_load" / "delay_and_load.json"
@@ -11,12 +11,7 @@ RESULT = ROOT / "benchmarks" / "results" / "delay_and_load" / "delay_and_load.js
 
 @pytest.fixture(scope="module")
 def DL():
-    sys.path.insert(0, str(ROOT / "benchmarks"))
-    try:
-        import delay_and_load
-    finally:
-        sys.path.pop(0)
-    return delay_and_load
+    return benchmark_module("delay_and_load")
 
 
 def test_a_small_run_writes_both_variants_against_their_own_delay_0(DL, tmp_path):

@@ -2,11 +2,11 @@
 replaced by orders that learn nothing (issue 12's ablation)."""
 import csv
 import json
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import benchmark_module
 
 from terminal_entry.training import evaluate as E
 from terminal_entry.training.stats import paired_difference_ci
@@ -18,12 +18,7 @@ RESULTS = ROOT / "benchmarks" / "results" / "search_order"
 
 @pytest.fixture(scope="module")
 def SO():
-    sys.path.insert(0, str(ROOT / "benchmarks"))
-    try:
-        import search_order
-    finally:
-        sys.path.pop(0)
-    return search_order
+    return benchmark_module("search_order")
 
 
 def _fast_entry():
