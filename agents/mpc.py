@@ -377,8 +377,8 @@ def tree_bins(A, parent, start, n: int, in_order: bool = False) -> tuple[np.ndar
     come first. The largest tree goes first into the lightest bin; with
     ``in_order`` (a work budget: the plans' order is what it reaches) the
     trees go in the order of their roots, each into the lightest bin, so
-    that every bin's equal share of the budget reaches the plans earliest
-    in the order first."""
+    that every bin's share of the budget reaches the plans earliest in the
+    order first."""
     B, H = A.shape
     root = np.arange(B)
     for b in range(B):
