@@ -370,15 +370,15 @@ def _plan_returns_parallel(row0, A, PARENT, SLOT, START, SOFF, SNAP_STEP, SNAPS,
     return steps.sum() + first
 
 
-def tree_bins(A, parent, start, n: int, in_order: bool = False) -> tuple[np.ndarray, np.ndarray]:
-    """(BIN_OFF, ORDER) for :func:`_plan_returns_parallel`: the plans' trees
+def tree_bins(A, parent, start, n: int, in_order: bool = False) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(BIN_OFF, ORDER, BIN_WORK) for :func:`_plan_returns_parallel`: the plans' trees
     (a root and the plans departing from it, at any depth) in ``n`` bins of
     about equal model steps, each bin's plans in index order, so parents
     come first. The largest tree goes first into the lightest bin; with
     ``in_order`` (a work budget: the plans' order is what it reaches) the
     trees go in the order of their roots, each into the lightest bin, so
     that every bin's share of the budget reaches the plans earliest in the
-    order first."""
+    order first. BIN_WORK: each bin's model steps if its plans ran in full."""
     B, H = A.shape
     root = np.arange(B)
     for b in range(B):
@@ -393,7 +393,7 @@ def tree_bins(A, parent, start, n: int, in_order: bool = False) -> tuple[np.ndar
     order = [np.flatnonzero(np.isin(root, bn)) for bn in bins]
     off = np.zeros(n + 1, dtype=np.int64)
     off[1:] = np.cumsum([len(o) for o in order])
-    return off, np.concatenate(order).astype(np.int64)
+    return off, np.concatenate(order).astype(np.int64), load
 
 
 def prefix_tree(A) -> tuple:
@@ -401,21 +401,36 @@ def prefix_tree(A) -> tuple:
     (PARENT, SLOT, START, SOFF, SNAP_STEP), each plan departing from the
     earlier plan it shares the longest prefix with (none: from the row), so
     shared prefixes are stepped once; the returns equal separate rollouts."""
-    A = np.asarray(A)
-    B, H = A.shape
-    parent, start = -np.ones(B, dtype=np.int64), np.zeros(B, dtype=np.int64)
-    keep = [[] for _ in range(B)]
-    for b in range(1, B):
-        diff = A[:b] != A[b]
-        common = np.where(diff.any(axis=1), diff.argmax(axis=1), H)     # steps in common with each earlier plan
-        p = int(np.argmax(common))
-        if common[p] > 0:
-            parent[b], start[b] = p, min(int(common[p]), H - 1)
-            if start[b] not in keep[p]:
-                keep[p].append(int(start[b]))
+    A = np.ascontiguousarray(A, dtype=np.float64)
+    parent, start = _prefix_parents(A)
+    keep = [[] for _ in range(len(A))]
+    for b in np.flatnonzero(parent >= 0):
+        if start[b] not in keep[parent[b]]:
+            keep[parent[b]].append(int(start[b]))
     for k in keep:
         k.sort()
     return tree_arrays(parent, start, keep)
+
+
+@njit(cache=True)
+def _prefix_parents(A):
+    """:func:`prefix_tree`'s (PARENT, START): for each plan the first earlier
+    plan with the most steps in common (none if no step is), and the step it
+    departs at (compiled: a replan's subset of plans gets its tree in
+    microseconds, not the milliseconds of the array loop)."""
+    B, H = A.shape
+    parent, start = -np.ones(B, dtype=np.int64), np.zeros(B, dtype=np.int64)
+    for b in range(1, B):
+        best, p = 0, -1
+        for c in range(b):
+            k = 0
+            while k < H and A[c, k] == A[b, k]:
+                k += 1
+            if k > best:
+                best, p = k, c
+        if p >= 0:
+            parent[b], start[b] = p, min(best, H - 1)
+    return parent, start
 
 
 def tree_arrays(parent, start, keep) -> tuple:
@@ -778,7 +793,7 @@ class MPC(Controller):
                        count: int | None = None, bound_plan: int = -1) -> tuple[int, bool]:
         """mpc's rule over the plans ``rows`` of ``A`` (best-passive's first),
         rolled out from ``row`` in that order within ``budget`` model steps
-        (module doc, "A bounded decision latency"): (the chosen plan, whether
+        (module doc, "A work budget per replan"): (the chosen plan, whether
         the check ran). The steps of one plan's check and best-passive's under
         every checked load are held back for the check; a plan not rated
         within the rest cannot be adopted, and if best-passive's own rollout
@@ -831,11 +846,11 @@ class MPC(Controller):
             before = numba.get_num_threads()
             numba.set_num_threads(n)
             try:
-                off, order = tree_bins(plans, parent, start, n, budget is not None)
-                work = (plans.shape[1] - np.asarray(start, dtype=np.float64))[order]
-                work[order == bound_plan] = 0.0                  # rolled out before the bins
-                cum = np.concatenate(([0.0], np.cumsum(work)))
-                steps = _plan_returns_parallel(*args, off, order, cum[off[1:]] - cum[off[:-1]])
+                off, order, work = tree_bins(plans, parent, start, n, budget is not None)
+                if bound_plan >= 0:                              # rolled out before the bins
+                    work[np.searchsorted(off, np.flatnonzero(order == bound_plan)[0], "right") - 1] -= \
+                        plans.shape[1] - start[bound_plan]
+                steps = _plan_returns_parallel(*args, off, order, work)
             finally:
                 numba.set_num_threads(before)        # the caller's (the vector environment's batch step) kept
         else:

@@ -396,7 +396,7 @@ def test_the_plans_trees_over_two_threads_return_what_one_thread_does():
     assert numba.get_num_threads() == before                     # the caller's thread count kept
     assert one.stats["model_steps"] == two.stats["model_steps"]
     parent, start = tree[0], tree[2]
-    off, order = tree_bins(A, parent, start, 2)
+    off, order, work = tree_bins(A, parent, start, 2)
     assert sorted(order) == list(range(len(A)))
     where = np.empty(len(A), dtype=int)
     for k in range(2):
@@ -405,6 +405,7 @@ def test_the_plans_trees_over_two_threads_return_what_one_thread_does():
     assert all(where[b] == where[parent[b]] for b in range(len(A)) if parent[b] >= 0)
     steps = [(A.shape[1] - start[order[off[k]:off[k + 1]]]).sum() for k in range(2)]
     assert max(steps) < 0.7 * sum(steps)
+    assert np.array_equal(work, steps)                                 # each bin's steps in full
     with pytest.raises(ValueError, match="threads='0' is not valid"):
         parse_mpc("threads=0")
 

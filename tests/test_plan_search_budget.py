@@ -60,7 +60,7 @@ def test_on_two_threads_the_budget_goes_where_the_work_is():
     order, every tree in one bin."""
     one, two = (make_agent(f"mpc:mass=auto,loads=auto,threads={t}", make_env()) for t in (1, 2))
     row, n = _row_in_window(one, suite_entries("validation")[3])
-    A = one.candidates(n - 30, None)[0]
+    A, parent, _, start, *_ = one.candidates(n - 30, None)
     jp = one.passive_plan
     sub = A[[jp, len(A) - 1]]
     one.returns_of(row, sub[:1])
@@ -73,13 +73,12 @@ def test_on_two_threads_the_budget_goes_where_the_work_is():
         r2, p2 = two.returns_of(row, sub, bound_plan=0, budget=budget)
         assert np.array_equal(r1, r2) and np.array_equal(p1, p2)
         assert np.isfinite(p1[1]) == (budget == need)          # rated (a finite peak) only with all it needs
-    parent, start = M.prefix_tree(A)[0], M.prefix_tree(A)[2]
-    off, order = M.tree_bins(A, parent, start, 2, in_order=True)
+    off, order, _ = M.tree_bins(A, parent, start, 2, in_order=True)
     assert sorted(order) == list(range(len(A)))
-    roots = [np.flatnonzero(parent[order[off[k]:off[k + 1]]] < 0) for k in range(2)]
+    bins = [order[off[k]:off[k + 1]] for k in range(2)]
+    roots = [b[parent[b] < 0] for b in bins]
     assert all(len(r) for r in roots)
-    first_roots = sorted(order[off[k]:off[k + 1]][parent[order[off[k]:off[k + 1]]] < 0][0] for k in range(2))
-    assert first_roots == [0, 1]                     # the first two trees of the order, one in each bin
+    assert sorted(r[0] for r in roots) == [0, 1]     # the first two trees of the order, one in each bin
 
 
 def _replan_steps(ctrl):
