@@ -66,16 +66,20 @@ def run_variant(pool, spec, entries, masses=None):
     return [f.result() for f in futures]
 
 
+def versus_reference(ret, peak, ref) -> dict:
+    """One controller's returns ``ret`` and peak contact forces ``peak`` [N]
+    against best-passive's returns ``ref`` on the same entries: its mean, the
+    paired difference [95 % CI], its worst entry and its p95 / largest peak [kN]."""
+    m, lo, hi = paired_difference_ci(ret, ref)
+    return {"mean_return": float(ret.mean()), "vs_best_passive": [m, lo, hi],
+            "worst_vs_best_passive": float((ret - ref).min()),
+            "p95_peak_kN": float(np.percentile(peak, 95) / 1e3), "max_peak_kN": float(peak.max() / 1e3)}
+
+
 def report(rows: dict) -> dict:
     ref = E.column(rows["best-passive"], "return")
-    out = {}
-    for label, r in rows.items():
-        ret, peak = E.column(r, "return"), E.column(r, "peak_contact_force")
-        d = ret - ref
-        m, lo, hi = paired_difference_ci(ret, ref)
-        out[label] = {"mean_return": float(ret.mean()), "vs_best_passive": [m, lo, hi],
-                      "worst_vs_best_passive": float(d.min()),
-                      "p95_peak_kN": float(np.percentile(peak, 95) / 1e3), "max_peak_kN": float(peak.max() / 1e3)}
+    out = {label: versus_reference(E.column(r, "return"), E.column(r, "peak_contact_force"), ref)
+           for label, r in rows.items()}
     k, s = E.column(rows[KNOWN], "return"), E.column(rows["mpc"], "return")
     out["known_vs_mpc"] = list(paired_difference_ci(k, s))
     a = E.column(rows["mpc:mass=auto"], "return")

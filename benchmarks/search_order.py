@@ -40,6 +40,7 @@ import numpy as np
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
 
+from load_knowledge import versus_reference  # noqa: E402  (the same folder)
 from terminal_entry.envs.physics.run import atomic_write_text  # noqa: E402
 from terminal_entry.envs.scenarios import held_out, is_suite  # noqa: E402
 from terminal_entry.training import evaluate as E  # noqa: E402
@@ -60,7 +61,7 @@ class Ordered:
         self.label = f"{spec} [order: {'mpc list' if order == 'list' else f'random, seed {seed}'}]"
 
     def __call__(self, env):
-        ctrl = E.load_agent(E.shipped_model_spec(self.spec), env)
+        ctrl = E.load_agent(self.spec, env)
         if not hasattr(ctrl, "rate"):
             raise ValueError(f"{self.spec}: not a plan search (plans:FOLDER,search=K)")
         nb, order, seed = ctrl.policy.nb, self.order, self.seed
@@ -76,13 +77,6 @@ class Ordered:
 
         ctrl.rate = rate
         return ctrl
-
-
-def summary(ret, peak, ref):
-    m, lo, hi = paired_difference_ci(ret, ref)
-    return {"mean_return": float(ret.mean()), "vs_best_passive": [m, lo, hi],
-            "worst_vs_best_passive": float((ret - ref).min()),
-            "p95_peak_kN": float(np.percentile(peak, 95) / 1e3), "max_peak_kN": float(peak.max() / 1e3)}
 
 
 def main(argv=None) -> int:
@@ -111,7 +105,7 @@ def main(argv=None) -> int:
             print(f"{label}: {rows[label][0].mean():+.4f}", flush=True)
     ref = rows["best-passive"][0]
     out = {"spec": a.spec, "suite": a.suite, "entries": len(entries),
-           "controllers": {k: summary(*v, ref) for k, v in rows.items()}}
+           "controllers": {k: versus_reference(*v, ref) for k, v in rows.items()}}
     net = rows["network"][0]
     out["network_vs"] = {k: list(paired_difference_ci(net, v[0])) for k, v in rows.items()
                          if k not in ("network", "best-passive")}
