@@ -27,7 +27,10 @@ spec                        controller
 ``sb3:PATH.zip``            ``agents.policy.load_sb3_agent(PATH, env)``
 ``plans:FOLDER``            ``agents.plan_values.PlanValues``: a learned
                             plan-value policy (``terminal-entry plan-values``;
-                            ``plans:FOLDER,min_gain=G,peak_margin=N``);
+                            ``plans:FOLDER,min_gain=G,peak_margin=N``;
+                            ``,kappa=K``: an ensemble's plans rated
+                            K standard deviations of its members
+                            below their mean);
                             ``plans:FOLDER,search=K``:
                             ``agents.plan_search.PlanSearch``: ``mpc``
                             searching only the K plans it rates best

@@ -29,7 +29,23 @@ observation statistics ``obs_mean``, ``obs_var``, each plan's first command
 ``first_action``) and ``plan_values.json`` (the activation, the output
 scale, ``lead``, ``passive_plan``, ``passive_action``, ``min_gain``,
 ``peak_margin``, ``f_ref`` and what trained it). ``plans:FOLDER,min_gain=G,peak_margin=N``
-overrides the two selection settings.
+overrides the two selection settings; ``kappa=K`` sets the third (below).
+
+Pessimism over an ensemble (``kappa=K``, default 0). An ensemble of K
+networks fitted on the same samples from different seeds agrees where the
+samples are dense and disagrees where the fit extrapolates: at the
+envelope's corners, which a uniform draw covers thinly. With ``kappa`` > 0
+each plan is rated by its members' mean gain less ``kappa`` standard
+deviations across them, and its peak rise by their mean plus ``kappa``
+deviations: a plan the members do not agree pays is not chosen. It needs
+the members' own output biases (``member_bias`` in the weights file, each
+member's last bias less their mean): ``terminal-entry plan-values`` writes
+them; for a folder written before, ``terminal-entry plan-values
+--calibrate-members FOLDER`` estimates them from the train suite (module
+``training.plan_values``). ``kappa=0`` is the members' mean, the policy
+unchanged. What it cannot catch is a plan whose value depends on what the
+observation does not hold (the carrier's load before the sheave touches):
+there the members agree on the mean over the loads (docs/training.md).
 
 With ``"load_inputs": true`` in the JSON the network reads, beside the
 observation, ``mpc``'s online load estimate (``agents.mpc.MPC.estimate``,
@@ -71,7 +87,8 @@ __all__ = ["PlanValues", "load_plan_values", "save_plan_values", "select_plans",
 WEIGHTS = "plan_values.npz"
 META = "plan_values.json"
 ACTIVATIONS = ("tanh", "relu")
-SETTINGS = ("min_gain", "peak_margin")
+SETTINGS = ("min_gain", "peak_margin", "kappa")
+MEMBER_BIAS = "member_bias"    # (K, outputs): each ensemble member's last-layer bias less the members' mean
 SEARCH_SETTINGS = ("search", "coarse", "threads", "prune", "etd", "budget", "delay")  # the plan search's (agents.plan_search)
 # the search's integer settings: (least, largest or None, what a valid value is)
 SEARCH_INTEGERS = {"search": (0, None, "the number of plans to search, >= 0"),
@@ -96,12 +113,15 @@ def select_plans(gain, rise, passive_plan: int, min_gain: float = 0.0, peak_marg
     return np.argmax(score, axis=1)
 
 
-def save_plan_values(folder, layers, obs_mean, obs_var, first_action, meta: dict) -> Path:
-    """Write a model folder (``layers``: [(W, b), ...], W of shape (in, out))."""
+def save_plan_values(folder, layers, obs_mean, obs_var, first_action, meta: dict, member_bias=None) -> Path:
+    """Write a model folder (``layers``: [(W, b), ...], W of shape (in, out);
+    ``member_bias``: an ensemble's (K, outputs), module doc)."""
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     arrays = {"obs_mean": np.asarray(obs_mean, float), "obs_var": np.asarray(obs_var, float),
               "first_action": np.asarray(first_action, float)}
+    if member_bias is not None:
+        arrays[MEMBER_BIAS] = np.asarray(member_bias, float)
     for j, (w, b) in enumerate(layers):
         arrays[f"W{j}"], arrays[f"b{j}"] = np.asarray(w, float), np.asarray(b, float)
     np.savez_compressed(folder / WEIGHTS, **arrays)      # an ensemble's block-diagonal zeros compress away
@@ -134,6 +154,10 @@ def load_plan_values(folder) -> tuple[list, dict, dict]:
     if not layers or layers[-1][0].shape[1] != 2 * nb or layers[0][0].shape[0] != len(arrays["obs_mean"]):
         raise ValueError(f"agent 'plans': {folder} has layers that do not map {len(arrays['obs_mean'])} "
                          f"observations to 2 x {nb} plan values")
+    mb = arrays.get(MEMBER_BIAS)
+    if mb is not None and mb.shape != (int(meta.get("ensemble", 1)), 2 * nb):
+        raise ValueError(f"agent 'plans': {folder / WEIGHTS} has {MEMBER_BIAS} of shape {mb.shape}, not "
+                         f"({int(meta.get('ensemble', 1))}, {2 * nb}): one row per ensemble member")
     return layers, arrays, meta
 
 
@@ -166,7 +190,7 @@ def split_ensemble(layers, k: int):
 
 
 def parse_plans_spec(arg: str) -> tuple[str, dict]:
-    """``FOLDER[,min_gain=G][,peak_margin=N][,search=K[,coarse=F][,threads=N][,prune=0][,etd=1][,budget=S][,delay=D]]``
+    """``FOLDER[,min_gain=G][,peak_margin=N][,kappa=K][,search=K[,coarse=F][,threads=N][,prune=0][,etd=1][,budget=S][,delay=D]]``
     -> (folder, overrides; ``search`` an integer >= 0: the best-rated plans ``mpc`` searches, agents.plan_search;
     ``coarse`` its model's step factor, ``threads`` its rollouts' threads, ``prune`` whether its
     rollouts stop where a plan's peak passes best-passive's, ``etd`` whether its model integrates
@@ -196,6 +220,9 @@ def parse_plans_spec(arg: str) -> tuple[str, dict]:
             x = math.nan
         if not math.isfinite(x):
             raise ValueError(f"agent 'plans': {k}={v!r} is not a finite number")
+        if k == "kappa" and x < 0:
+            raise ValueError(f"agent 'plans': kappa={v!r} is not valid (the ensemble's standard deviations "
+                             "a plan's rating is lowered by, >= 0)")
         over[k] = x
     for k in SEARCH_SETTINGS[1:]:
         if k in over and not over.get("search"):
@@ -217,10 +244,16 @@ class PlanValues(Controller):
         self.first_action = arrays["first_action"]
         self.nb = len(self.first_action)
         self.jp = int(self.meta["passive_plan"])
-        self.settings = {k: float(self.meta[k]) for k in SETTINGS}
+        self.settings = {k: float(self.meta.get(k, 0.0)) for k in SETTINGS}
         self.settings.update(overrides)
         self.act = np.tanh if self.meta["activation"] == "tanh" else (lambda x: np.maximum(x, 0.0))
         self.members = split_ensemble(self.layers, int(self.meta.get("ensemble", 1)))
+        self.member_bias = arrays.get(MEMBER_BIAS)
+        if self.settings["kappa"] > 0 and (self.members is None or self.member_bias is None):
+            raise ValueError(f"agent 'plans': kappa={self.settings['kappa']:g} needs an ensemble with its members' "
+                             f"output biases; {self.folder} has " + (
+                                 "a single network" if self.members is None else
+                                 f"no {MEMBER_BIAS} (terminal-entry plan-values --calibrate-members FOLDER)"))
         self.stats = {"window_steps": 0, "passive_choices": 0}      # counters over predict's calls
         self.load_inputs = bool(self.meta.get("load_inputs", False))
         self.mass_input = bool(self.meta.get("mass_input", False))
@@ -252,7 +285,14 @@ class PlanValues(Controller):
 
     def values(self, raw) -> tuple[np.ndarray, np.ndarray]:
         """(predicted gain over holding best-passive, predicted peak rise [N]),
-        each (n, plans), for normalized observations ``raw`` (n, obs_dim)."""
+        each (n, plans), for normalized observations ``raw`` (n, obs_dim);
+        with ``kappa`` > 0 the ensemble's pessimistic ones (module doc)."""
+        k = self.settings["kappa"]
+        if k > 0:
+            y = self.member_values(raw)             # (K, n, outputs)
+            gain = y[..., :self.nb].mean(axis=0) - k * y[..., :self.nb].std(axis=0)
+            rise = y[..., self.nb:].mean(axis=0) + k * y[..., self.nb:].std(axis=0)
+            return self._scaled(np.concatenate([gain, rise], axis=1))
         x = np.clip((np.asarray(raw, dtype=np.float64) - self.mean) / self.std, -CLIP, CLIP)
         if self.members is None:
             for j, (w, b) in enumerate(self.layers):
@@ -267,6 +307,28 @@ class PlanValues(Controller):
                     x = self.act(x + b)
                 else:
                     x = x.sum(axis=0) + b           # the merged last layer holds each member's share / K
+        return self._scaled(x)
+
+    def member_values(self, raw, bias: bool = True) -> np.ndarray:
+        """Each ensemble member's raw outputs (K, n, outputs) for observations
+        ``raw``: its gains and peak rises / ``f_ref``, times ``scale``; with
+        ``bias`` its own last bias (``member_bias``), else the members' mean
+        bias (what the merged file holds)."""
+        if self.members is None:
+            raise ValueError(f"agent 'plans': {self.folder} holds a single network, not an ensemble")
+        x = np.clip((np.asarray(raw, dtype=np.float64) - self.mean) / self.std, -CLIP, CLIP)
+        last = len(self.members) - 1
+        for j, (w, b) in enumerate(self.members):
+            x = np.matmul(x, w)
+            x = self.act(x + b) if j < last else len(w) * x + b     # the last holds each member's share / K
+        if bias:
+            if self.member_bias is None:
+                raise ValueError(f"agent 'plans': {self.folder} has no {MEMBER_BIAS}")
+            x = x + self.member_bias[:, None, :]
+        return x
+
+    def _scaled(self, x) -> tuple[np.ndarray, np.ndarray]:
+        """(gain, rise [N]) of raw outputs ``x`` (n, outputs); best-passive's plan 0 and 0."""
         x = x / float(self.meta["scale"])
         gain, rise = x[:, :self.nb].copy(), x[:, self.nb:] * float(self.meta["f_ref"])
         gain[:, self.jp] = 0.0

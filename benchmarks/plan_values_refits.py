@@ -77,14 +77,17 @@ def main(argv=None) -> int:
     for text in a.refit:
         over = settings(text)
         c = P.resolve_config({**cfg0, "init_data": None}, over)
-        layers, mean, var, loss = P.fit(P.fit_inputs(data, c), data["gain"], data["rise"], c, seed,
-                                        lab.mpc.plant.f_ref)
+        layers, mean, var, loss, bias = P.fit(P.fit_inputs(data, c), data["gain"], data["rise"], c, seed,
+                                              lab.mpc.plant.f_ref)
         meta = json.loads((run / "best" / "plan_values.json").read_text())
         meta.update(activation=c["activation"], scale=float(c["scale"]), min_gain=float(c["min_gain"]),
                     peak_margin=float(c["peak_margin"]), refit=over, samples=int(len(data["obs"])),
-                    load_inputs=bool(c["load_inputs"]), ensemble=int(c["ensemble"]))
+                    load_inputs=bool(c["load_inputs"]), mass_input=bool(c["mass_input"]), ensemble=int(c["ensemble"]))
+        meta.pop("member_bias", None)
+        if bias is not None:
+            meta["member_bias"] = "exact: each member's last-layer bias less their mean"
         name = re.sub(r"[^A-Za-z0-9_.=-]+", "_", text)
-        folder = save_plan_values(run / "refits" / name, layers, mean, var, lab.first_action, meta)
+        folder = save_plan_values(run / "refits" / name, layers, mean, var, lab.first_action, meta, bias)
         ret, peak, _ = P.score(folder, val)
         rows.append(line(f"refit {text}", ret, peak, ref))
     (run / "refits").mkdir(exist_ok=True)

@@ -245,7 +245,7 @@ def test_a_mass_input_policy_rates_under_the_estimate_and_checks_every_load(tmp_
 
 @pytest.mark.parametrize("spec, words", [
     ("plans:", "give the model folder"),
-    ("plans:{f},gain=1", "expected min_gain, peak_margin, search, coarse, threads, prune, etd, budget or delay=VALUE"),
+    ("plans:{f},gain=1", "expected min_gain, peak_margin, kappa, search, coarse, threads, prune, etd, budget or delay=VALUE"),
     ("plans:{f},search=2,etd=2", "etd=.2. is not valid"),
     ("plans:{f},prune=0", "give search=K too"),
     ("plans:{f},search=2,prune=2", "prune='2' is not valid"),
@@ -256,6 +256,8 @@ def test_a_mass_input_policy_rates_under_the_estimate_and_checks_every_load(tmp_
     ("plans:{f},search=-1", "search='-1' is not valid"),
     ("plans:{f},search=2.5", "search='2.5' is not valid"),
     ("plans:{f},min_gain=x", "min_gain='x' is not a finite number"),
+    ("plans:{f},kappa=-1", "kappa='-1' is not valid"),
+    ("plans:{f},kappa=1", "kappa=1 needs an ensemble with its members' output biases; .* a single network"),
     ("plans:{f}/nothing", "holds no plan_values.npz"),
 ])
 def test_bad_plans_specs_are_refused(tmp_path, spec, words):
@@ -341,6 +343,81 @@ def test_the_policy_evaluates_an_ensembles_members_apart_with_the_merged_output(
     assert depth == 2 or split_ensemble([(w + 0.1, b) for w, b in P.merge_ensemble(members)], 3) is None
 
 
+def _ensemble_folder(tmp_path, rng, biased: bool = True):
+    """A merged ensemble of 3 random ReLU members (3 plans, the passive one 0)
+    with its member biases, and the members."""
+    sizes = [16, 8, 6]
+    members = [[(rng.normal(size=(i, o)), rng.normal(size=o)) for i, o in zip(sizes[:-1], sizes[1:])]
+               for _ in range(3)]
+    save_plan_values(tmp_path, P.merge_ensemble(members), np.zeros(16), np.ones(16) - 1e-8, np.array([0.9, 1.0, -1.0]),
+                     _meta(scale=1.0, f_ref=1.0, ensemble=3), P.member_bias(members) if biased else None)
+    return tmp_path, members
+
+
+def test_kappa_rates_each_plan_by_the_members_spread_and_kappa_0_is_their_mean(tmp_path):
+    """The members' outputs are recovered exactly from the merged folder and
+    its member biases; ``kappa`` lowers each gain and raises each rise by kappa
+    of their standard deviations; at 0 it is the merged network, bit for bit."""
+    rng = np.random.default_rng(7)
+    folder, members = _ensemble_folder(tmp_path, rng)
+    x = rng.normal(size=(9, 16))
+    each = np.stack([_forward(m, x) for m in members])                 # (3, 9, 6)
+    pol = PlanValues(folder)
+    assert np.allclose(pol.member_values(x), each, atol=1e-12)
+    assert all(np.array_equal(a, b) for a, b in zip(pol.values(x), PlanValues(folder, kappa=0.0).values(x)))
+    gain, rise = PlanValues(folder, kappa=1.5).values(x)
+    want_g = each[..., :3].mean(0) - 1.5 * each[..., :3].std(0)
+    want_r = each[..., 3:].mean(0) + 1.5 * each[..., 3:].std(0)
+    assert np.allclose(gain[:, 1:], want_g[:, 1:], atol=1e-12) and np.allclose(rise[:, 1:], want_r[:, 1:], atol=1e-12)
+    assert (gain[:, 0] == 0).all() and (rise[:, 0] == 0).all()         # holding best-passive: 0 and 0
+    plain = PlanValues(folder).values(x)
+    assert (gain <= plain[0] + 1e-12).all() and (rise >= plain[1] - 1e-12).all()
+    # a large kappa leaves only the plans the members agree on: here none, so best-passive everywhere
+    assert (PlanValues(folder, kappa=1e6).choose(x) == 0).all()
+    assert make_agent(f"plans:{folder},kappa=1.5", make_env()).params()["kappa"] == 1.5
+
+
+def test_kappa_needs_the_member_biases(tmp_path):
+    rng = np.random.default_rng(8)
+    folder, _ = _ensemble_folder(tmp_path, rng, biased=False)
+    PlanValues(folder)                                                 # kappa 0: the merged network suffices
+    with pytest.raises(ValueError, match="kappa=1 needs an ensemble .* no member_bias .*--calibrate-members"):
+        PlanValues(folder, kappa=1.0)
+
+
+def test_calibrating_an_older_ensemble_writes_centred_member_biases_and_keeps_its_policy(tmp_path, capsys):
+    """--calibrate-members: each member's bias is its mean deviation over the
+    window states of the policy's train roll-out (so the deviations average to
+    0 there), the layers are unchanged, and kappa can then be set."""
+    rng = np.random.default_rng(9)
+    folder, members = _ensemble_folder(tmp_path / "pv", rng, biased=False)
+    before = {k: v for k, v in np.load(folder / "plan_values.npz").items()}
+    suite = tmp_path / "entries.yaml"
+    suite.write_text(yaml.safe_dump(ENTRIES))
+    cfg = tmp_path / "c.yml"
+    cfg.write_text(yaml.safe_dump({"TerminalEntry-v0": {"train_suite": str(suite)}}))
+    assert main(["plan-values", "--config", str(cfg), "--calibrate-members", str(folder)]) == 0
+    assert "member biases estimated on" in capsys.readouterr().out
+    after = np.load(folder / "plan_values.npz")
+    assert all(np.array_equal(before[k], after[k]) for k in before)
+    bias = after["member_bias"]
+    assert bias.shape == (3, 6) and np.allclose(bias.sum(axis=0), 0.0, atol=1e-12)
+    seen = []
+
+    class Recording(PlanValues):
+        def values(self, raw):
+            seen.append(np.array(raw))
+            return super().values(raw)
+    pol = Recording(folder).bind(make_env())
+    mem = [None]
+    es.rollout_rows(es.suite_rows(ENTRIES), lambda o: pol.predict(o, state=mem[0])[0].reshape(-1), 16)
+    y = PlanValues(folder).member_values(np.concatenate(seen))
+    assert np.allclose((y - y.mean(axis=0)).mean(axis=1), 0.0, atol=1e-10)
+    assert "calibrated" in json.loads((folder / "plan_values.json").read_text())["member_bias"]
+    PlanValues(folder, kappa=1.0)
+    assert main(["plan-values", "--config", str(cfg), "--calibrate-members", str(tmp_path / "none")]) == 2
+
+
 def _forward(layers, x):
     for j, (w, b) in enumerate(layers):
         x = x @ w + b
@@ -358,6 +435,7 @@ def test_the_fit_is_deterministic_under_a_seed(tiny_run):
     pair = P.fit(data["obs"], data["gain"], data["rise"], {**cfg, "ensemble": 2}, 1, C.DEFAULT_F_REF)
     want = P.merge_ensemble([fits[0][0], fits[2][0]])          # seeds 1 and 2, averaged
     assert all(np.array_equal(a[0], b[0]) and np.array_equal(a[1], b[1]) for a, b in zip(pair[0], want))
+    assert fits[0][4] is None and np.array_equal(pair[4], P.member_bias([fits[0][0], fits[2][0]]))
 
 
 @pytest.mark.parametrize("key, value, words", [

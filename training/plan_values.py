@@ -419,15 +419,75 @@ def merge_ensemble(members: list) -> list:
     return out
 
 
+def member_bias(members: list):
+    """Each member's last-layer bias less the members' mean, (K, outputs): what
+    :func:`merge_ensemble` averages away and the policy's ``kappa`` needs to
+    tell the members apart; None for a single network."""
+    if len(members) == 1:
+        return None
+    b = np.stack([m[-1][1] for m in members])
+    return b - b.mean(axis=0)
+
+
 def fit(obs, gain, rise, cfg: Mapping, seed: int, f_ref: float):
-    """(layers [(W, b)], mean, var, final loss) of the MLP fitted to the labels
-    (clipped at ``floor``: a plan that loses more than that is not chosen
-    whatever its exact loss, and the fit's capacity goes to the plans that can be).
-    With ``ensemble`` K > 1: K networks on seeds ``seed .. seed + K - 1``,
-    merged into one (:func:`merge_ensemble`); the loss is their mean."""
+    """(layers [(W, b)], mean, var, final loss, member bias) of the MLP fitted to
+    the labels (clipped at ``floor``: a plan that loses more than that is not
+    chosen whatever its exact loss, and the fit's capacity goes to the plans
+    that can be). With ``ensemble`` K > 1: K networks on seeds ``seed .. seed
+    + K - 1``, merged into one (:func:`merge_ensemble`), with their
+    :func:`member_bias`; the loss is their mean."""
     fits = [_fit_one(obs, gain, rise, cfg, seed + j, f_ref) for j in range(cfg["ensemble"])]
-    return (merge_ensemble([f[0] for f in fits]), fits[0][1], fits[0][2],
-            float(np.mean([f[3] for f in fits])))
+    members = [f[0] for f in fits]
+    return (merge_ensemble(members), fits[0][1], fits[0][2], float(np.mean([f[3] for f in fits])),
+            member_bias(members))
+
+
+def calibrate_members(folder, entries, label: str) -> dict:
+    """Estimate the member biases of an ensemble folder written before they
+    were kept (the merged file holds only their mean), and write them into it.
+
+    The members were fitted on the same samples, so on the states the policy
+    meets they should agree on average: each member's offset is taken as its
+    mean deviation from the ensemble over the window states of the policy's
+    own roll-out on ``entries`` (a train suite), and its bias the one that
+    makes that mean deviation 0. The layers are not touched:
+    the policy at ``kappa=0`` is unchanged. Returns what was written."""
+    from terminal_entry.agents.plan_values import MEMBER_BIAS, META, WEIGHTS, PlanValues
+    from . import es
+    from .evaluate import make_env
+    folder = Path(folder)
+    seen = []
+
+    class Recording(PlanValues):
+        def values(self, raw):
+            seen.append(np.array(raw, dtype=np.float64))
+            return super().values(raw)
+
+    pol = Recording(folder, kappa=0.0).bind(make_env())
+    if pol.members is None:
+        raise ValueError(f"plan-values --calibrate-members: {folder} holds a single network, not an ensemble")
+    if pol.load_inputs or pol.mass_input:
+        raise ValueError(f"plan-values --calibrate-members: {folder} reads the load (load_inputs or mass_input); "
+                         "only an observation-only ensemble is calibrated")
+    mem = [None]
+
+    def act(obs):
+        a, mem[0] = pol.predict(obs, state=mem[0])
+        return a.reshape(-1)
+    es.rollout_rows(es.suite_rows(entries), act, pol.view.obs_dim)
+    states = np.concatenate(seen)
+    y = pol.member_values(states, bias=False)                # (K, n, outputs), the mean bias
+    bias = -(y - y.mean(axis=0)).mean(axis=1)                # what centres each member's deviations
+    with np.load(folder / WEIGHTS) as d:
+        arrays = {k: d[k] for k in d.files}
+    arrays[MEMBER_BIAS] = bias
+    np.savez_compressed(folder / WEIGHTS, **arrays)
+    meta = json.loads((folder / META).read_text())
+    meta[MEMBER_BIAS] = (f"calibrated: each member's mean deviation from the ensemble made 0 over {len(states)} "
+                         f"window states of the policy's roll-out on {label} ({len(entries)} entries)")
+    atomic_write_text(folder / META, json.dumps(meta, indent=2) + "\n")
+    return {"states": int(len(states)), "entries": len(entries), "member_bias_rms": float(np.sqrt((bias ** 2).mean())),
+            "deviation_rms": float(np.sqrt(((y - y.mean(axis=0)) ** 2).mean()))}
 
 
 def _fit_one(obs, gain, rise, cfg: Mapping, seed: int, f_ref: float):
@@ -544,7 +604,7 @@ def plan_values(cfg: Mapping, run_dir, seed: int = 0, workers: int = 1, progress
         cat = {k: np.concatenate(v) for k, v in data.items()}
         np.savez_compressed(run_dir / "dataset.npz", **cat)          # before the fit: the labels are the cost
         t_fit = time.perf_counter()
-        layers, mean, var, loss = fit(fit_inputs(cat, cfg), cat["gain"], cat["rise"], cfg, seed, f_ref)
+        layers, mean, var, loss, bias = fit(fit_inputs(cat, cfg), cat["gain"], cat["rise"], cfg, seed, f_ref)
         fit_s = time.perf_counter() - t_fit
         meta = {"activation": cfg["activation"], "scale": float(cfg["scale"]), "lead": int(cfg["lead"]),
                 "passive_plan": int(lab.jp), "passive_action": lab.passive_action,
@@ -554,7 +614,9 @@ def plan_values(cfg: Mapping, run_dir, seed: int = 0, workers: int = 1, progress
                 "samples": int(len(cat["obs"])), "seed": int(seed), "distribution": cfg["distribution"],
                 "load_inputs": bool(cfg["load_inputs"]), "mass_input": bool(cfg["mass_input"]),
                 "ensemble": int(cfg["ensemble"])}
-        out = str(save_plan_values(run_dir / f"iter_{it}", layers, mean, var, lab.first_action, meta))
+        if bias is not None:
+            meta["member_bias"] = "exact: each member's last-layer bias less their mean"
+        out = str(save_plan_values(run_dir / f"iter_{it}", layers, mean, var, lab.first_action, meta, bias))
         row = {"iteration": it, "episodes": len(got["returns"]) if got else 0, "samples": int(len(cat["obs"])),
                "rollout_mean_return": float(got["returns"].mean()) if got else None,
                "label_seconds": got["label_seconds"] if got else 0.0, "fit_seconds": fit_s, "loss_end": loss}

@@ -16,6 +16,13 @@ config.yml, args.json, iter_K/, best/ (plans:RUN/best), iterations.csv /
 .json, dataset.npz, status.json. --workers K spreads the labels over K
 processes; the numbers do not depend on K.
 
+--calibrate-members FOLDER: no training; an ensemble folder written before
+the members' own output biases were kept gets them estimated (each
+member's mean deviation from the ensemble over the window states of the
+policy's roll-out on the config's train_suite) and written into it, so
+that plans:FOLDER,kappa=K can rate plans by the members' disagreement. The
+policy at kappa=0 is unchanged.
+
 Exit status: 0 done; 2 bad input (an unknown or bad config key, named in one
 line; an existing run folder); 1 a run that stopped; 130 interrupted.
 """
@@ -29,6 +36,9 @@ HELP = "learn every mpc plan's value from privileged rollouts (cost-sensitive DA
 def add_arguments(p) -> None:
     add_iteration_arguments(p, "configs/plan_values.yml", "runs/plan_values", "worker processes for the labels")
     p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
+    p.add_argument("--calibrate-members", metavar="FOLDER",
+                   help="estimate an ensemble folder's member biases on the train suite and write them "
+                        "into it (for plans:FOLDER,kappa=K); no training")
 
 
 def run(args) -> int:
@@ -36,6 +46,8 @@ def run(args) -> int:
     seed = int_option("--seed", 0)(args.seed)
     workers = int_option("--workers", 1)(args.workers)
     cfg = P.resolve_config(P.load_config(args.config), iteration_overrides(args))
+    if args.calibrate_members:
+        return calibrate(P, args.calibrate_members, cfg)
     run_dir = fresh_run_dir(args.out, P.default_run_dir(seed))
     st = P.plan_values(cfg, run_dir, seed=seed, workers=workers, progress=not args.quiet,
                        config_file=str(args.config or "configs/plan_values.yml"))
@@ -44,4 +56,18 @@ def run(args) -> int:
            if "val_mean_return" in b else "")
     print(f"plan-values: {st['iterations_done']} iterations, best iteration {st['best_iteration']}{val}, "
           f"{st['wall_time_s']:.0f} s; wrote {run_dir}")
+    return 0
+
+
+def calibrate(P, folder, cfg) -> int:
+    from terminal_entry.envs.physics.params import ScenarioError
+    from ..imitate import entries_of
+    entries = entries_of(cfg["train_suite"], "train_suite")
+    try:
+        got = P.calibrate_members(folder, entries, cfg["train_suite"])
+    except (OSError, ValueError) as e:
+        raise ScenarioError("--calibrate-members", str(e)) from None
+    print(f"plan-values: {folder}: member biases estimated on {got['states']} window states of "
+          f"{got['entries']} {cfg['train_suite']} entries (rms {got['member_bias_rms']:.4g} against the "
+          f"members' spread {got['deviation_rms']:.4g}); kappa=K can now be set")
     return 0
