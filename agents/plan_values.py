@@ -293,21 +293,25 @@ class PlanValues(Controller):
             gain = y[..., :self.nb].mean(axis=0) - k * y[..., :self.nb].std(axis=0)
             rise = y[..., self.nb:].mean(axis=0) + k * y[..., self.nb:].std(axis=0)
             return self._scaled(np.concatenate([gain, rise], axis=1))
-        x = np.clip((np.asarray(raw, dtype=np.float64) - self.mean) / self.std, -CLIP, CLIP)
         if self.members is None:
+            x = np.clip((np.asarray(raw, dtype=np.float64) - self.mean) / self.std, -CLIP, CLIP)
             for j, (w, b) in enumerate(self.layers):
                 x = x @ w + b
                 if j < len(self.layers) - 1:
                     x = self.act(x)
-        else:                                       # K members side by side: (K, n, width)
-            last = len(self.members) - 1
-            for j, (w, b) in enumerate(self.members):
-                x = np.matmul(x, w)
-                if j < last:
-                    x = self.act(x + b)
-                else:
-                    x = x.sum(axis=0) + b           # the merged last layer holds each member's share / K
-        return self._scaled(x)
+            return self._scaled(x)
+        return self._scaled(self._member_shares(raw).sum(axis=0) + self.members[-1][1])
+
+    def _member_shares(self, raw) -> np.ndarray:
+        """The K members side by side, (K, n, outputs): each one's last layer
+        without its bias, as the merged file holds it (its share / K)."""
+        x = np.clip((np.asarray(raw, dtype=np.float64) - self.mean) / self.std, -CLIP, CLIP)
+        last = len(self.members) - 1
+        for j, (w, b) in enumerate(self.members):
+            x = np.matmul(x, w)
+            if j < last:
+                x = self.act(x + b)
+        return x
 
     def member_values(self, raw, bias: bool = True) -> np.ndarray:
         """Each ensemble member's raw outputs (K, n, outputs) for observations
@@ -316,11 +320,7 @@ class PlanValues(Controller):
         bias (what the merged file holds)."""
         if self.members is None:
             raise ValueError(f"agent 'plans': {self.folder} holds a single network, not an ensemble")
-        x = np.clip((np.asarray(raw, dtype=np.float64) - self.mean) / self.std, -CLIP, CLIP)
-        last = len(self.members) - 1
-        for j, (w, b) in enumerate(self.members):
-            x = np.matmul(x, w)
-            x = self.act(x + b) if j < last else len(w) * x + b     # the last holds each member's share / K
+        x = len(self.members[-1][0]) * self._member_shares(raw) + self.members[-1][1]
         if bias:
             if self.member_bias is None:
                 raise ValueError(f"agent 'plans': {self.folder} has no {MEMBER_BIAS}")

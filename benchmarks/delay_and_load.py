@@ -26,9 +26,8 @@ from pathlib import Path
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
 
-from load_knowledge import run_variant  # noqa: E402  (the same folder)
+from load_knowledge import refuse_held_out, run_variant  # noqa: E402  (the same folder)
 from terminal_entry.envs.physics.run import atomic_write_text  # noqa: E402
-from terminal_entry.envs.scenarios import held_out, is_suite  # noqa: E402
 from terminal_entry.training import evaluate as E  # noqa: E402
 from terminal_entry.training.stats import paired_difference_ci  # noqa: E402
 
@@ -44,8 +43,7 @@ def main(argv=None) -> int:
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--out", default="benchmarks/results/delay_and_load")
     a = ap.parse_args(argv)
-    if not E.is_suite_file(a.suite) and is_suite(a.suite) and held_out(a.suite):
-        ap.error(f"--suite {a.suite}: a diagnosis runs on validation or a suite file, not on a held-out suite")
+    refuse_held_out(ap, a.suite)
     delays = [int(x) for x in a.delays.split(",")]
     if not delays or delays[0] != 0 or min(delays) < 0:
         ap.error(f"--delays {a.delays}: expected D >= 0, starting with 0 (the reference)")

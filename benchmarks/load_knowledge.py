@@ -66,6 +66,13 @@ def run_variant(pool, spec, entries, masses=None):
     return [f.result() for f in futures]
 
 
+def refuse_held_out(ap, suite: str, what: str = "a diagnosis") -> None:
+    """Exit 2 through ``ap`` if ``suite`` names a held-out suite: these
+    benchmarks run on validation or a suite file, never on test or the grid."""
+    if not E.is_suite_file(suite) and is_suite(suite) and held_out(suite):
+        ap.error(f"--suite {suite}: {what} runs on validation or a suite file, not on a held-out suite")
+
+
 def versus_reference(ret, peak, ref) -> dict:
     """One controller's returns ``ret`` and peak contact forces ``peak`` [N]
     against best-passive's returns ``ref`` on the same entries: its mean, the
@@ -95,8 +102,7 @@ def main(argv=None) -> int:
     ap.add_argument("--mpc", default="mpc", help="the mpc spec the variants start from (default: mpc, its defaults)")
     ap.add_argument("--out", required=True)
     a = ap.parse_args(argv)
-    if not E.is_suite_file(a.suite) and is_suite(a.suite) and held_out(a.suite):
-        ap.error(f"--suite {a.suite}: a diagnosis runs on validation or a suite file, not on a held-out suite")
+    refuse_held_out(ap, a.suite)
     out = Path(a.out)
     (out / "episodes").mkdir(parents=True, exist_ok=True)
     entries = E.suite_entries(a.suite, a.episodes)

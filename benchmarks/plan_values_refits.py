@@ -85,7 +85,7 @@ def main(argv=None) -> int:
                     load_inputs=bool(c["load_inputs"]), mass_input=bool(c["mass_input"]), ensemble=int(c["ensemble"]))
         meta.pop("member_bias", None)
         if bias is not None:
-            meta["member_bias"] = "exact: each member's last-layer bias less their mean"
+            meta["member_bias"] = P.EXACT_BIAS
         name = re.sub(r"[^A-Za-z0-9_.=-]+", "_", text)
         folder = save_plan_values(run / "refits" / name, layers, mean, var, lab.first_action, meta, bias)
         ret, peak, _ = P.score(folder, val)

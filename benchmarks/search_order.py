@@ -40,9 +40,8 @@ import numpy as np
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
 
-from load_knowledge import versus_reference  # noqa: E402  (the same folder)
+from load_knowledge import refuse_held_out, versus_reference  # noqa: E402  (the same folder)
 from terminal_entry.envs.physics.run import atomic_write_text  # noqa: E402
-from terminal_entry.envs.scenarios import held_out, is_suite  # noqa: E402
 from terminal_entry.training import evaluate as E  # noqa: E402
 from terminal_entry.training.stats import paired_difference_ci  # noqa: E402
 
@@ -90,8 +89,7 @@ def main(argv=None) -> int:
     ap.add_argument("--out", default=None, help="default: benchmarks/results/search_order/SETTINGS "
                     "(the spec's settings after its folder)")
     a = ap.parse_args(argv)
-    if not E.is_suite_file(a.suite) and is_suite(a.suite) and held_out(a.suite):
-        ap.error(f"--suite {a.suite}: an ablation runs on validation or a suite file, not on a held-out suite")
+    refuse_held_out(ap, a.suite, "an ablation")
     entries = E.suite_entries(a.suite, a.episodes)
     runs = {"best-passive": "best-passive", "network": a.spec, "mpc's list": Ordered(a.spec, "list")}
     runs.update({f"random {s}": Ordered(a.spec, "random", s) for s in range(a.random_seeds)})

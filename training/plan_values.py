@@ -419,6 +419,9 @@ def merge_ensemble(members: list) -> list:
     return out
 
 
+EXACT_BIAS = "exact: each member's last-layer bias less their mean"   # plan_values.json's member_bias
+
+
 def member_bias(members: list):
     """Each member's last-layer bias less the members' mean, (K, outputs): what
     :func:`merge_ensemble` averages away and the policy's ``kappa`` needs to
@@ -469,12 +472,7 @@ def calibrate_members(folder, entries, label: str) -> dict:
     if pol.load_inputs or pol.mass_input:
         raise ValueError(f"plan-values --calibrate-members: {folder} reads the load (load_inputs or mass_input); "
                          "only an observation-only ensemble is calibrated")
-    mem = [None]
-
-    def act(obs):
-        a, mem[0] = pol.predict(obs, state=mem[0])
-        return a.reshape(-1)
-    es.rollout_rows(es.suite_rows(entries), act, pol.view.obs_dim)
+    roll_out(pol, es.suite_rows(entries))
     states = np.concatenate(seen)
     y = pol.member_values(states, bias=False)                # (K, n, outputs), the mean bias
     bias = -(y - y.mean(axis=0)).mean(axis=1)                # what centres each member's deviations
@@ -550,16 +548,23 @@ def passive_reference(rows0, lab: "Labeller"):
 def score(folder, rows0, overrides: Mapping | None = None):
     """(returns, peaks [N], share of window steps at best-passive's plan) of the policy in ``folder``."""
     from terminal_entry.agents.plan_values import PlanValues
-    from . import es
     from .evaluate import make_env
     pol = PlanValues(folder, **dict(overrides or {})).bind(make_env())
-    mem = [None]                                  # the policy's memory, one row per entry (rows keep their places)
+    ret, peak = roll_out(pol, rows0)
+    return ret, peak, pol.stats["passive_choices"] / max(1, pol.stats["window_steps"])
+
+
+def roll_out(pol, rows0):
+    """(returns, peaks [N]) of the bound plan-value policy ``pol`` on the
+    prepared rows ``rows0`` (``es.suite_rows``), its memory one row per entry."""
+    from . import es
+    mem = [None]                                  # rows keep their places
 
     def act(obs):
         a, mem[0] = pol.predict(obs, state=mem[0])
         return a.reshape(-1)
     ret, peak, _ = es.rollout_rows(rows0, act, pol.view.obs_dim)
-    return ret, peak, pol.stats["passive_choices"] / max(1, pol.stats["window_steps"])
+    return ret, peak
 
 
 def default_run_dir(seed: int, root="runs") -> Path:
@@ -615,7 +620,7 @@ def plan_values(cfg: Mapping, run_dir, seed: int = 0, workers: int = 1, progress
                 "load_inputs": bool(cfg["load_inputs"]), "mass_input": bool(cfg["mass_input"]),
                 "ensemble": int(cfg["ensemble"])}
         if bias is not None:
-            meta["member_bias"] = "exact: each member's last-layer bias less their mean"
+            meta["member_bias"] = EXACT_BIAS
         out = str(save_plan_values(run_dir / f"iter_{it}", layers, mean, var, lab.first_action, meta, bias))
         row = {"iteration": it, "episodes": len(got["returns"]) if got else 0, "samples": int(len(cat["obs"])),
                "rollout_mean_return": float(got["returns"].mean()) if got else None,
