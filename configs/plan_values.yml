@@ -21,6 +21,7 @@ TerminalEntry-v0:
   peak_margin: 0.0              # acting: ... and to raise the peak contact force by at most this [N]
   load_inputs: false            # true: the network also reads mpc's online load estimate (agents/plan_values.py)
   mass_input: false             # true: it also reads the carrier mass (trained on the true one, asked under mpc's check loads)
+  counterfactual_loads: null    # with mass_input: every labelled state labelled again under these carriers [kg] (range: the load range's ends)
   init_policy: null             # a plans folder that rolls iteration 0 out instead of the privileged expert
   validation_episodes: 100      # all of envelope/validation
   block: 4                      # entries per collection job

@@ -436,6 +436,12 @@ def test_the_fit_is_deterministic_under_a_seed(tiny_run):
     want = P.merge_ensemble([fits[0][0], fits[2][0]])          # seeds 1 and 2, averaged
     assert all(np.array_equal(a[0], b[0]) and np.array_equal(a[1], b[1]) for a, b in zip(pair[0], want))
     assert fits[0][4] is None and np.array_equal(pair[4], P.member_bias([fits[0][0], fits[2][0]]))
+    import multiprocessing as mp
+    from concurrent.futures import ProcessPoolExecutor
+    with ProcessPoolExecutor(2, mp_context=mp.get_context("spawn")) as pool:      # members side by side
+        apart = P.fit(data["obs"], data["gain"], data["rise"], {**cfg, "ensemble": 2}, 1, C.DEFAULT_F_REF, pool)
+    assert all(np.array_equal(a[0], b[0]) and np.array_equal(a[1], b[1]) for a, b in zip(apart[0], pair[0]))
+    assert apart[3] == pair[3] and np.array_equal(apart[4], pair[4])
 
 
 @pytest.mark.parametrize("key, value, words", [
@@ -451,6 +457,9 @@ def test_the_fit_is_deterministic_under_a_seed(tiny_run):
     ("load_inputs", "yes", "config.load_inputs: expected true or false, got 'yes'"),
     ("mass_input", 1, "config.mass_input: expected true or false, got 1"),
     ("init_policy", "no/such", "config.init_policy: agent 'plans': 'no/such' holds no plan_values.npz"),
+    ("counterfactual_loads", "ends", "config.counterfactual_loads: expected null, range or a list of carrier masses"),
+    ("counterfactual_loads", [400, 0], "config.counterfactual_loads: expected null, range or a list"),
+    ("counterfactual_loads", [400], "config.counterfactual_loads: needs mass_input: true"),
 ])
 def test_bad_config_keys_are_refused(tmp_path, capsys, key, value, words):
     out = tmp_path / "run"
@@ -601,6 +610,60 @@ def test_a_mass_input_run_records_each_entrys_carrier_and_fills_an_older_data_se
     cfg = _config(one, ENTRIES[:1], init_data=str(old), mass_input=True, validation_episodes=0)
     assert main(["plan-values", "--config", str(cfg), "--out", str(one / "run")]) == 2
     assert "config.init_data: its samples name train entry 1, the pool has 1" in capsys.readouterr().err
+
+
+def test_a_counterfactual_label_is_the_same_state_under_the_other_carrier(labeller):
+    """counterfactual_loads: the row's parameters swapped for those of the
+    entry with the other carrier. At the entry's own mass they are its own,
+    bit for bit; at reset the swapped row's labels are those of the other
+    entry's own row started in this entry's state (the reset recomputes the
+    contact sample and energies); in the window the load changes the labels."""
+    heavy, light = _carried(900.0), _carried(500.0)
+    cfp = labeller.carrier_params([heavy], (900.0, 500.0))
+    row0 = es.suite_rows([heavy])[0]
+    assert np.array_equal(cfp[(0, 900.0)], row0[C.O_P:C.O_Y])
+    n = labeller.steps_of(row0)
+    swapped = row0.copy()
+    swapped[C.O_P:C.O_Y] = cfp[(0, 500.0)]
+    own = es.suite_rows([light])[0]
+    assert not np.array_equal(own[C.O_Y:C.O_CTL], row0[C.O_Y:C.O_CTL])    # the swing's state depends on the load
+    own[C.O_Y:C.O_CTL] = row0[C.O_Y:C.O_CTL]
+    C.row_reset(own)
+    _, g, u = labeller.label(swapped, 0, n)
+    _, g_own, u_own = labeller.label(own, 0, n)
+    np.testing.assert_allclose(g, g_own, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(u, u_own, rtol=0, atol=1e-6)
+    row, k = _row_in_window(labeller, heavy)
+    swapped = row.copy()
+    swapped[C.O_P:C.O_Y] = cfp[(0, 500.0)]
+    _, g_heavy, _ = labeller.label(row, k, n)
+    _, g_light, _ = labeller.label(swapped, k, n)
+    assert np.abs(g_heavy - g_light).max() > 1e-4
+    assert labeller.loads("range") == tuple(labeller.mpc.check_masses) and labeller.loads(None) == ()
+
+
+def test_a_counterfactual_run_labels_every_state_again_under_the_other_loads(tmp_path):
+    """Every labelled state of the entry's own carrier has one more sample
+    per other listed load: the same observation, entry and step, that mass,
+    marked counterfactual; the expert's rollouts (the true samples) are those
+    of a run without them."""
+    entries = [_carried(900.0, 7.0), _carried(500.0)]
+    out, plain = tmp_path / "cf", tmp_path / "plain"
+    for folder, extra in ((out, {"counterfactual_loads": [500, 900]}), (plain, {})):
+        folder.mkdir()
+        cfg = _config(folder, entries, iterations=1, mass_input=True, validation_episodes=0, **extra)
+        assert main(["plan-values", "--config", str(cfg), "--out", str(folder / "run"), "--seed", "3",
+                     "--quiet"]) == 0
+    d = dict(np.load(out / "run" / "dataset.npz"))
+    ref = dict(np.load(plain / "run" / "dataset.npz"))
+    own, cf = ~d["counterfactual"], d["counterfactual"]
+    assert own.sum() == cf.sum() == len(ref["obs"]) > 0 and not ref["counterfactual"].any()
+    for k in ("obs", "mass", "gain", "rise", "entry", "step"):
+        np.testing.assert_array_equal(d[k][own], ref[k])
+    for k in ("obs", "entry", "step"):
+        np.testing.assert_array_equal(d[k][cf], d[k][own])
+    np.testing.assert_array_equal(d["mass"][cf], np.where(d["mass"][own] == 900.0, 500.0, 900.0))
+    assert np.abs(d["gain"][cf] - d["gain"][own]).max() > 1e-4
 
 
 def test_load_inputs_and_mass_input_together_are_refused(tmp_path, capsys):

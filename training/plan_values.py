@@ -30,6 +30,14 @@ Bagnell 2014) learns from:
   the sheave's first contact) and its entry's carrier mass (``mass``; an
   ``init_data`` set written before masses were recorded gets them from the
   train pool its entry indices name, :func:`fill_masses`).
+* **Counterfactual loads** (``counterfactual_loads``, with ``mass_input``):
+  every labelled state is labelled again under each listed carrier mass
+  (``range``: the load range's ends), the same state and observation with
+  the row's parameters those of the entry with that carrier (inertia
+  scaled with it, as the distribution scales it). A mass-input fit then
+  sees the value's dependence on the load at the states it acts in, not
+  only across entries (where speed, swing and load vary together); these
+  samples have ``counterfactual`` set and never steer the expert.
 * **Fit.** An MLP ``observation -> (gain_b, peak rise_b / f_ref)`` for all
   plans (with ``load_inputs`` the load evidence beside the observation;
   with ``mass_input`` the entry's true carrier mass, so the fit is each
@@ -52,7 +60,7 @@ Bagnell 2014) learns from:
 Run folder (default ``runs/plan_values/TerminalEntry-v0_SEED/``):
 ``config.yml``, ``args.json``, ``iter_K/`` (model folders), ``best/``,
 ``iterations.csv`` / ``.json``, ``dataset.npz`` (obs, load, mass, gain, rise,
-entry, step, iteration; written before each fit), ``status.json``.
+entry, step, counterfactual, iteration; written before each fit), ``status.json``.
 """
 from __future__ import annotations
 
@@ -99,9 +107,10 @@ DEFAULTS = {
     "init_policy": None,           # a plans folder that rolls the first iteration out instead of the expert
     "load_inputs": False,          # the network also reads mpc's online load estimate (agents.plan_values)
     "mass_input": False,           # the network also reads the carrier mass (the true one; acting: asked under loads)
+    "counterfactual_loads": None,  # with mass_input: carrier masses [kg] (or "range") every state is labelled under too
 }
 _POSITIVE_INTS = ("iterations", "episodes", "label_every", "epochs", "batch_size", "block", "ensemble")
-DATA_KEYS = ("obs", "load", "mass", "gain", "rise", "entry", "step", "iteration")
+DATA_KEYS = ("obs", "load", "mass", "gain", "rise", "entry", "step", "counterfactual", "iteration")
 SAMPLE_KEYS = DATA_KEYS[:-1]       # what a collection returns per sample (the iteration is the run's)
 ITER_COLUMNS = ("iteration", "episodes", "samples", "rollout_mean_return", "label_seconds", "fit_seconds",
                 "loss_end", "val_mean_return", "val_diff", "val_ci_low", "val_ci_high", "val_p95_peak",
@@ -157,7 +166,25 @@ def resolve_config(config: Mapping, overrides: Mapping | None = None) -> dict:
             raise ScenarioError("config.init_policy", "give init_data (its refit rolls out next) or "
                                                       "init_policy, not both")
         cfg["init_policy"] = str(init_policy_path(cfg["init_policy"]))
+    check_counterfactual_loads(cfg)
     return cfg
+
+
+def check_counterfactual_loads(cfg: Mapping) -> None:
+    """``counterfactual_loads``: null, ``range`` or a list of carrier masses
+    [kg] > 0, and only with ``mass_input`` (a network that cannot read the
+    load would fit the mean over whatever loads the list adds)."""
+    v = cfg["counterfactual_loads"]
+    if v is None:
+        return
+    ok = v == "range" or (isinstance(v, list) and v and all(
+        isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x) and x > 0 for x in v))
+    if not ok:
+        raise ScenarioError("config.counterfactual_loads", f"expected null, range or a list of carrier masses "
+                                                           f"> 0 kg, got {v!r}")
+    if not cfg["mass_input"]:
+        raise ScenarioError("config.counterfactual_loads", "needs mass_input: true (only a network that reads "
+                                                           "the carrier mass can use labels under other loads)")
 
 
 def _under_project(path, exists) -> Path:
@@ -191,9 +218,12 @@ def load_dataset(path, plans: int) -> dict:
     """An earlier run's ``dataset.npz`` (ScenarioError naming ``config.init_data``)."""
     try:
         with np.load(path) as d:
-            data = {k: d[k] for k in DATA_KEYS if k != "mass"}
+            data = {k: d[k] for k in DATA_KEYS if k not in ("mass", "counterfactual")}
             # datasets written before the mass was recorded: unknown (plan_values fills it from the pool)
             data["mass"] = d["mass"] if "mass" in d.files else np.full(len(data["obs"]), np.nan)
+            # ... and before counterfactual loads: every sample is the entry's own
+            data["counterfactual"] = (d["counterfactual"] if "counterfactual" in d.files
+                                      else np.zeros(len(data["obs"]), dtype=np.bool_))
     except (OSError, ValueError, KeyError) as e:
         raise ScenarioError("config.init_data", f"{str(path)!r} is not a plan-values data set ({e})") from None
     if data["gain"].ndim != 2 or data["gain"].shape[1] != plans:
@@ -281,6 +311,23 @@ class Labeller:
         _plan_returns(row.copy(), A, parent, slot, start, soff, snap, snaps, R, PK, -1, np.inf, NO_BUDGET)
         return A, R - R[self.jp], PK - PK[self.jp]
 
+    def loads(self, spec) -> tuple:
+        """The carrier masses [kg] of ``counterfactual_loads`` (``range``: the load range's ends)."""
+        if spec is None:
+            return ()
+        return tuple(self.mpc.check_masses) if spec == "range" else tuple(float(x) for x in spec)
+
+    def carrier_params(self, entries, masses) -> dict:
+        """{(entry index, mass): the p and aux blocks of ``entries[r]`` with
+        carrier ``mass``} for every entry and mass (one vector reset)."""
+        from terminal_entry.envs import core as C
+        from . import es
+        keys = [(r, m) for r in range(len(entries)) for m in masses]
+        if not keys:
+            return {}
+        rows = es.suite_rows([{**entries[r], **self.mpc.overrides(m)} for r, m in keys])
+        return dict(zip(keys, rows[:, C.O_P:C.O_Y].copy()))
+
     def in_window(self, obs: np.ndarray, lead: int) -> bool:
         from terminal_entry.agents.mpc import planning_window
         q = self.mpc.view(obs.reshape(1, -1))
@@ -295,10 +342,12 @@ def expert_choice(gain: np.ndarray, rise: np.ndarray, jp: int) -> int:
     return int(select_plans(np.asarray(gain)[None], np.asarray(rise)[None], jp)[0])
 
 
-def collect_block(policy_folder: str | None, indices, entries, label_every: int, lead: int) -> dict:
+def collect_block(policy_folder: str | None, indices, entries, label_every: int, lead: int,
+                  counterfactual=None) -> dict:
     """Roll ``entries`` out (the expert without a policy folder, else the
-    policy) and label every ``label_every``-th window step. Returns the
-    samples and per-entry returns."""
+    policy) and label every ``label_every``-th window step (and again under
+    every ``counterfactual`` load, a ``counterfactual_loads`` value). Returns
+    the samples and per-entry returns."""
     from terminal_entry.envs import core as C
     from . import es
     from terminal_entry.agents.mpc import MPC
@@ -311,6 +360,8 @@ def collect_block(policy_folder: str | None, indices, entries, label_every: int,
     estimator = MPC("mass=auto").bind(make_env())          # the load evidence at every labelled state
     rows0 = es.suite_rows(entries)
     masses = entry_masses(entries)
+    cf_loads = lab.loads(counterfactual)
+    cf_params = lab.carrier_params(entries, cf_loads)
     obs_dim = lab.mpc.view.obs_dim
     out = {k: [] for k in SAMPLE_KEYS}
     returns = np.zeros(len(entries))
@@ -333,8 +384,19 @@ def collect_block(policy_folder: str | None, indices, entries, label_every: int,
                     A, gain, rise = lab.label(row, k, n)
                     t_label += time.perf_counter() - t0
                     for key, v in (("obs", obs), ("load", evidence), ("mass", masses[r]), ("gain", gain),
-                                   ("rise", rise), ("entry", idx), ("step", k)):
+                                   ("rise", rise), ("entry", idx), ("step", k), ("counterfactual", False)):
                         out[key].append(v)
+                    for m in cf_loads:
+                        if abs(m - masses[r]) <= 1e-9 * m:
+                            continue                 # the entry's own load: labelled above
+                        cf = row.copy()
+                        cf[C.O_P:C.O_Y] = cf_params[(r, m)]      # the same state, the other carrier
+                        t0 = time.perf_counter()
+                        _, g, u = lab.label(cf, k, n)
+                        t_label += time.perf_counter() - t0
+                        for key, v in (("obs", obs), ("load", evidence), ("mass", m), ("gain", g),
+                                       ("rise", u), ("entry", idx), ("step", k), ("counterfactual", True)):
+                            out[key].append(v)
                     if policy is None:
                         plan, k0 = A[expert_choice(gain, rise, lab.jp)], k
                 seen += 1
@@ -356,7 +418,8 @@ def collect_block(policy_folder: str | None, indices, entries, label_every: int,
            "mass": np.array(out["mass"], dtype=np.float64),
            "gain": np.array(out["gain"]).reshape(len(out["obs"]), -1),
            "rise": np.array(out["rise"]).reshape(len(out["obs"]), -1),
-           "entry": np.array(out["entry"], dtype=np.int64), "step": np.array(out["step"], dtype=np.int64)}
+           "entry": np.array(out["entry"], dtype=np.int64), "step": np.array(out["step"], dtype=np.int64),
+           "counterfactual": np.array(out["counterfactual"], dtype=np.bool_)}
     res.update(returns=returns, indices=np.asarray(indices, dtype=np.int64), label_seconds=t_label)
     return res
 
@@ -364,13 +427,13 @@ def collect_block(policy_folder: str | None, indices, entries, label_every: int,
 def collect(pool, policy_folder, indices, entries, cfg) -> dict:
     from .evaluate import blocks
     jobs = [([indices[j] for j in b], [entries[j] for j in b]) for b in blocks(entries, None, cfg["block"])]
-    args = (cfg["label_every"], cfg["lead"])
+    args = (cfg["label_every"], cfg["lead"], cfg["counterfactual_loads"])
     if pool is None:
         parts = [collect_block(policy_folder, *j, *args) for j in jobs]
     else:
         parts = [f.result() for f in [pool.submit(collect_block, policy_folder, *j, *args) for j in jobs]]
     res = {k: np.concatenate([p[k] for p in parts]) for k in SAMPLE_KEYS}
-    srt = np.lexsort((res["step"], res["entry"]))      # sorted by (entry, step): independent of the workers
+    srt = np.lexsort((res["mass"], res["counterfactual"], res["step"], res["entry"]))   # independent of the workers
     res = {k: v[srt] for k, v in res.items()}
     order = np.argsort(np.concatenate([p["indices"] for p in parts]), kind="stable")
     res["returns"] = np.concatenate([p["returns"] for p in parts])[order]
@@ -432,14 +495,19 @@ def member_bias(members: list):
     return b - b.mean(axis=0)
 
 
-def fit(obs, gain, rise, cfg: Mapping, seed: int, f_ref: float):
+def fit(obs, gain, rise, cfg: Mapping, seed: int, f_ref: float, pool=None):
     """(layers [(W, b)], mean, var, final loss, member bias) of the MLP fitted to
     the labels (clipped at ``floor``: a plan that loses more than that is not
     chosen whatever its exact loss, and the fit's capacity goes to the plans
     that can be). With ``ensemble`` K > 1: K networks on seeds ``seed .. seed
     + K - 1``, merged into one (:func:`merge_ensemble`), with their
-    :func:`member_bias`; the loss is their mean."""
-    fits = [_fit_one(obs, gain, rise, cfg, seed + j, f_ref) for j in range(cfg["ensemble"])]
+    :func:`member_bias`; the loss is their mean. ``pool`` (an executor)
+    fits the members side by side, each on one torch thread: the same weights."""
+    jobs = [(obs, gain, rise, dict(cfg), seed + j, f_ref) for j in range(cfg["ensemble"])]
+    if pool is None or len(jobs) == 1:
+        fits = [_fit_one(*j) for j in jobs]
+    else:
+        fits = [f.result() for f in [pool.submit(_fit_one, *j) for j in jobs]]
     members = [f[0] for f in fits]
     return (merge_ensemble(members), fits[0][1], fits[0][2], float(np.mean([f[3] for f in fits])),
             member_bias(members))
@@ -489,6 +557,16 @@ def calibrate_members(folder, entries, label: str) -> dict:
 
 
 def _fit_one(obs, gain, rise, cfg: Mapping, seed: int, f_ref: float):
+    import torch as th
+    threads = th.get_num_threads()
+    th.set_num_threads(1)          # the run's setting, in a worker process too: the same weights
+    try:
+        return _fit_net(obs, gain, rise, cfg, seed, f_ref)
+    finally:
+        th.set_num_threads(threads)
+
+
+def _fit_net(obs, gain, rise, cfg: Mapping, seed: int, f_ref: float):
     import torch as th
     x = np.asarray(obs, dtype=np.float64)
     mean, var = x.mean(axis=0), x.var(axis=0)
@@ -609,7 +687,7 @@ def plan_values(cfg: Mapping, run_dir, seed: int = 0, workers: int = 1, progress
         cat = {k: np.concatenate(v) for k, v in data.items()}
         np.savez_compressed(run_dir / "dataset.npz", **cat)          # before the fit: the labels are the cost
         t_fit = time.perf_counter()
-        layers, mean, var, loss, bias = fit(fit_inputs(cat, cfg), cat["gain"], cat["rise"], cfg, seed, f_ref)
+        layers, mean, var, loss, bias = fit(fit_inputs(cat, cfg), cat["gain"], cat["rise"], cfg, seed, f_ref, pool)
         fit_s = time.perf_counter() - t_fit
         meta = {"activation": cfg["activation"], "scale": float(cfg["scale"]), "lead": int(cfg["lead"]),
                 "passive_plan": int(lab.jp), "passive_action": lab.passive_action,
