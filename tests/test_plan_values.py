@@ -513,22 +513,24 @@ def test_the_refit_script_scores_other_settings_on_the_runs_data(tiny_run, capsy
     assert "refit floor=0.05;epochs=3" in capsys.readouterr().out
 
 
-@pytest.mark.parametrize("name, stage, iteration", [("TerminalEntry-v0_0", "stage3", "4"),
-                                                    ("TerminalEntry-v0_1", "stage3", "3")])
-def test_the_committed_policy_reproduces_its_validation_score_and_held_out_episodes(name, stage, iteration):
-    """models/plan_values/NAME/best: its stage's validation mean return (all
+@pytest.mark.parametrize("family, name, stage, iteration", [("plan_values", "TerminalEntry-v0_0", "stage3", "4"),
+                                                            ("plan_values", "TerminalEntry-v0_1", "stage3", "3"),
+                                                            ("plan_values_cf", "TerminalEntry-v0_1", "counterfactual",
+                                                             "4")])
+def test_the_committed_policy_reproduces_its_validation_score_and_held_out_episodes(family, name, stage, iteration):
+    """models/FAMILY/NAME/best: its stage's validation mean return (all
     100 entries), and the committed held-out episodes of its addition (a few
     test and grid entries, the evaluator's returns)."""
     import csv
     from terminal_entry.agents import MODELS_DIR, ROOT
     from terminal_entry.training.evaluate import evaluate, suite_entries
-    model = MODELS_DIR / "plan_values" / name
+    model = MODELS_DIR / family / name
     with open(model / "stages" / stage / "iterations.csv") as f:
         row = [r for r in csv.DictReader(f) if r["iteration"] == iteration][0]
     val = es.suite_rows(suite_entries("validation"))
     ret, _, _ = P.score(model / "best", val)
     assert ret.mean() == pytest.approx(float(row["val_mean_return"]), abs=1e-12)
-    slug = f"plans-models-plan_values-{name}-best"
+    slug = f"plans-models-{family}-{name}-best"
     for suite in ("test", "envelope"):
         with open(ROOT / "benchmarks" / "results" / "added" / suite / "episodes" / f"{slug}.csv") as f:
             committed = [float(r["return"]) for r in csv.DictReader(f)][:4]
