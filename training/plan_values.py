@@ -286,6 +286,7 @@ class Labeller:
                                                               self.mpc.plant.d_max)))
         self.min_horizon = max(self.mpc.settings["switches"]) + 1   # every switch inside: one plan set
         self._cand: dict = {}
+        self.seconds = 0.0          # wall time spent in label()
         self.first_action = self.candidates(self.min_horizon)[0][:, 0].copy()
 
     def candidates(self, H: int):
@@ -305,10 +306,12 @@ class Labeller:
         """(plans (B, H), gain (B,), peak rise [N] (B,)) from ``row`` at control step ``step``."""
         from terminal_entry.agents.mpc import NO_BUDGET, _plan_returns
         from terminal_entry.envs import core as C
+        t0 = time.perf_counter()
         A, parent, slot, start, soff, snap = self.candidates(max(n_steps - step, self.min_horizon))
         R, PK = np.empty(len(A)), np.empty(len(A))
         snaps = np.empty((max(1, len(snap)), C.ROW_SIZE))
         _plan_returns(row.copy(), A, parent, slot, start, soff, snap, snaps, R, PK, -1, np.inf, NO_BUDGET)
+        self.seconds += time.perf_counter() - t0
         return A, R - R[self.jp], PK - PK[self.jp]
 
     def loads(self, spec) -> tuple:
@@ -365,7 +368,6 @@ def collect_block(policy_folder: str | None, indices, entries, label_every: int,
     obs_dim = lab.mpc.view.obs_dim
     out = {k: [] for k in SAMPLE_KEYS}
     returns = np.zeros(len(entries))
-    t_label = 0.0
     for r, idx in enumerate(indices):
         row = rows0[r].copy()
         n = lab.steps_of(row)
@@ -380,22 +382,16 @@ def collect_block(policy_folder: str | None, indices, entries, label_every: int,
                 act, pstate = policy.predict(obs, state=pstate)
             if lab.in_window(obs, lead):
                 if seen % label_every == 0:
-                    t0 = time.perf_counter()
                     A, gain, rise = lab.label(row, k, n)
-                    t_label += time.perf_counter() - t0
-                    for key, v in (("obs", obs), ("load", evidence), ("mass", masses[r]), ("gain", gain),
-                                   ("rise", rise), ("entry", idx), ("step", k), ("counterfactual", False)):
-                        out[key].append(v)
+                    state = {"obs": obs, "load": evidence, "entry": idx, "step": k}
+                    labelled = [(masses[r], gain, rise, False)]
                     for m in cf_loads:
-                        if abs(m - masses[r]) <= 1e-9 * m:
-                            continue                 # the entry's own load: labelled above
-                        cf = row.copy()
-                        cf[C.O_P:C.O_Y] = cf_params[(r, m)]      # the same state, the other carrier
-                        t0 = time.perf_counter()
-                        _, g, u = lab.label(cf, k, n)
-                        t_label += time.perf_counter() - t0
-                        for key, v in (("obs", obs), ("load", evidence), ("mass", m), ("gain", g),
-                                       ("rise", u), ("entry", idx), ("step", k), ("counterfactual", True)):
+                        if abs(m - masses[r]) > 1e-9 * m:             # the entry's own load: labelled above
+                            cf = row.copy()
+                            cf[C.O_P:C.O_Y] = cf_params[(r, m)]      # the same state, the other carrier
+                            labelled.append((m, *lab.label(cf, k, n)[1:], True))
+                    for m, g, u, other in labelled:
+                        for key, v in {**state, "mass": m, "gain": g, "rise": u, "counterfactual": other}.items():
                             out[key].append(v)
                     if policy is None:
                         plan, k0 = A[expert_choice(gain, rise, lab.jp)], k
@@ -420,7 +416,7 @@ def collect_block(policy_folder: str | None, indices, entries, label_every: int,
            "rise": np.array(out["rise"]).reshape(len(out["obs"]), -1),
            "entry": np.array(out["entry"], dtype=np.int64), "step": np.array(out["step"], dtype=np.int64),
            "counterfactual": np.array(out["counterfactual"], dtype=np.bool_)}
-    res.update(returns=returns, indices=np.asarray(indices, dtype=np.int64), label_seconds=t_label)
+    res.update(returns=returns, indices=np.asarray(indices, dtype=np.int64), label_seconds=lab.seconds)
     return res
 
 
