@@ -490,6 +490,64 @@ def test_a_second_stage_goes_on_from_an_earlier_runs_data(tiny_run, tmp_path):
     assert cfg_text["init_data"].endswith("dataset.npz") and cfg_text["floor"] == 0.05
 
 
+def _same_run_files(a: Path, b: Path, iterations) -> None:
+    """The data set, the fitted weights and the iteration rows (less their timings) of two runs are equal."""
+    with np.load(a / "dataset.npz") as da, np.load(b / "dataset.npz") as db:
+        assert da.files == db.files and all(np.array_equal(da[k], db[k]) for k in da.files)
+    for it in iterations:
+        with np.load(a / f"iter_{it}" / "plan_values.npz") as wa, np.load(b / f"iter_{it}" / "plan_values.npz") as wb:
+            assert all(np.array_equal(wa[k], wb[k]) for k in wa.files), it
+    untimed = [[{k: v for k, v in r.items() if not k.endswith("_seconds")} for r in json.loads(
+        (d / "iterations.json").read_text())] for d in (a, b)]
+    assert untimed[0] == untimed[1]
+
+
+def test_resume_goes_on_as_a_run_planned_that_long(tiny_run, tmp_path, capsys):
+    """A one-iteration run resumed to two is the two-iteration run, and so
+    is a run whose last fit a kill cut short (its labels and its rollouts'
+    record saved before the fit: the fit is done again, not the labels)."""
+    import shutil
+    run = tmp_path / "run"
+    assert main(["plan-values", "--config", str(_config(tmp_path, iterations=1)), "--out", str(run), "--seed", "3",
+                 "--quiet"]) == 0
+    assert main(["plan-values", "--resume", str(run), "--iterations", "2", "--quiet"]) == 0
+    _same_run_files(run, tiny_run, (0, 1))
+    st = json.loads((run / "status.json").read_text())
+    assert st["resumed"] and st["best_iteration"] == json.loads((tiny_run / "status.json").read_text())["best_iteration"]
+    assert yaml.safe_load((run / "config.yml").read_text())["TerminalEntry-v0"]["iterations"] == 2
+    cut = tmp_path / "cut"                            # killed in iteration 1's fit: labels saved, no row, no weights
+    shutil.copytree(run, cut)
+    shutil.rmtree(cut / "iter_1")
+    (cut / "status.json").unlink()
+    rows = json.loads((cut / "iterations.json").read_text())
+    (cut / "iterations.json").write_text(json.dumps(rows[:1]))
+    capsys.readouterr()
+    assert main(["plan-values", "--resume", str(cut)]) == 0
+    assert "plan-values: iteration 1: " in capsys.readouterr().err        # refitted with its rollouts' record
+    _same_run_files(cut, tiny_run, (0, 1))
+
+
+@pytest.mark.parametrize("args, words", [
+    (["--iterations", "2"], "--iterations: the run has done 2 iterations; give a larger total"),
+    (["--iterations", "3", "--episodes", "4"], "--episodes: cannot change with --resume"),
+    (["--iterations", "3", "--seed", "4"], "--seed: cannot change with --resume"),
+    (["--iterations", "3", "--config", "x.yml"], "--config: cannot change with --resume"),
+])
+def test_a_resume_that_would_change_the_run_or_add_nothing_is_refused(tiny_run, capsys, args, words):
+    before = (tiny_run / "iterations.json").read_text()
+    assert main(["plan-values", "--resume", str(tiny_run), *args]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and words in err, err
+    assert (tiny_run / "iterations.json").read_text() == before
+
+
+def test_a_resume_of_a_folder_without_labels_is_refused(tmp_path, capsys):
+    (tmp_path / "config.yml").write_text(yaml.safe_dump({"TerminalEntry-v0": {"iterations": 2}}))
+    assert main(["plan-values", "--resume", str(tmp_path), "--iterations", "3"]) == 2
+    err = capsys.readouterr().err
+    assert "--resume: " in err and "is not a plan-values run folder with labels" in err, err
+
+
 def test_the_policy_is_one_forward_pass(tiny_run):
     """Real time: a batch of observations costs one matrix product per layer (no model rollouts)."""
     pol = PlanValues(tiny_run / "best").bind(make_env())

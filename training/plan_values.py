@@ -60,7 +60,11 @@ Bagnell 2014) learns from:
 Run folder (default ``runs/plan_values/TerminalEntry-v0_SEED/``):
 ``config.yml``, ``args.json``, ``iter_K/`` (model folders), ``best/``,
 ``iterations.csv`` / ``.json``, ``dataset.npz`` (obs, load, mass, gain, rise,
-entry, step, counterfactual, iteration; written before each fit), ``status.json``.
+entry, step, counterfactual, iteration; written before each fit, the labels
+being the cost), ``pending.json`` (the rollouts of the iteration being fitted),
+``status.json``. ``resume`` goes on from what a killed run left: its data
+set, its last fitted iteration (the fit a kill interrupted is done again,
+from the saved labels), the same numbers as a run not interrupted.
 """
 from __future__ import annotations
 
@@ -75,7 +79,7 @@ import numpy as np
 import yaml
 
 from terminal_entry.envs.physics.params import ScenarioError
-from terminal_entry.envs.physics.run import atomic_write_text
+from terminal_entry.envs.physics.run import atomic_write_bytes, atomic_write_text
 
 ENV_ID = "TerminalEntry-v0"
 ROOT = Path(__file__).resolve().parents[1]
@@ -214,8 +218,8 @@ def init_data_path(path) -> Path:
     return p
 
 
-def load_dataset(path, plans: int) -> dict:
-    """An earlier run's ``dataset.npz`` (ScenarioError naming ``config.init_data``)."""
+def load_dataset(path, plans: int, key: str = "config.init_data") -> dict:
+    """An earlier run's ``dataset.npz`` (ScenarioError naming ``key``)."""
     try:
         with np.load(path) as d:
             data = {k: d[k] for k in DATA_KEYS if k not in ("mass", "counterfactual")}
@@ -225,9 +229,9 @@ def load_dataset(path, plans: int) -> dict:
             data["counterfactual"] = (d["counterfactual"] if "counterfactual" in d.files
                                       else np.zeros(len(data["obs"]), dtype=np.bool_))
     except (OSError, ValueError, KeyError) as e:
-        raise ScenarioError("config.init_data", f"{str(path)!r} is not a plan-values data set ({e})") from None
+        raise ScenarioError(key, f"{str(path)!r} is not a plan-values data set ({e})") from None
     if data["gain"].ndim != 2 or data["gain"].shape[1] != plans:
-        raise ScenarioError("config.init_data", f"{str(path)!r} holds {data['gain'].shape[1:]} plan values, "
+        raise ScenarioError(key, f"{str(path)!r} holds {data['gain'].shape[1:]} plan values, "
                                                 f"the plan set has {plans}")
     return data
 
@@ -641,13 +645,44 @@ def roll_out(pol, rows0):
     return ret, peak
 
 
+def read_run(run_dir) -> tuple[dict, dict, int, int]:
+    """(resolved config, args, iterations labelled, iterations fitted) of a
+    plan-values run folder that holds labels; ScenarioError naming
+    ``--resume`` if it is not one."""
+    p = Path(run_dir)
+    try:
+        cfg = yaml.safe_load((p / "config.yml").read_text())[ENV_ID]
+        args = json.loads((p / "args.json").read_text())
+        rows = json.loads((p / "iterations.json").read_text()) if (p / "iterations.json").is_file() else []
+        if args.get("method") != "plan-values" or not isinstance(cfg, dict):
+            raise ValueError
+        with np.load(p / "dataset.npz") as d:
+            labelled = int(d["iteration"].max()) + 1
+    except (OSError, ValueError, KeyError, TypeError, AttributeError, yaml.YAMLError):
+        raise ScenarioError("--resume", f"{str(p)!r} is not a plan-values run folder with labels "
+                                        "(config.yml, args.json, dataset.npz)") from None
+    # where the run began is a record only: its data set holds those samples now
+    began = {k: cfg.pop(k, None) for k in ("init_data", "init_policy")}
+    return {**resolve_config(cfg), **began}, args, labelled, (int(rows[-1]["iteration"]) + 1 if rows else 0)
+
+
+def _npz_bytes(arrays: Mapping) -> bytes:
+    import io
+    buf = io.BytesIO()
+    np.savez_compressed(buf, **arrays)
+    return buf.getvalue()
+
+
 def default_run_dir(seed: int, root="runs") -> Path:
     return Path(root) / "plan_values" / f"{ENV_ID}_{seed}"
 
 
 def plan_values(cfg: Mapping, run_dir, seed: int = 0, workers: int = 1, progress: bool = True,
-                config_file: str | None = None) -> dict:
-    """Run the iterations with the resolved settings ``cfg`` into ``run_dir``; returns the status."""
+                config_file: str | None = None, resume: bool = False) -> dict:
+    """Run the iterations with the resolved settings ``cfg`` into ``run_dir``;
+    returns the status. ``resume``: go on from the run's data set and last
+    fitted iteration to ``cfg["iterations"]`` (a fit the kill interrupted is
+    done again: the same numbers as a run planned that long)."""
     import shutil
     import torch as th
     from terminal_entry.agents.plan_values import save_plan_values
@@ -656,9 +691,10 @@ def plan_values(cfg: Mapping, run_dir, seed: int = 0, workers: int = 1, progress
     run_dir = Path(run_dir)
     run_dir.mkdir(parents=True, exist_ok=True)
     atomic_write_text(run_dir / "config.yml", yaml.safe_dump({ENV_ID: dict(cfg)}, sort_keys=False))
-    atomic_write_text(run_dir / "args.json", json.dumps({"method": "plan-values", "env_id": ENV_ID, "seed": int(seed),
-                                                         "workers": int(workers), "config_file": config_file},
-                                                        indent=2) + "\n")
+    if not resume:
+        atomic_write_text(run_dir / "args.json", json.dumps({"method": "plan-values", "env_id": ENV_ID,
+                                                             "seed": int(seed), "workers": int(workers),
+                                                             "config_file": config_file}, indent=2) + "\n")
     th.set_num_threads(1)
     say = (lambda s: print(s, file=sys.stderr, flush=True)) if progress else (lambda s: None)
     t_run = time.perf_counter()
@@ -681,7 +717,13 @@ def plan_values(cfg: Mapping, run_dir, seed: int = 0, workers: int = 1, progress
 
     def fit_and_score(it: int, got: dict | None) -> str:
         cat = {k: np.concatenate(v) for k, v in data.items()}
-        np.savez_compressed(run_dir / "dataset.npz", **cat)          # before the fit: the labels are the cost
+        if got is not None:       # before the fit, the labels and the rollouts' record: what a resume refits from
+            atomic_write_bytes(run_dir / "dataset.npz", _npz_bytes(cat))
+            atomic_write_text(run_dir / "pending.json", json.dumps(
+                {"iteration": it, "episodes": len(got["returns"]), "rollout_mean_return": float(got["returns"].mean()),
+                 "label_seconds": got["label_seconds"]}) + "\n")
+        elif not resume:
+            atomic_write_bytes(run_dir / "dataset.npz", _npz_bytes(cat))
         t_fit = time.perf_counter()
         layers, mean, var, loss, bias = fit(fit_inputs(cat, cfg), cat["gain"], cat["rise"], cfg, seed, f_ref, pool)
         fit_s = time.perf_counter() - t_fit
@@ -696,9 +738,12 @@ def plan_values(cfg: Mapping, run_dir, seed: int = 0, workers: int = 1, progress
         if bias is not None:
             meta["member_bias"] = EXACT_BIAS
         out = str(save_plan_values(run_dir / f"iter_{it}", layers, mean, var, lab.first_action, meta, bias))
-        row = {"iteration": it, "episodes": len(got["returns"]) if got else 0, "samples": int(len(cat["obs"])),
-               "rollout_mean_return": float(got["returns"].mean()) if got else None,
-               "label_seconds": got["label_seconds"] if got else 0.0, "fit_seconds": fit_s, "loss_end": loss}
+        done = pending if pending.get("iteration") == it else {}       # a resumed fit: its rollouts' record
+        row = {"iteration": it, "episodes": len(got["returns"]) if got else done.get("episodes", 0),
+               "samples": int(len(cat["obs"])),
+               "rollout_mean_return": float(got["returns"].mean()) if got else done.get("rollout_mean_return"),
+               "label_seconds": got["label_seconds"] if got else done.get("label_seconds", 0.0),
+               "fit_seconds": fit_s, "loss_end": loss}
         if val is not None:
             ret, peak, share = score(out, val)
             m, lo, hi = paired_difference_ci(ret, ref["returns"])
@@ -709,22 +754,35 @@ def plan_values(cfg: Mapping, run_dir, seed: int = 0, workers: int = 1, progress
         atomic_write_text(run_dir / "iterations.csv",        # a refit's rollout return: an empty cell
                           csv_text([{k: v for k, v in r.items() if v is not None} for r in rows], ITER_COLUMNS))
         atomic_write_text(run_dir / "iterations.json", json.dumps(rows, indent=2) + "\n")
-        say(f"plan-values: iteration {it}{'' if got else ' (init_data refitted)'}: {len(cat['obs'])} samples, "
-            + (f"rollouts {row['rollout_mean_return']:.4f}, " if got else "")
+        say(f"plan-values: iteration {it}{'' if got or done else ' (init_data refitted)'}: {len(cat['obs'])} "
+            f"samples, " + (f"rollouts {row['rollout_mean_return']:.4f}, " if got or done else "")
             + (f"validation {row['val_mean_return']:.4f} ({row['val_diff']:+.4f} [{row['val_ci_low']:+.4f}, "
                f"{row['val_ci_high']:+.4f}] vs best-passive, p95 {row['val_p95_peak'] / 1e3:.1f} kN), "
                if val is not None else "") + f"fit {fit_s:.0f} s")
         return out
 
+    pending = {}
     try:
-        if cfg["init_data"] is not None:
+        old = None
+        if resume:
+            old = load_dataset(run_dir / "dataset.npz", len(lab.first_action), "--resume")
+            if (run_dir / "iterations.json").is_file():
+                rows = json.loads((run_dir / "iterations.json").read_text())
+            if (run_dir / "pending.json").is_file():
+                pending = json.loads((run_dir / "pending.json").read_text())
+        elif cfg["init_data"] is not None:
             old = load_dataset(cfg["init_data"], len(lab.first_action))
+        if old is not None:
             fill_masses(old, pool_entries)
             for k in DATA_KEYS:
                 data[k].append(old[k])
             start = int(old["iteration"].max()) + 1
-            folder = fit_and_score(start - 1, None)
-        folder = cfg["init_policy"] or folder
+            if rows and rows[-1]["iteration"] == start - 1:
+                folder = str(run_dir / f"iter_{start - 1}")        # resumed after its fit and score
+            else:
+                folder = fit_and_score(start - 1, None)           # init_data's refit, or a fit the kill cut short
+        else:
+            folder = cfg["init_policy"]
         for it in range(start, cfg["iterations"]):
             idx = [(it * cfg["episodes"] + j) % len(pool_entries) for j in range(cfg["episodes"])]
             got = collect(pool, folder, idx, [pool_entries[i] for i in idx], cfg)
@@ -746,8 +804,8 @@ def plan_values(cfg: Mapping, run_dir, seed: int = 0, workers: int = 1, progress
     best = best_row["iteration"]
     shutil.rmtree(run_dir / "best", ignore_errors=True)
     shutil.copytree(run_dir / f"iter_{best}", run_dir / "best")
-    status = {"finished": True, "iterations_done": len(rows), "best_iteration": int(best),
+    status = {"finished": True, "resumed": bool(resume), "iterations_done": len(rows), "best_iteration": int(best),
               "best": best_row, "reference": {k: v for k, v in (ref or {}).items() if k in ("mean_return", "p95_peak")},
-              "wall_time_s": time.perf_counter() - t_run}
+              "wall_time_s": time.perf_counter() - t_run}          # this invocation: a resume counts from itself
     atomic_write_text(run_dir / "status.json", json.dumps(status, indent=2) + "\n")
     return status

@@ -23,15 +23,15 @@ from __future__ import annotations
 
 from terminal_entry.envs.physics.params import ScenarioError
 
-from . import add_iteration_arguments, fresh_run_dir, int_option, iteration_overrides
+from . import (add_iteration_arguments, add_resume_argument, fresh_run_dir, int_option, iteration_overrides,
+               resume_settings)
 
 HELP = "imitate the mpc expert (DAgger): a policy fitted to its relabelled actions, scored on validation"
 
 
 def add_arguments(p) -> None:
     add_iteration_arguments(p, "configs/imitate.yml", "runs/imitate", "worker processes for labels and evaluations")
-    p.add_argument("--resume", metavar="RUN_DIR", help="go on from this run's last finished iteration to "
-                                                       "--iterations (its own settings otherwise)")
+    add_resume_argument(p)
     p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
 
 
@@ -40,19 +40,10 @@ def run(args) -> int:
     from .. import imitate as I
     workers = int_option("--workers", 1)(args.workers)
     if args.resume:
-        for opt in ("config", "out", "episodes", "validation_episodes"):
-            if getattr(args, opt) is not None:
-                raise ScenarioError("--" + opt.replace("_", "-"), "cannot change with --resume (the run's own "
-                                                                  "settings are used)")
         run_dir = Path(args.resume)
         cfg, targs = I.read_run(run_dir)
-        if args.seed != "0" and int_option("--seed", 0)(args.seed) != targs["seed"]:
-            raise ScenarioError("--seed", "cannot change with --resume (the run's own settings are used)")
         done = len(__import__("json").loads((run_dir / "iterations.json").read_text()))
-        if args.iterations:
-            cfg["iterations"] = int_option("--iterations", 1)(args.iterations)
-        if cfg["iterations"] <= done:
-            raise ScenarioError("--iterations", f"the run has done {done} iterations; give a larger total")
+        cfg = resume_settings(args, cfg, targs["seed"], done)
         st = I.imitate(cfg, run_dir, seed=int(targs["seed"]), workers=workers, progress=not args.quiet, resume=True)
         return _report(st, run_dir)
     seed = int_option("--seed", 0)(args.seed)

@@ -14,7 +14,10 @@ scored on the first N entries of DIST/validation beside best-passive. The
 run goes to runs/plan_values/TerminalEntry-v0_SEED/ (or --out DIR):
 config.yml, args.json, iter_K/, best/ (plans:RUN/best), iterations.csv /
 .json, dataset.npz, status.json. --workers K spreads the labels over K
-processes; the numbers do not depend on K.
+processes; the numbers do not depend on K. --resume RUN_DIR [--iterations N]
+goes on from what a killed or finished run left (its data set and last
+fitted iteration; a fit the kill cut short is done again from the saved
+labels), under the run's own settings: the numbers of a run planned that long.
 
 --calibrate-members FOLDER: no training; an ensemble folder written before
 the members' own output biases were kept gets them estimated (each
@@ -28,13 +31,17 @@ line; an existing run folder); 1 a run that stopped; 130 interrupted.
 """
 from __future__ import annotations
 
-from . import add_iteration_arguments, fresh_run_dir, int_option, iteration_overrides
+from terminal_entry.envs.physics.params import ScenarioError
+
+from . import (add_iteration_arguments, add_resume_argument, fresh_run_dir, int_option, iteration_overrides,
+               resume_settings)
 
 HELP = "learn every mpc plan's value from privileged rollouts (cost-sensitive DAgger), scored on validation"
 
 
 def add_arguments(p) -> None:
     add_iteration_arguments(p, "configs/plan_values.yml", "runs/plan_values", "worker processes for the labels")
+    add_resume_argument(p)
     p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
     p.add_argument("--calibrate-members", metavar="FOLDER",
                    help="estimate an ensemble folder's member biases on the train suite and write them "
@@ -42,15 +49,29 @@ def add_arguments(p) -> None:
 
 
 def run(args) -> int:
+    from pathlib import Path
     from .. import plan_values as P
-    seed = int_option("--seed", 0)(args.seed)
     workers = int_option("--workers", 1)(args.workers)
+    if args.resume:
+        if args.calibrate_members:
+            raise ScenarioError("--calibrate-members", "not with --resume")
+        run_dir = Path(args.resume)
+        cfg, targs, labelled, fitted = P.read_run(run_dir)
+        cfg = resume_settings(args, cfg, targs["seed"], fitted, labelled)
+        st = P.plan_values(cfg, run_dir, seed=int(targs["seed"]), workers=workers, progress=not args.quiet,
+                           resume=True)
+        return _report(st, run_dir)
+    seed = int_option("--seed", 0)(args.seed)
     cfg = P.resolve_config(P.load_config(args.config), iteration_overrides(args))
     if args.calibrate_members:
         return calibrate(P, args.calibrate_members, cfg)
     run_dir = fresh_run_dir(args.out, P.default_run_dir(seed))
     st = P.plan_values(cfg, run_dir, seed=seed, workers=workers, progress=not args.quiet,
                        config_file=str(args.config or "configs/plan_values.yml"))
+    return _report(st, run_dir)
+
+
+def _report(st, run_dir) -> int:
     b = st["best"]
     val = (f" (validation mean return {b['val_mean_return']:.4f}, best-passive {st['reference']['mean_return']:.4f})"
            if "val_mean_return" in b else "")
@@ -60,7 +81,6 @@ def run(args) -> int:
 
 
 def calibrate(P, folder, cfg) -> int:
-    from terminal_entry.envs.physics.params import ScenarioError
     from ..imitate import entries_of
     entries = entries_of(cfg["train_suite"], "train_suite")
     try:
