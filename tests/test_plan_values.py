@@ -354,6 +354,38 @@ def _ensemble_folder(tmp_path, rng, biased: bool = True):
     return tmp_path, members
 
 
+def test_merged_folders_act_as_the_mean_of_all_their_members_across_normalizations(tmp_path):
+    """A snapshot ensemble (benchmarks/merge_plan_values.py): the members of
+    a 3-member and a 2-member folder, normalized differently, in one folder
+    whose values are the mean over the 5 members and whose kappa sees all 5."""
+    import subprocess
+    import sys
+    rng = np.random.default_rng(7)
+    sizes, folders, members = [16, 8, 6], [], []
+    for j, (k, mean, var) in enumerate(((3, np.zeros(16), np.ones(16)), (2, rng.normal(size=16), 1 + rng.random(16)))):
+        ms = [[(rng.normal(size=(i, o)), rng.normal(size=o)) for i, o in zip(sizes[:-1], sizes[1:])] for _ in range(k)]
+        folders.append(save_plan_values(tmp_path / f"f{j}", P.merge_ensemble(ms), mean, var, np.array([0.9, 1.0, -1.0]),
+                                        _meta(scale=1.0, f_ref=1.0, ensemble=k, member_bias=P.EXACT_BIAS),
+                                        P.member_bias(ms)))
+        members.append((ms, mean, var))
+    out = tmp_path / "merged"
+    done = subprocess.run([sys.executable, str(Path(__file__).parents[1] / "benchmarks" / "merge_plan_values.py"),
+                           str(out), *map(str, folders)], capture_output=True, text=True)
+    assert done.returncode == 0 and "5 members of 2 folders" in done.stdout, done.stderr
+    x = rng.normal(size=(7, 16))
+    want = np.mean([_forward(m, (x - mean) / np.sqrt(var + 1e-8)) for ms, mean, var in members for m in ms], axis=0)
+    pol = PlanValues(out)
+    gain, rise = pol.values(x)
+    assert np.allclose(gain[:, 1:], want[:, 1:3], atol=1e-10) and np.allclose(rise[:, 1:], want[:, 4:6], atol=1e-10)
+    spread = PlanValues(out, kappa=1.0).values(x)[0]
+    every = np.array([_forward(m, (x - mean) / np.sqrt(var + 1e-8)) for ms, mean, var in members for m in ms])
+    assert np.allclose(spread[:, 1:], (every.mean(0) - every.std(0))[:, 1:3], atol=1e-10)
+    save_plan_values(tmp_path / "other", *P.folder_members(folders[1])[0][0:1], np.zeros(16), np.ones(16),
+                     np.array([0.9, 1.0, 0.0]), _meta(scale=1.0, f_ref=1.0))
+    with pytest.raises(ValueError, match="another plan set or input"):
+        P.merge_folders([folders[0], tmp_path / "other"], tmp_path / "bad")
+
+
 def test_kappa_rates_each_plan_by_the_members_spread_and_kappa_0_is_their_mean(tmp_path):
     """The members' outputs are recovered exactly from the merged folder and
     its member biases; ``kappa`` lowers each gain and raises each rise by kappa

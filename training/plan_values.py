@@ -485,6 +485,50 @@ def merge_ensemble(members: list) -> list:
 EXACT_BIAS = "exact: each member's last-layer bias less their mean"   # plan_values.json's member_bias
 
 
+def folder_members(folder) -> tuple[list, dict, dict]:
+    """(members [[(W, b)], ...], arrays, meta) of a model folder: an
+    ensemble's members with their own last-layer biases (its exact member
+    biases needed), else the one network (ValueError naming the folder)."""
+    from terminal_entry.agents.plan_values import MEMBER_BIAS, load_plan_values, split_ensemble
+    layers, arrays, meta = load_plan_values(folder)
+    k = int(meta.get("ensemble", 1))
+    if k == 1:
+        return [layers], arrays, meta
+    st = split_ensemble(layers, k)
+    if st is None or meta.get("member_bias") != EXACT_BIAS or MEMBER_BIAS not in arrays:
+        raise ValueError(f"{str(folder)!r}: an ensemble without its members' exact biases cannot be split")
+    last = len(st) - 1
+    return ([[(w[i] * k, arrays[MEMBER_BIAS][i] + b.reshape(-1)) if j == last else (w[i], b[i].reshape(-1))
+              for j, (w, b) in enumerate(st)] for i in range(k)], arrays, meta)
+
+
+def merge_folders(folders, out) -> Path:
+    """One ensemble folder ``out`` of every member of the model ``folders``
+    (the same plan set, inputs and scale; e.g. the fits of two iterations:
+    a snapshot ensemble), its output the mean over all members. The first
+    folder's input normalization is kept and each other's folded into its
+    members' first layer (x_j = (x_0 s_0 + m_0 - m_j) / s_j): the same
+    values wherever no normalized input reaches the +-10 clip."""
+    members, arrays, meta = folder_members(folders[0])
+    s0, m0 = np.sqrt(arrays["obs_var"] + 1e-8), arrays["obs_mean"]
+    for f in folders[1:]:
+        more, a, m = folder_members(f)
+        for k in ("activation", "scale", "f_ref", "plans", "mass_input", "load_inputs"):
+            if m.get(k) != meta.get(k):
+                raise ValueError(f"{str(f)!r}: its {k} ({m.get(k)!r}) is not {str(folders[0])!r}'s ({meta.get(k)!r})")
+        if not np.array_equal(a["first_action"], arrays["first_action"]) or a["obs_mean"].shape != m0.shape:
+            raise ValueError(f"{str(f)!r}: another plan set or input than {str(folders[0])!r}'s")
+        s = np.sqrt(a["obs_var"] + 1e-8)
+        for mem in more:
+            w, b = mem[0]
+            members.append([((s0 / s)[:, None] * w, b + ((m0 - a["obs_mean"]) / s) @ w)] + mem[1:])
+    from terminal_entry.agents.plan_values import save_plan_values
+    meta = {**meta, "ensemble": len(members), "member_bias": EXACT_BIAS, "merged_from": [str(f) for f in folders],
+            "trained_by": "training.plan_values.merge_folders of plan-values folders"}
+    return save_plan_values(out, merge_ensemble(members), m0, arrays["obs_var"], arrays["first_action"], meta,
+                            member_bias(members))
+
+
 def member_bias(members: list):
     """Each member's last-layer bias less the members' mean, (K, outputs): what
     :func:`merge_ensemble` averages away and the policy's ``kappa`` needs to
