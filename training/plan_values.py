@@ -523,7 +523,8 @@ def merge_folders(folders, out) -> Path:
             w, b = mem[0]
             members.append([((s0 / s)[:, None] * w, b + ((m0 - a["obs_mean"]) / s) @ w)] + mem[1:])
     from terminal_entry.agents.plan_values import save_plan_values
-    meta = {**meta, "ensemble": len(members), "member_bias": EXACT_BIAS, "merged_from": [str(f) for f in folders],
+    meta = {**{k: v for k, v in meta.items() if k not in ("iteration", "samples")},   # the first folder's fit's
+            "ensemble": len(members), "member_bias": EXACT_BIAS, "merged_from": [str(f) for f in folders],
             "trained_by": "training.plan_values.merge_folders of plan-values folders"}
     return save_plan_values(out, merge_ensemble(members), m0, arrays["obs_var"], arrays["first_action"], meta,
                             member_bias(members))
