@@ -60,7 +60,7 @@ import numpy as np
 import yaml
 
 from terminal_entry.envs.physics.params import ScenarioError
-from terminal_entry.envs.physics.run import atomic_write_bytes, atomic_write_text
+from terminal_entry.envs.physics.run import atomic_write_bytes, atomic_write_npz, atomic_write_text
 
 from .evaluate import _json_text
 
@@ -583,9 +583,7 @@ def imitate(cfg: Mapping, run_dir, seed: int = 0, workers: int = 1, progress: bo
                                        f" vs best-passive, {row['val_vs_expert']:+.4f} vs the expert)" if val else "")
                 + f", {row['wall_s']:.0f} s")
             # the data set after every iteration: what --resume goes on from
-            buf = io.BytesIO()
-            np.savez_compressed(buf, **{k: np.concatenate(v) for k, v in data.items()})
-            atomic_write_bytes(run_dir / "dataset.npz", buf.getvalue())
+            atomic_write_npz(run_dir / "dataset.npz", {k: np.concatenate(v) for k, v in data.items()})
             _status(run_dir, rows, best_it, finished=False, wall=time.perf_counter() - t_run)
     finally:
         ev.close(interrupted=sys.exc_info()[0] is not None)

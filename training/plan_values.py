@@ -79,7 +79,7 @@ import numpy as np
 import yaml
 
 from terminal_entry.envs.physics.params import ScenarioError
-from terminal_entry.envs.physics.run import atomic_write_bytes, atomic_write_text
+from terminal_entry.envs.physics.run import atomic_write_npz, atomic_write_text
 
 ENV_ID = "TerminalEntry-v0"
 ROOT = Path(__file__).resolve().parents[1]
@@ -711,13 +711,6 @@ def read_run(run_dir) -> tuple[dict, dict, int, int]:
     return {**resolve_config(cfg), **began}, args, labelled, (int(rows[-1]["iteration"]) + 1 if rows else 0)
 
 
-def _npz_bytes(arrays: Mapping) -> bytes:
-    import io
-    buf = io.BytesIO()
-    np.savez_compressed(buf, **arrays)
-    return buf.getvalue()
-
-
 def default_run_dir(seed: int, root="runs") -> Path:
     return Path(root) / "plan_values" / f"{ENV_ID}_{seed}"
 
@@ -762,13 +755,15 @@ def plan_values(cfg: Mapping, run_dir, seed: int = 0, workers: int = 1, progress
 
     def fit_and_score(it: int, got: dict | None) -> str:
         cat = {k: np.concatenate(v) for k, v in data.items()}
-        if got is not None:       # before the fit, the labels and the rollouts' record: what a resume refits from
-            atomic_write_bytes(run_dir / "dataset.npz", _npz_bytes(cat))
-            atomic_write_text(run_dir / "pending.json", json.dumps(
-                {"iteration": it, "episodes": len(got["returns"]), "rollout_mean_return": float(got["returns"].mean()),
-                 "label_seconds": got["label_seconds"]}) + "\n")
-        elif not resume:
-            atomic_write_bytes(run_dir / "dataset.npz", _npz_bytes(cat))
+        if got is not None:       # the rollouts' record; a resumed fit's is the one saved before it
+            rec = {"iteration": it, "episodes": len(got["returns"]),
+                   "rollout_mean_return": float(got["returns"].mean()), "label_seconds": got["label_seconds"]}
+        else:
+            rec = pending if pending.get("iteration") == it else {}
+        if got is not None or not resume:   # before the fit: the labels are the cost, a resume refits from them
+            atomic_write_npz(run_dir / "dataset.npz", cat)
+        if got is not None:
+            atomic_write_text(run_dir / "pending.json", json.dumps(rec) + "\n")
         t_fit = time.perf_counter()
         layers, mean, var, loss, bias = fit(fit_inputs(cat, cfg), cat["gain"], cat["rise"], cfg, seed, f_ref, pool)
         fit_s = time.perf_counter() - t_fit
@@ -783,11 +778,8 @@ def plan_values(cfg: Mapping, run_dir, seed: int = 0, workers: int = 1, progress
         if bias is not None:
             meta["member_bias"] = EXACT_BIAS
         out = str(save_plan_values(run_dir / f"iter_{it}", layers, mean, var, lab.first_action, meta, bias))
-        done = pending if pending.get("iteration") == it else {}       # a resumed fit: its rollouts' record
-        row = {"iteration": it, "episodes": len(got["returns"]) if got else done.get("episodes", 0),
-               "samples": int(len(cat["obs"])),
-               "rollout_mean_return": float(got["returns"].mean()) if got else done.get("rollout_mean_return"),
-               "label_seconds": got["label_seconds"] if got else done.get("label_seconds", 0.0),
+        row = {"iteration": it, "episodes": rec.get("episodes", 0), "samples": int(len(cat["obs"])),
+               "rollout_mean_return": rec.get("rollout_mean_return"), "label_seconds": rec.get("label_seconds", 0.0),
                "fit_seconds": fit_s, "loss_end": loss}
         if val is not None:
             ret, peak, share = score(out, val)
@@ -799,8 +791,8 @@ def plan_values(cfg: Mapping, run_dir, seed: int = 0, workers: int = 1, progress
         atomic_write_text(run_dir / "iterations.csv",        # a refit's rollout return: an empty cell
                           csv_text([{k: v for k, v in r.items() if v is not None} for r in rows], ITER_COLUMNS))
         atomic_write_text(run_dir / "iterations.json", json.dumps(rows, indent=2) + "\n")
-        say(f"plan-values: iteration {it}{'' if got or done else ' (init_data refitted)'}: {len(cat['obs'])} "
-            f"samples, " + (f"rollouts {row['rollout_mean_return']:.4f}, " if got or done else "")
+        say(f"plan-values: iteration {it}{'' if rec else ' (init_data refitted)'}: {len(cat['obs'])} samples, "
+            + (f"rollouts {row['rollout_mean_return']:.4f}, " if rec else "")
             + (f"validation {row['val_mean_return']:.4f} ({row['val_diff']:+.4f} [{row['val_ci_low']:+.4f}, "
                f"{row['val_ci_high']:+.4f}] vs best-passive, p95 {row['val_p95_peak'] / 1e3:.1f} kN), "
                if val is not None else "") + f"fit {fit_s:.0f} s")

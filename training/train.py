@@ -64,7 +64,7 @@ import numpy as np
 import yaml
 
 from terminal_entry.envs.physics.params import ScenarioError
-from terminal_entry.envs.physics.run import atomic_write_bytes, atomic_write_text
+from terminal_entry.envs.physics.run import atomic_write_bytes, atomic_write_npz, atomic_write_text
 
 from . import checkpoint_io
 
@@ -464,10 +464,10 @@ def write_evaluations(run_dir: Path, evaluations) -> None:
         lines.append(f"{t},{len(r)},{r.mean():.6g},{r.std():.6g},{r.min():.6g},{r.max():.6g},"
                      f"{np.mean(peaks):.6g}")
     atomic_write_text(run_dir / "evaluations.csv", "\n".join(lines) + "\n")
-    buf = io.BytesIO()
-    np.savez(buf, timesteps=np.array([e[0] for e in evaluations]),
-             results=np.array([e[1] for e in evaluations]), ep_lengths=np.array([e[2] for e in evaluations]))
-    atomic_write_bytes(run_dir / "evaluations.npz", buf.getvalue())
+    atomic_write_npz(run_dir / "evaluations.npz", {"timesteps": np.array([e[0] for e in evaluations]),
+                                                  "results": np.array([e[1] for e in evaluations]),
+                                                  "ep_lengths": np.array([e[2] for e in evaluations])},
+                     compressed=False)
 
 
 def save_model_files(folder: Path, model, vecnorm) -> None:

@@ -125,6 +125,14 @@ def atomic_write_text(path, text: str) -> None:
     atomic_write_bytes(path, text.encode())
 
 
+def atomic_write_npz(path, arrays: Mapping, compressed: bool = True) -> None:
+    """``numpy.savez[_compressed]`` of ``arrays``, written whole or not at all."""
+    import io
+    buf = io.BytesIO()
+    (np.savez_compressed if compressed else np.savez)(buf, **arrays)
+    atomic_write_bytes(path, buf.getvalue())
+
+
 def csv_bytes(columns: dict, names, nbodies: int) -> bytes:
     empty = {f"{v}_{i}" for i in range(nbodies + 1, 4) for v in ("phi", "dphi")}
     names = [n for n in names if n in columns]
