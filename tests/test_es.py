@@ -218,3 +218,65 @@ def test_bad_stage_keys_are_refused(tiny_run, tmp_path, capsys, over, words):
     err = capsys.readouterr().err.strip()
     assert rc == 2 and len(err.splitlines()) == 1 and words in err, err
     assert not out.exists()
+
+
+def _rows(run):
+    return [dict(zip(*(line.split(",") for line in (lines[0], row))))
+            for lines in [(run / "evaluations.csv").read_text().splitlines()] for row in lines[1:]]
+
+
+@pytest.mark.parametrize("killed", [False, True])
+def test_resume_goes_on_as_a_run_planned_that_long(tiny_run, tmp_path, killed):
+    """--resume: a 1-generation run gone on to 2 (or a 2-generation run cut
+    after its first evaluation, resumed with no options) takes the same
+    generations as the 2-generation run: the same centres, rows, best and
+    last policy, bit for bit."""
+    import shutil
+    out = tmp_path / "stage"
+    assert main(["es", "--config", str(tiny_run.parent / "es.yml"), "--out", str(out), "--seed", "3",
+                 "--generations", "1", "--quiet"]) == 0
+    more = ["--generations", "2"]
+    if killed:    # what a kill after generation 1's evaluation leaves: the planned total, no last policy
+        doc = yaml.safe_load((out / "config.yml").read_text())
+        doc["TerminalEntry-v0"]["generations"] = 2
+        (out / "config.yml").write_text(yaml.safe_dump(doc))
+        for f in ("model.zip", "vecnormalize.json"):
+            (out / f).unlink()
+        more = []
+    assert main(["es", "--resume", str(out), *more, "--quiet"]) == 0
+    a, b = np.load(out / "theta.npz"), np.load(tiny_run / "theta.npz")
+    np.testing.assert_array_equal(a["theta"], b["theta"])
+    np.testing.assert_array_equal(a["generation"], b["generation"])
+    assert _rows(out) == _rows(tiny_run)
+    st, st0 = (json.loads((r / "status.json").read_text()) for r in (out, tiny_run))
+    assert st["resumed"] and st["finished"] and st["generations_done"] == 2
+    for k in ("best_generation", "best_validation_mean_return", "entry_steps", "reference"):
+        assert st[k] == st0[k], k
+    from terminal_entry.training.train import init_model_files
+    for f in ("model.zip", "best/model.zip"):
+        (pa, sa), (pb, sb) = (init_model_files(r / f, True) for r in (out, tiny_run))
+        for x, y in zip(pa.policy.parameters(), pb.policy.parameters()):
+            np.testing.assert_array_equal(x.detach().numpy(), y.detach().numpy())
+    assert json.loads((out / "args.json").read_text())["total_timesteps"] == \
+        json.loads((tiny_run / "args.json").read_text())["total_timesteps"]
+    shutil.rmtree(out)
+
+
+@pytest.mark.parametrize("extra,words", [
+    (["--generations", "2"], "--generations: the run has done 2 generations; give a larger total"),
+    (["--generations", "3", "--seed", "4"], "--seed: cannot change with --resume"),
+    (["--generations", "3", "--config", "configs/es.yml"], "--config: cannot change with --resume"),
+    (["--generations", "3", "--init-from", "x.zip"], "--init-from: cannot change with --resume"),
+])
+def test_resume_refuses_what_would_change_the_run(tiny_run, capsys, extra, words):
+    before = {p: p.stat().st_mtime_ns for p in tiny_run.rglob("*")}
+    rc = main(["es", "--resume", str(tiny_run), *extra, "--quiet"])
+    err = capsys.readouterr().err.strip()
+    assert rc == 2 and len(err.splitlines()) == 1 and words in err, err
+    assert {p: p.stat().st_mtime_ns for p in tiny_run.rglob("*")} == before
+
+
+def test_resume_refuses_a_folder_without_a_checkpoint(tmp_path, capsys):
+    assert main(["es", "--resume", str(tmp_path), "--generations", "3"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "--resume:" in err and "not an ES run folder" in err, err

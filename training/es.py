@@ -45,8 +45,17 @@ Run folder (default ``runs/es/TerminalEntry-v0_SEED/``): ``config.yml``,
 ``args.json``, ``evaluations.csv`` (as ``train``'s: timesteps = entry steps
 simulated so far, all candidates'), ``theta.npz`` (the centre at every
 evaluation), ``model.zip`` + ``vecnormalize.json`` (the last centre),
-``best/``, ``status.json``. Deterministic for a seed on CPU (the rows are
-independent; the kernel's threads do not change a row's arithmetic).
+``best/``, ``status.json``, ``checkpoint.npz`` (the search's whole state at
+the last evaluation: centre, Adam's moments, the generator's state, the
+rows). Deterministic for a seed on CPU (the rows are independent; the
+kernel's threads do not change a row's arithmetic).
+
+Resume (``terminal-entry es --resume RUN_DIR [--generations N]``): a run
+stopped or killed goes on from its checkpoint under its own settings, and
+takes the same generations as a run planned that long (bit for bit); the
+work since the last evaluation is done again. A finished run goes on to a
+larger ``--generations``; its last row stays where it was evaluated, even
+off the ``eval_every`` grid.
 """
 from __future__ import annotations
 
@@ -62,7 +71,7 @@ import yaml
 
 from terminal_entry.agents.policy import actor_linears, linear_arrays
 from terminal_entry.envs.physics.params import ScenarioError
-from terminal_entry.envs.physics.run import atomic_write_text
+from terminal_entry.envs.physics.run import atomic_write_npz, atomic_write_text
 
 ENV_ID = "TerminalEntry-v0"
 ROOT = Path(__file__).resolve().parents[1]
@@ -87,6 +96,7 @@ DEFAULTS = {
 _POSITIVE_INTS = ("generations", "population", "episodes", "eval_every")
 EDGE_SEED = 20404                  # the edge entries' draw (a fixed pool, as the train suite's 20101)
 ADAM_BETAS = (0.9, 0.999)
+CHECKPOINT = "checkpoint.npz"      # the search's state at its last evaluation (--resume)
 EVAL_COLUMNS = ("timesteps", "episodes", "mean_return", "std_return", "min_return", "max_return",
                 "mean_peak_contact_force", "p95_peak_contact_force", "generation")
 
@@ -340,10 +350,42 @@ def gradient(fitness: np.ndarray, eps: np.ndarray, sigma: float) -> np.ndarray:
     return ((u[:P] - u[P:]) @ eps) / (2 * P * sigma)
 
 
-def es(cfg: Mapping, run_dir, seed: int = 0, progress: bool = True, config_file: str | None = None) -> dict:
+def read_run(run_dir) -> tuple[dict, dict, dict]:
+    """(resolved config, args, checkpoint) of an ES run folder;
+    ScenarioError naming ``--resume`` if it is not one."""
+    p = Path(run_dir)
+    try:
+        cfg = yaml.safe_load((p / "config.yml").read_text())[ENV_ID]
+        args = json.loads((p / "args.json").read_text())
+        if args.get("algo") != "es" or not isinstance(cfg, dict):
+            raise ValueError
+        with np.load(p / CHECKPOINT) as d:
+            ck = {k: d[k] for k in d.files}
+        ck["generation"] = int(ck["generation"])
+    except (OSError, ValueError, KeyError, TypeError, AttributeError, yaml.YAMLError):
+        raise ScenarioError("--resume", f"{str(p)!r} is not an ES run folder with a checkpoint "
+                                        f"(config.yml, args.json, {CHECKPOINT})") from None
+    return resolve_config(cfg), args, ck
+
+
+def _checkpoint(run_dir: Path, g: int, theta, m, v, steps: int, rng, evals, thetas) -> None:
+    """Everything the loop carries past generation ``g``'s evaluation (the
+    search's state before its draws), so a resumed run takes the same steps."""
+    atomic_write_npz(run_dir / CHECKPOINT, {
+        "generation": np.int64(g), "theta": theta, "adam_m": m, "adam_v": v, "steps": np.int64(steps),
+        "rng": np.array(json.dumps(rng.bit_generator.state)), "evaluations": np.array(json.dumps(evals)),
+        "thetas": np.array(thetas)}, compressed=False)
+
+
+def es(cfg: Mapping, run_dir, seed: int = 0, progress: bool = True, config_file: str | None = None,
+       resume: bool = False) -> dict:
     """Run evolution strategies with the resolved settings into ``run_dir``;
-    returns the status."""
+    returns the status. ``resume``: go on from the folder's checkpoint (its
+    last evaluation) to ``cfg["generations"]``: the same generations as a
+    run planned that long (the folder's rows and the checkpoint written at
+    every evaluation)."""
     import torch as th
+    from terminal_entry.agents.model_files import read_statistics
     from .evaluate import csv_text, _json_text
     from .imitate import entries_of, save_policy, statistics_of
     from .train import damper_action
@@ -353,12 +395,19 @@ def es(cfg: Mapping, run_dir, seed: int = 0, progress: bool = True, config_file:
     say = (lambda s: print(s, file=sys.stderr, flush=True)) if progress else (lambda s: None)
     atomic_write_text(run_dir / "config.yml", yaml.safe_dump({ENV_ID: dict(cfg)}, sort_keys=False))
     init = damper_action(cfg["init_action"], option="config.init_action")
-    args = {"algo": "es", "archive": "ppo", "env_id": ENV_ID, "seed": int(seed), "generations": cfg["generations"],
-            "eval_suite": cfg["validation_suite"], "env_kwargs": {}, "config_file": config_file,
-            "init_action": init, "distribution": cfg["distribution"], "exported": "best",
-            **({"init_from": cfg["init_from"]} if cfg["init_from"] else {})}
+    if resume:
+        args = json.loads((run_dir / "args.json").read_text())
+        args.update(generations=cfg["generations"], resumed=True)
+        args.pop("total_timesteps", None)
+    else:
+        args = {"algo": "es", "archive": "ppo", "env_id": ENV_ID, "seed": int(seed),
+                "generations": cfg["generations"], "eval_suite": cfg["validation_suite"], "env_kwargs": {},
+                "config_file": config_file, "init_action": init, "distribution": cfg["distribution"],
+                "exported": "best", **({"init_from": cfg["init_from"]} if cfg["init_from"] else {})}
     atomic_write_text(run_dir / "args.json", _json_text(args))
-    t_run = time.perf_counter()
+    # wall time counts the run's earlier sessions too (up to its last evaluation)
+    t_run = time.perf_counter() - (json.loads((run_dir / "status.json").read_text()).get("wall_time_s", 0.0)
+                                   if resume and (run_dir / "status.json").is_file() else 0.0)
     obs_dim = _obs_dim()
     train = entries_of(cfg["train_suite"], "train_suite")
     train += edge_entries(cfg["distribution"], cfg["edge_episodes"], cfg["edge_probability"])
@@ -368,25 +417,37 @@ def es(cfg: Mapping, run_dir, seed: int = 0, progress: bool = True, config_file:
     val_rows = suite_rows(val)
     actor = Actor(obs_dim, cfg["net_arch"])
     rng = np.random.Generator(np.random.PCG64(int(seed)))
-    if cfg["init_from"]:
-        theta, stats = start_of(cfg["init_from"], actor)
-    else:
-        stats = statistics_of(collect_observations(train_rows, init["action"], obs_dim))
-        theta = actor.initial(rng, init["action"])
-    decay = actor.decay_mask() * cfg["weight_decay"]
-    m = np.zeros(actor.size)
-    v = np.zeros(actor.size)
     P, sigma, lr = cfg["population"], cfg["sigma"], cfg["learning_rate"]
+    decay = actor.decay_mask() * cfg["weight_decay"]
+    if resume:
+        _, _, ck = read_run(run_dir)
+        g0, theta, m, v, steps = ck["generation"], ck["theta"], ck["adam_m"], ck["adam_v"], int(ck["steps"])
+        rng.bit_generator.state = json.loads(str(ck["rng"]))
+        evals, thetas = json.loads(str(ck["evaluations"])), list(ck["thetas"])
+        # the statistics the policy has acted on from the start (vecnormalize.json: exact floats)
+        stats = read_statistics(run_dir / "best" / "vecnormalize.json")
+    else:
+        if cfg["init_from"]:
+            theta, stats = start_of(cfg["init_from"], actor)
+        else:
+            stats = statistics_of(collect_observations(train_rows, init["action"], obs_dim))
+            theta = actor.initial(rng, init["action"])
+        m, v = np.zeros(actor.size), np.zeros(actor.size)
+        g0, steps, evals, thetas = 0, 0, [], []
 
     def policy(thetas):
         return lambda obs: actor.actions(thetas, stats.normalize(obs))
 
     ref_ret, ref_peak, _ = rollout_rows(val_rows, lambda o: np.full(len(o), init["action"]), obs_dim)
     ref_p95 = float(np.percentile(ref_peak, 95))
-    evals, thetas, best = [], [], None
-    steps = 0
-    for g in range(cfg["generations"] + 1):
-        if g % cfg["eval_every"] == 0 or g == cfg["generations"]:
+    best = None
+    for i, row in enumerate(evals):               # a resumed run's best so far (the rule below)
+        key = (row["p95_peak_contact_force"] <= ref_p95, row["mean_return"])
+        if best is None or key > best[0]:
+            best = (key, i)
+    for g in range(g0, cfg["generations"] + 1):
+        due = g % cfg["eval_every"] == 0 or g == cfg["generations"]
+        if due and not (resume and g == g0):      # a resumed run's first generation was evaluated
             r, pk, _ = rollout_rows(val_rows, policy(theta), obs_dim)
             row = {"timesteps": steps, "episodes": len(val), "mean_return": float(r.mean()),
                    "std_return": float(r.std()), "min_return": float(r.min()), "max_return": float(r.max()),
@@ -400,9 +461,12 @@ def es(cfg: Mapping, run_dir, seed: int = 0, progress: bool = True, config_file:
                 best = (key, len(evals) - 1)
                 save_policy(run_dir / "best", actor.to_sb3(theta, cfg["distribution"], seed), stats)
             atomic_write_text(run_dir / "evaluations.csv", csv_text(evals, EVAL_COLUMNS))
-            np.savez(run_dir / "theta.npz", theta=np.array(thetas),
-                     generation=np.array([e["generation"] for e in evals]))
-            _status(run_dir, evals, best[1], ref_ret, ref_p95, False, time.perf_counter() - t_run)
+            atomic_write_npz(run_dir / "theta.npz", {"theta": np.array(thetas),
+                                                     "generation": np.array([e["generation"] for e in evals])},
+                             compressed=False)
+            _checkpoint(run_dir, g, theta, m, v, steps, rng, evals, thetas)
+            _status(run_dir, evals, best[1], ref_ret, ref_p95, False, time.perf_counter() - t_run,
+                    **({"resumed": True} if resume else {}))
             say(f"es: generation {g}, {steps} entry steps: validation {row['mean_return']:.4f} "
                 f"({row['mean_return'] - ref_ret.mean():+.4f} vs {cfg['init_action']}), p95 peak "
                 f"{row['p95_peak_contact_force'] / 1e3:.1f} kN ({ref_p95 / 1e3:.1f}), "
@@ -424,7 +488,7 @@ def es(cfg: Mapping, run_dir, seed: int = 0, progress: bool = True, config_file:
     args["total_timesteps"] = steps      # entry steps simulated, every candidate's (Zoo's n_timesteps)
     atomic_write_text(run_dir / "args.json", _json_text(args))
     return _status(run_dir, evals, best[1], ref_ret, ref_p95, True, time.perf_counter() - t_run,
-                   entry_steps=steps)
+                   entry_steps=steps, **({"resumed": True} if resume else {}))
 
 
 def _status(run_dir: Path, evals, best_i, ref_ret, ref_p95, finished: bool, wall: float, **extra) -> dict:

@@ -108,28 +108,29 @@ def add_iteration_arguments(parser, config: str, run_root: str, workers_help: st
     parser.add_argument("--validation-episodes", metavar="N", help="validation entries (0: none; overrides the config's)")
 
 
-def add_resume_argument(parser) -> None:
-    parser.add_argument("--resume", metavar="RUN_DIR", help="go on from this run's last finished iteration to "
-                                                       "--iterations (its own settings otherwise)")
+def add_resume_argument(parser, total: str = "iterations") -> None:
+    parser.add_argument("--resume", metavar="RUN_DIR", help=f"go on from this run's last finished {total[:-1]} to "
+                                                       f"--{total} (its own settings otherwise)")
 
 
-def resume_settings(args, cfg: dict, run_seed: int, done: int, labelled: int | None = None) -> dict:
+def resume_settings(args, cfg: dict, run_seed: int, done: int, labelled: int | None = None,
+                    total: str = "iterations", fixed=("config", "out", "episodes", "validation_episodes")) -> dict:
     """A resumed run's settings ``cfg`` (read from its folder) with
-    ``--iterations`` applied. The options that would change the run
-    (config, folder, entries, seed) are refused; so is a total that adds
-    nothing to the ``done`` iterations (and, where a fit was cut short, one
-    below the ``labelled`` iterations)."""
-    for opt in ("config", "out", "episodes", "validation_episodes"):
+    ``--iterations`` (``--<total>``) applied. The options that would change
+    the run (``fixed``: config, folder, entries; and the seed) are refused;
+    so is a total that adds nothing to the ``done`` iterations (and, where a
+    fit was cut short, one below the ``labelled`` iterations)."""
+    for opt in fixed:
         if getattr(args, opt) is not None:
             raise ScenarioError("--" + opt.replace("_", "-"), "cannot change with --resume (the run's own "
                                                               "settings are used)")
     if args.seed != "0" and int_option("--seed", 0)(args.seed) != run_seed:
         raise ScenarioError("--seed", "cannot change with --resume (the run's own settings are used)")
-    if args.iterations:
-        cfg["iterations"] = int_option("--iterations", 1)(args.iterations)
+    if getattr(args, total):
+        cfg[total] = int_option("--" + total, 1)(getattr(args, total))
     labelled = done if labelled is None else labelled
-    if cfg["iterations"] < labelled or (cfg["iterations"] <= done and labelled <= done):
-        raise ScenarioError("--iterations", f"the run has done {done} iterations"
+    if cfg[total] < labelled or (cfg[total] <= done and labelled <= done):
+        raise ScenarioError("--" + total, f"the run has done {done} {total}"
                             + (f" and labelled {labelled}" if labelled > done else "") + "; give a larger total")
     return cfg
 

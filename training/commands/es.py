@@ -9,7 +9,10 @@ DIST/validation, and best/ keeps the best mean return among the
 evaluations whose p95 peak contact force is no higher than best-passive's.
 The run goes to runs/es/TerminalEntry-v0_SEED/ (or --out DIR): config.yml,
 args.json, evaluations.csv, theta.npz, model.zip + vecnormalize.json (the
-last policy), best/ (sb3:RUN/best/model.zip), status.json.
+last policy), best/ (sb3:RUN/best/model.zip), status.json, checkpoint.npz.
+--resume RUN_DIR [--generations N] goes on from the run's checkpoint (its
+last evaluation) under its own settings: a killed run to its planned total,
+a finished one to N; the same generations as a run planned that long.
 
 Exit status: 0 done; 2 bad input (an unknown or bad config key, named in one
 line; an existing run folder); 1 a run that stopped; 130 interrupted.
@@ -18,7 +21,7 @@ from __future__ import annotations
 
 from terminal_entry.envs.physics.params import ScenarioError
 
-from . import check_output_dir, int_option
+from . import add_resume_argument, check_output_dir, int_option, resume_settings
 
 HELP = "train the damper policy by evolution strategies on whole-entry returns, selected on validation"
 
@@ -30,11 +33,20 @@ def add_arguments(p) -> None:
     p.add_argument("--generations", metavar="N", help="generations (overrides the config's)")
     p.add_argument("--init-from", metavar="MODEL.zip",
                    help="go on from this model's actor and statistics (overrides the config's init_from)")
+    add_resume_argument(p, "generations")
     p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
 
 
 def run(args) -> int:
+    from pathlib import Path
     from .. import es as E
+    if args.resume:
+        run_dir = Path(args.resume)
+        cfg, targs, ck = E.read_run(run_dir)
+        cfg = resume_settings(args, cfg, targs["seed"], ck["generation"], total="generations",
+                              fixed=("config", "out", "init_from"))
+        st = E.es(cfg, run_dir, seed=int(targs["seed"]), progress=not args.quiet, resume=True)
+        return _report(st, run_dir)
     seed = int_option("--seed", 0)(args.seed)
     over = {"generations": int_option("--generations", 1)(args.generations) if args.generations else None,
             "init_from": args.init_from}
@@ -43,6 +55,10 @@ def run(args) -> int:
     if (run_dir / "status.json").is_file():
         raise ScenarioError("--out", f"{str(run_dir)!r} already holds a run; choose another --out / --seed")
     st = E.es(cfg, run_dir, seed=seed, progress=not args.quiet, config_file=str(args.config or "configs/es.yml"))
+    return _report(st, run_dir)
+
+
+def _report(st, run_dir) -> int:
     print(f"es: {st['generations_done']} generations, best generation {st['best_generation']} (validation mean "
           f"return {st['best_validation_mean_return']:.4f}, best-passive {st['reference']['mean_return']:.4f}), "
           f"{st['wall_time_s']:.0f} s; wrote {run_dir}")
