@@ -68,6 +68,18 @@ def read_episodes(folders, label: str) -> list[dict]:
                             "(run the benchmark first)")
 
 
+def benchmark_error(folders, label: str) -> str | None:
+    """Why the benchmark of the first of ``folders`` that lists ``label``
+    could not run it (its ``benchmark.json`` error), else None."""
+    for folder in [Path(f) for f in folders]:
+        path = folder / "benchmark.json"
+        if path.is_file():
+            for c in json.loads(path.read_text()).get("controllers", []):
+                if c.get("label") == label:
+                    return c.get("error") or None
+    return None
+
+
 def _groups(rows: dict, label: str) -> list[dict]:
     """The non-empty groups of ``training.groups.breakdown`` for ``label``
     against best-passive, with best-passive's p95 peak beside the policy's; a
@@ -173,6 +185,8 @@ def markdown(rep: dict) -> str:
                 f"{sum(not g['not_below_0'] for g in j['groups'])} of {len(j['groups'])} | "
                 f"{sum(not g['peak_ok'] for g in j['groups'])} of {len(j['groups'])} | "
                 f"{'met' if j['all_met'] else 'not met'} |")
+        for lab, why in rep.get("not_judged", {}).get(suite, {}).items():
+            lines += ["", f"Not judged: `{lab}`, which the benchmark could not run ({why})."]
         j = res[rep["policy"]]
         lines += ["", f"`{rep['policy']}` criterion by criterion: "
                   + "; ".join(f"{k.replace('_', ' ')}: {'yes' if v else 'no'}" for k, v in j["criteria"].items())
@@ -214,14 +228,20 @@ def main(argv=None) -> int:
         if not sep:
             print(f"--suite: expected NAME=DIR, got {item!r}", file=sys.stderr)
             return 2
+        folders = folder.split(":")
+        # a compared controller the benchmark could not run is named with its reason, not judged
+        gone = {lab: benchmark_error(folders, lab) for lab in labels[1:] if lab not in a.paired}
+        gone = {lab: why for lab, why in gone.items() if why}
+        if gone:
+            rep.setdefault("not_judged", {})[name] = gone
         try:
-            rows = {lab: read_episodes(folder.split(":"), lab)
-                    for lab in {*labels, *a.paired, REFERENCE, SCHEDULED, ORACLE, *LAWS}}
+            rows = {lab: read_episodes(folders, lab)
+                    for lab in {*labels, *a.paired, REFERENCE, SCHEDULED, ORACLE, *LAWS} - set(gone)}
         except FileNotFoundError as e:
             print(f"--suite {name}: {e}", file=sys.stderr)
             return 2
         try:
-            rep["suites"][name] = {lab: judge(rows, lab) for lab in labels}
+            rep["suites"][name] = {lab: judge(rows, lab) for lab in labels if lab not in gone}
             if a.paired:
                 rep.setdefault("paired", {})[name] = {other: paired(rows, a.policy, other) for other in a.paired}
         except ValueError as e:                    # episodes of other entries

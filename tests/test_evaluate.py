@@ -211,6 +211,10 @@ def test_benchmark_quick_writes_table_csv_and_plots(tmp_path, capsys):
     models = tmp_path / "models"
     (models / "broken").mkdir(parents=True)
     (models / "broken" / "model.zip").write_bytes(b"not a model")
+    from terminal_entry.training.evaluate import slug
+    stale = out / "episodes" / f"{slug(str(models / 'broken'))}.csv"     # an earlier run's, when it still loaded
+    stale.parent.mkdir(parents=True)
+    stale.write_text("suite_index,return\n0,0.0\n")
     rc, stdout, err = cli(capsys, "benchmark", "--quick", "--workers", 1, "--models", models, "--out", out)
     assert rc == 0, err
     md = (out / "benchmark.md").read_text()
@@ -222,13 +226,18 @@ def test_benchmark_quick_writes_table_csv_and_plots(tmp_path, capsys):
     assert any(n == "passive:180000" for n in names)                # and maximum
     assert "oracle (quick)" in names and status["oracle (quick)"] == "ok"
     assert status["mpc (quick)"] == "ok" and status["scheduled-passive"] == "ok"
-    assert status["shield:learned (quick)"] == "ok"
+    # the shield wraps memoryless policies only: the shipped one, if it keeps a memory, is listed with why
+    from terminal_entry.agents import make_agent
+    stateful = bool(getattr(make_agent("learned"), "state_size", 0))
+    assert (status["shield:learned (quick)"] == "ok") != stateful, status["shield:learned (quick)"]
+    assert not stateful or "keeps a memory" in status["shield:learned (quick)"]
     groups = (out / "groups.md").read_text()
     assert "| mpc (quick) |" in groups and "| scheduled-passive |" in groups
     assert (out / "groups.png").read_bytes()[:4] == b"\x89PNG"
     # a model that fails to load is reported, not skipped
     broken = [n for n in names if n.endswith("broken")]
     assert broken and status[broken[0]].startswith("failed to load")
+    assert not stale.exists()                  # no earlier episodes left under a label that failed now
     assert "broken" in md and "failed to load" in md
     if TUNED.is_file():
         assert status["best-passive"] == "ok"

@@ -91,6 +91,25 @@ def test_the_script_writes_its_report_and_refuses_missing_runs(tmp_path, capsys)
     capsys.readouterr()
 
 
+def test_a_compared_controller_the_benchmark_could_not_run_is_named_not_judged(tmp_path, capsys):
+    """A --compare label that the suite's benchmark.json lists with an error
+    (the shield around a policy with memory) is reported with its reason;
+    one with no episodes and no such record is still refused."""
+    _bench(tmp_path / "t", 0.06, policy_peak=0.99)
+    why = "failed to load: shield:learned: agent 'shield': plans keeps a memory"
+    (tmp_path / "t" / "benchmark.json").write_text(json.dumps({"controllers": [
+        {"label": "shield:learned", "error": why}, {"label": "learned", "error": None}]}))
+    assert V.main(["--suite", f"test={tmp_path / 't'}", "--compare", "shield:learned",
+                   "--out", str(tmp_path / "v")]) == 0
+    rep = json.loads((tmp_path / "v" / "verdict.json").read_text())
+    assert rep["not_judged"] == {"test": {"shield:learned": why}}
+    assert list(rep["suites"]["test"]) == ["learned"] and rep["suites"]["test"]["learned"]["all_met"]
+    assert f"Not judged: `shield:learned`, which the benchmark could not run ({why})." in \
+        (tmp_path / "v" / "verdict.md").read_text()
+    assert V.main(["--suite", f"test={tmp_path / 't'}", "--compare", "mpc", "--out", str(tmp_path / "w")]) == 2
+    assert "no episodes of 'mpc'" in capsys.readouterr().err
+
+
 def test_selection_prefers_the_best_policy_that_does_not_raise_the_load():
     scores = {"a": {"mean_return": -0.60, "peak_p95": 51e3}, "b": {"mean_return": -0.62, "peak_p95": 49e3},
               "c": {"mean_return": -0.63, "peak_p95": 48e3}}

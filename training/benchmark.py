@@ -741,3 +741,7 @@ def write_outputs(out: Path, ctrls, table, meta, entries, histories) -> None:
     files.update({out / name: data for name, data in figs.items()})
     files[out / "benchmark.md"] = md.encode()
     atomic_write_many(files)
+    # a controller that failed this time leaves no earlier run's episodes under its label
+    for c in ctrls:
+        if not c.rows:
+            (out / "episodes" / f"{E.slug(c.label)}.csv").unlink(missing_ok=True)
