@@ -56,6 +56,12 @@ HEADROOM_TARGET = 0.5
 RANGES = ("speed_range", "mass_range", "amplitude_range")      # a group's name in training.groups
 
 
+# "no higher" up to float rounding: a controller that plays best-passive on the
+# group's p95 entry has its peak, and episodes run by two versions of the code
+# (a final run, an addition) can differ in the last bit (1e-9: 58 uN at 58 kN)
+PEAK_TIE = 1e-9
+
+
 def read_episodes(folders, label: str) -> list[dict]:
     """``label``'s episodes from the first of ``folders`` (a folder or several,
     searched in order) that has ``episodes/<label>.csv``."""
@@ -96,7 +102,7 @@ def _groups(rows: dict, label: str) -> list[dict]:
         key = tuple(x[k] for k in RANGES)
         out.append({**dict(zip(RANGES, key)), "entries": x["entries"], "diff": d, "ci_low": lo, "ci_high": hi,
                     "peak_p95": x["peak_force_p95"], "peak_p95_bp": p95_bp[key], "not_below_0": bool(hi >= 0),
-                    "peak_ok": bool(x["peak_force_p95"] <= p95_bp[key])})
+                    "peak_ok": bool(x["peak_force_p95"] <= p95_bp[key] * (1 + PEAK_TIE))})
     return out
 
 

@@ -78,6 +78,17 @@ def test_each_criterion_can_fail(tmp_path):
     assert not any(r["all_met"] for r in res.values())
 
 
+@pytest.mark.parametrize("scale,ok", [(1 + 1e-15, True), (1 + 1e-6, False)])
+def test_a_peak_equal_to_best_passives_up_to_rounding_is_not_higher(tmp_path, scale, ok):
+    """A group's p95 peak that is best-passive's but for the last bits (the
+    same entry played by two versions of the code) is no higher; one 1e-6
+    above (60 mN at 60 kN) is."""
+    _bench(tmp_path / "t", 0.06, policy_peak=scale)
+    j = V.judge({lab: V.read_episodes(tmp_path / "t", lab)
+                 for lab in ("learned", V.REFERENCE, V.SCHEDULED, V.ORACLE, *V.LAWS)}, "learned")
+    assert j["criteria"]["every_group_p95_peak_not_higher"] is ok
+
+
 def test_the_script_writes_its_report_and_refuses_missing_runs(tmp_path, capsys):
     _bench(tmp_path / "t", 0.06, policy_peak=0.99)
     _bench(tmp_path / "e", 0.01, seed=1)
