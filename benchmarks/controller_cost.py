@@ -1,6 +1,6 @@
 """What a controller costs to run: simulated time against wall time.
 
-    python benchmarks/controller_cost.py [--specs learned,shield:learned,mpc] [--entries 10] [--repeats 3]
+    python benchmarks/controller_cost.py [--specs learned,mpc] [--entries 10] [--repeats 3]
     python benchmarks/controller_cost.py --spec mpc --spec "mpc:mass=auto,loads=auto" --entries 6
 
 (``--spec``, repeatable, takes a spec whose settings hold commas.)
@@ -102,13 +102,13 @@ def cost(ctrl, entries) -> tuple[float, float, float, float]:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--specs", default=None, help="comma-separated specs (default learned,shield:learned,mpc)")
+    ap.add_argument("--specs", default=None, help="comma-separated specs (default learned,mpc)")
     ap.add_argument("--spec", action="append", default=[], help="one spec, repeatable (settings with commas)")
     ap.add_argument("--entries", type=int, default=10, help="the first N validation entries (100: all)")
     ap.add_argument("--repeats", type=int, default=3)
     a = ap.parse_args(argv)
     entries = E.suite_entries("validation")[:a.entries]
-    specs = [s for s in (a.specs or "").split(",") if s] + a.spec or ["learned", "shield:learned", "mpc"]
+    specs = [s for s in (a.specs or "").split(",") if s] + a.spec or ["learned", "mpc"]
     ctrls = {s: make_agent(s, E.make_env()) for s in specs}
     for c in ctrls.values():
         rollout(c, entries[:1], chunk=1)                 # compile

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import terminal_entry  # noqa: F401  (registers TerminalEntry-v0)
-from terminal_entry.agents import learned_model, make_agent
+from terminal_entry.agents import make_agent
 from terminal_entry.agents.rollout import rollout
 from terminal_entry.agents.shield import parse_shield
 from terminal_entry.envs.scenarios import suite
@@ -17,6 +17,8 @@ from conftest import cli
 
 CARRIER = "vehicle.bodies.1.masses.0"
 # two fast (short), large-swing train entries with contact: a full and a half-loaded carrier
+# a shipped memoryless policy (ES; it was `learned` until the fourth final run, whose choice keeps a memory)
+ES = "sb3:models/es_edges/TerminalEntry-v0_1/model.zip"
 ENTRIES = [{"speed": 6.88, f"{CARRIER}.mass": 1192.4, f"{CARRIER}.inertia": 1013.54, "swing.amplitude": 0.24,
             "swing.phase": 0.0292},
            {"speed": 6.834, f"{CARRIER}.mass": 923.9, f"{CARRIER}.inertia": 785.32, "swing.amplitude": 0.1703,
@@ -47,11 +49,11 @@ def test_parse_shield_settings_and_inner():
         {"replan": 2, "lead": 5, "loads": "range", "floor": 0.05, "coarse": 1.0}, "sb3:a/b.zip")
     assert parse_shield("shield:learned") == ({"replan": 4, "lead": 10, "loads": "range", "floor": 0.05,
                                                "coarse": 1.0}, "learned")
-    assert make_agent("shield[coarse=2]:learned", TerminalEntryEnv()).model.settings["coarse"] == 2.0
+    assert make_agent(f"shield[coarse=2]:{ES}", TerminalEntryEnv()).model.settings["coarse"] == 2.0
     assert parse_shield("shield[loads=auto]:learned")[0]["loads"] == "auto"
     # the estimate's trust test is mpc's, with the shield's floor
-    assert make_agent("shield[loads=auto,floor=0.2]:learned", TerminalEntryEnv()).model.settings["floor"] == 0.2
-    assert make_agent("shield:learned", TerminalEntryEnv()).model.settings["floor"] == 0.05
+    assert make_agent(f"shield[loads=auto,floor=0.2]:{ES}", TerminalEntryEnv()).model.settings["floor"] == 0.2
+    assert make_agent(f"shield:{ES}", TerminalEntryEnv()).model.settings["floor"] == 0.05
 
 
 def test_shield_refuses_memory_and_sensors():
@@ -69,7 +71,7 @@ def test_bad_shield_spec_on_the_command_line(capsys, tmp_path):
 
 def test_numpy_actor_is_the_policy():
     env = TerminalEntryEnv()
-    agent = make_agent("learned", env)
+    agent = make_agent(ES, env)
     act = agent.numpy_actor()
     obs = np.random.default_rng(3).normal(scale=3.0, size=(64, agent.plant.obs_dim)).astype(np.float32)
     np.testing.assert_allclose(act(obs), agent.predict(obs)[0][:, 0], atol=1e-5)
@@ -101,13 +103,13 @@ def test_shield_overrides_a_bad_damper_and_keeps_a_good_policy():
     assert np.all(raw.returns < bp.returns - 1.0)                   # the premise: a bad damper
     assert np.all(held.returns >= bp.returns - 0.02)                # (here even above: the soft damper
     assert shield.stats["checks_failed"] > 0                         # is kept where it is the better one)
-    pol = make_agent("shield:learned", env)
+    pol = make_agent(f"shield:{ES}", env)
     mine = rollout(pol, entries, record=True)
-    own = rollout(make_agent("learned", env), entries, record=True)
+    own = rollout(make_agent(ES, env), entries, record=True)
     kept = np.mean(np.concatenate([np.isclose(x, y) for x, y in zip(mine.actions, own.actions)]))
     assert 0.1 < kept < 1.0                       # its own actions where they pass, not everywhere
     assert np.all(mine.returns >= bp.returns - 0.02)
-    assert pol.params()["inner"].endswith(str(learned_model()))
+    assert pol.params()["inner"].endswith(ES.split(":", 1)[1])
 
 
 def test_loads_auto_checks_the_estimate_and_its_neighbours_after_contact():

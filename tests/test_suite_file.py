@@ -193,7 +193,9 @@ def test_learned_evaluates_from_another_folder(tmp_path):
                          capture_output=True, text=True, timeout=300)
     assert res.returncode == 0, res.stderr
     summary = json.loads((tmp_path / "ev" / "summary.json").read_text())
-    from terminal_entry.agents import learned_model
-    assert summary["model"] == f"sb3:{learned_model()}" and summary["episodes"] == 2
-    assert summary["statistics"].endswith("vecnormalize.json")
+    from terminal_entry.agents import learned_model, learned_spec
+    assert summary["model"] == learned_spec() and summary["episodes"] == 2
+    assert summary["model"].endswith(str(learned_model()))
+    if learned_model().name == "model.zip":                 # an SB3 archive: the statistics it was read with
+        assert summary["statistics"].endswith("vecnormalize.json")
     assert not (tmp_path / "models").exists()
