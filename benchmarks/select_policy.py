@@ -25,7 +25,7 @@ import numpy as np
 
 from terminal_entry.envs.physics.run import atomic_write_text
 from terminal_entry.envs.scenarios import DEFAULT_DISTRIBUTION_NAME
-from terminal_entry.training.benchmark import model_files, model_folder
+from terminal_entry.training.benchmark import model_files, model_folder, shown_path
 from terminal_entry.training.evaluate import Evaluator, suite_entries
 from terminal_entry.training.stats import paired_difference_ci
 
@@ -65,13 +65,14 @@ def main(argv=None) -> int:
             r, pk = _run(ev, spec, val)
             d, lo, hi = paired_difference_ci(r, r_bp)
             scores[label] = {"mean_return": float(r.mean()), "diff": d, "ci_low": lo, "ci_high": hi,
-                             "peak_p95": float(np.percentile(pk, 95)), "spec": spec,
-                             "path": str(model_folder(spec))}
+                             "peak_p95": float(np.percentile(pk, 95)), "spec": shown_path(spec),
+                             "path": shown_path(str(model_folder(spec))), "raw_spec": spec}
     ref_p95 = float(np.percentile(p_bp, 95))
     chosen, eligible = choose(scores, ref_p95)
     res = {"suite": SUITE, "distribution": DEFAULT_DISTRIBUTION_NAME, "entries": len(val),
            "validation_best_passive": float(r_bp.mean()), "validation_best_passive_peak_p95": ref_p95,
-           "validation": {k: v["mean_return"] for k, v in scores.items()}, "scores": scores,
+           "validation": {k: v["mean_return"] for k, v in scores.items()},
+           "scores": {k: {f: x for f, x in v.items() if f != "raw_spec"} for k, v in scores.items()},
            "chosen": chosen, "eligible": eligible,
            "rule": "highest validation mean return among the policies whose p95 peak contact force is "
                    "no higher than best-passive's"}
@@ -93,7 +94,7 @@ def main(argv=None) -> int:
     atomic_write_text(out / "policy_selection.json", json.dumps(res, indent=2) + "\n")
     if a.write_learned:
         from terminal_entry.agents import LEARNED_PATH, MODELS_DIR
-        rel = Path(scores[chosen]["path"]).resolve().relative_to(MODELS_DIR.resolve())
+        rel = model_folder(scores[chosen]["raw_spec"]).resolve().relative_to(MODELS_DIR.resolve())
         learned = {"model": rel.as_posix(), "chosen_on": SUITE,
                    "chosen_by": "benchmarks/select_policy.py: " + res["rule"] + " on the "
                                 f"{len(val)} validation entries (benchmarks/results/policy_selection.json)",

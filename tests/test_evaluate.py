@@ -238,6 +238,11 @@ def test_benchmark_quick_writes_table_csv_and_plots(tmp_path, capsys):
     broken = [n for n in names if n.endswith("broken")]
     assert broken and status[broken[0]].startswith("failed to load")
     assert not stale.exists()                  # no earlier episodes left under a label that failed now
+    # the shipped models are named as a spec names them (models/...), wherever the project lives
+    from terminal_entry.agents import MODELS_DIR
+    here = str(MODELS_DIR.resolve())
+    assert here not in md and here not in (out / "benchmark.json").read_text()
+    assert "| learned | " in md and "models/" in md.split("| learned | ")[1].split("|")[0]
     assert "broken" in md and "failed to load" in md
     if TUNED.is_file():
         assert status["best-passive"] == "ok"

@@ -37,7 +37,8 @@ assert np.isfinite(r)
 assert len(model_runs(MODELS_DIR)) == N_MODELS, MODELS_DIR  # models shipped as package data
 agent = make_agent("best-passive", env)                         # tuned.json from the package
 learned = make_agent("learned", env)                            # learned.json names a shipped model
-assert "site-packages" in learned.name, learned.name
+from terminal_entry.agents import learned_model
+assert "site-packages" in str(learned_model()), learned_model()   # ... from the package's models
 from importlib.resources import files
 assert (files("terminal_entry") / "py.typed").is_file()         # PEP 561: typed
 print("ok", terminal_entry.__version__)

@@ -148,6 +148,17 @@ def model_files(models_dir: str | Path | None = None) -> list[tuple[str, str]]:
     return [(str(d), spec) for d, spec in found]
 
 
+def shown_path(v):
+    """``v`` with the shipped models' folder written ``models/`` (as a spec
+    names it from any folder): the outputs say the same wherever the
+    project is installed or checked out."""
+    if not isinstance(v, str):
+        return v
+    from terminal_entry.agents import MODELS_DIR
+    root = str(Path(MODELS_DIR).resolve())
+    return v.replace(root + "/", "models/").replace(root, "models")
+
+
 def model_folder(spec: str) -> Path:
     """The model folder of a :func:`model_files` spec."""
     kind, _, path = spec.partition(":")
@@ -216,7 +227,7 @@ def build(entry: Entry) -> None:
     params = getattr(ctrl, "params", None)
     if callable(params):
         try:
-            entry.params = {k: float(v) if isinstance(v, (int, float)) else v for k, v in params().items()}
+            entry.params = {k: float(v) if isinstance(v, (int, float)) else shown_path(v) for k, v in params().items()}
         except Exception:
             entry.params = {}
 
@@ -729,7 +740,7 @@ def write_outputs(out: Path, ctrls, table, meta, entries, histories) -> None:
                                               ref.label).encode()      # the sweep: in groups.csv
         files[out / "groups.csv"] = E.csv_text(by_group, G.FIELDS).encode()
         md += "\nBy scenario group (speed thirds x carrier-mass halves x amplitude halves): `groups.md`.\n"
-    js = {**meta, "controllers": [{"label": c.label, "spec": c.spec if isinstance(c.spec, str) else repr(c.spec),
+    js = {**meta, "controllers": [{"label": c.label, "spec": shown_path(c.spec) if isinstance(c.spec, str) else repr(c.spec),
                                    "group": c.group, "params": c.params, "env_kwargs": c.env_kwargs,
                                    "error": c.error, "note": c.note, "wall_s": c.wall_s,
                                    "summary": c.summary} for c in ctrls],
