@@ -962,9 +962,16 @@ class MPC(Controller):
         estimate and its neighbours one grid step (:attr:`band`) to either
         side, within the load range (sorted, no repeats); None (the range's
         ends) while the estimate is not :meth:`trusted`."""
-        m = self.estimate(q, i, state)
+        self.estimate(q, i, state)
+        return self.held_loads(state, i)
+
+    def held_loads(self, state, i: int) -> tuple:
+        """:meth:`estimate_loads` as row ``i``'s memory holds them, without
+        adding this step's evidence (a controller played on in a model
+        rollout with its estimate as it was: ``agents.shield``)."""
         if not self.trusted(state, i):
-            return m, None
+            return self.model_mass, None
+        m = self.mass_grid[int(np.argmin(state[i, S_ERR:S_ERR + LOAD_POINTS]))]
         lo, hi = self.carrier_range
         return m, tuple(sorted({max(lo, m - self.band), m, min(hi, m + self.band)}))
 

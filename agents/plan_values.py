@@ -79,7 +79,7 @@ from pathlib import Path
 import numpy as np
 
 from .base import Controller
-from .mpc import MPC, S_PLAN, S_PLAN0, S_POS, S_STEP, parse_coarse, planning_window, step_count
+from .mpc import MPC, S_PLAN, S_PLAN0, S_POS, S_PREV_A, S_STEP, parse_coarse, planning_window, step_count
 
 __all__ = ["PlanValues", "load_plan_values", "save_plan_values", "select_plans", "split_ensemble", "WEIGHTS", "META",
            "ACTIVATIONS", "parse_plans_spec"]
@@ -366,9 +366,13 @@ class PlanValues(Controller):
         sets = [self.loads_of(q, i, state) for i in range(q.n)]      # the estimate sees every step
         if not len(rows):
             return np.zeros(0, dtype=np.int64)
-        gain, rise = self.values_at(np.repeat(q.raw[rows], [len(sets[i]) for i in rows], axis=0),
-                                    np.concatenate([sets[i] for i in rows]))
-        cut = np.cumsum([0] + [len(sets[i]) for i in rows])
+        return self._choose_rated(q.raw[rows], [sets[i] for i in rows])
+
+    def _choose_rated(self, raw, sets) -> np.ndarray:
+        """:meth:`choose_under_loads` for observations ``raw`` (n, obs_dim)
+        and each row's loads, the rated one first."""
+        gain, rise = self.values_at(np.repeat(raw, [len(x) for x in sets], axis=0), np.concatenate(sets))
+        cut = np.cumsum([0] + [len(x) for x in sets])
         rated = gain[cut[:-1]]
         worst_gain = np.minimum.reduceat(gain, cut[:-1], axis=0)
         worst_rise = np.maximum.reduceat(rise, cut[:-1], axis=0)
@@ -379,6 +383,44 @@ class PlanValues(Controller):
         """Rows in ``mpc``'s planning window (``agents.mpc.planning_window``)."""
         return planning_window(q.position, q.speed, self.plant.trumpet_length, self.plant.control_dt,
                                float(self.meta["lead"]))
+
+    def held_loads(self, state, i: int) -> tuple:
+        """:meth:`loads_of` as row ``i``'s memory holds them (no new evidence)."""
+        m, near = self.estimator.held_loads(state, i)
+        checks = near if near is not None else self.estimator.check_masses
+        return (m,) + tuple(x for x in checks if x != m)
+
+    def rollout_actor(self, state_row):
+        """The policy as a memoryless function of observations (n, obs_dim)
+        -> actions (n,), its memory held as ``state_row`` (one row of its
+        state) has it: the loads it rates and checks (``mass_input``) or the
+        load evidence it reads (``load_inputs``) stay those of that moment.
+        What a load check's model rollouts play (``agents.shield``)."""
+        st = np.array(state_row, dtype=np.float64).reshape(1, -1)
+        loads = np.array(self.held_loads(st, 0)) if self.mass_input else None
+        evidence = self.estimator.load_evidence(st, 0) if self.load_inputs else None
+
+        def act(obs):
+            q = self.view(np.asarray(obs, dtype=np.float32))
+            a = np.full(q.n, float(self.meta["passive_action"]))
+            rows = np.flatnonzero(self.in_window(q))
+            if len(rows):
+                raw = q.raw[rows]
+                if loads is not None:
+                    b = self._choose_rated(raw, [loads] * len(rows))
+                else:
+                    b = self.choose(raw if evidence is None else
+                                    np.column_stack([raw, np.tile(evidence, (len(rows), 1))]))
+                a[rows] = self.first_action[b]
+            return a
+        return act
+
+    def applied(self, state, actions):
+        """The commands the plant got (a wrapper's, where it overrode this
+        policy's): the load estimate predicts the next step from them."""
+        if self.estimator is not None:
+            state[:, S_PREV_A] = np.asarray(actions, dtype=np.float32).reshape(-1)
+        return state
 
     def predict_actions(self, q, state):
         a = np.full(q.n, float(self.meta["passive_action"]))

@@ -1,4 +1,4 @@
-"""A load check around any memoryless controller (``shield:SPEC``).
+"""A load check around another controller (``shield:SPEC``).
 
 Why: a learned policy trained for the mean return can buy energy with load
 in the entries its training saw least (the fast, full, large-swing corner
@@ -42,11 +42,19 @@ time.
 What it promises, and what not: the check compares in the model, so on the
 true plant the controller is no worse than best-passive only as far as the
 model predicts it (its load is wrong inside the range, its state is the
-observed one). The wrapped controller must be memoryless (an SB3 MLP
-policy, a law without state): its rollouts start from the observation
-alone. Needs ``observation='full'`` (``mpc``'s model state).
+observed one). Needs ``observation='full'`` (``mpc``'s model state).
 
-Spec: ``shield:SPEC`` with SPEC any memoryless controller spec
+A controller with memory (the plan-value policy that reads ``mpc``'s load
+estimate) is wrapped if it can be played on as a memoryless function of
+the model's observations, its memory held as at the check
+(``rollout_actor(state_row)``: its load estimate is not updated inside a
+rollout, where the model's load is fixed anyway). Its memory rides in the
+shield's state after the shield's own columns and sees every real step,
+and it is told the command the plant got (``applied``), so its estimate
+predicts from best-passive's action where the check overrode it. A
+controller with memory and no ``rollout_actor`` (``mpc``) is refused.
+
+Spec: ``shield:SPEC`` with SPEC a controller spec as above
 (``shield:learned``, ``shield:sb3:models/es_edges/TerminalEntry-v0_1/model.zip``);
 ``shield[replan=2]:learned`` sets the check's interval (default ``mpc``'s 4),
 ``shield[loads=auto]:learned`` the loads, ``shield[coarse=2]:learned`` the
@@ -74,6 +82,7 @@ DEFAULTS = {"replan": 4, "lead": 10, "loads": "range", "floor": MPC_DEFAULTS["fl
 # calls mpc's estimate on it), mpc's plan-start column holding the step of the
 # last check, then the check's verdict (1: the controller's action)
 S_CHECK, S_OK = S_PLAN0, S_PLAN
+S_IN = S_OK + 1                # then the wrapped controller's memory, if it has one
 
 
 def parse_shield(spec: str) -> tuple[dict, str]:
@@ -125,9 +134,11 @@ class Shield(Controller):
     def __init__(self, inner: Controller, d_passive: float | None = None, settings: dict | None = None):
         super().__init__()
         self._act = None
-        if getattr(inner, "state_size", 0) or hasattr(inner, "predict_rows"):
-            raise ValueError(f"agent 'shield': {inner.name} keeps a memory; the check's rollouts start "
-                             "from the observation alone (a memoryless controller)")
+        self.inner_state = int(getattr(inner, "state_size", 0) or 0)
+        if (self.inner_state and not hasattr(inner, "rollout_actor")) or hasattr(inner, "predict_rows"):
+            raise ValueError(f"agent 'shield': {inner.name} keeps a memory that its model rollouts cannot "
+                             "hold (a memoryless controller, or one with rollout_actor)")
+        self.state_size = S_IN + self.inner_state
         self.inner = inner
         self.settings = {**DEFAULTS, **(settings or {})}
         self.d_passive = d_passive
@@ -166,6 +177,8 @@ class Shield(Controller):
         st[:, S_POS] = -np.inf
         st[:, S_CHECK] = -1.0                      # no check yet
         st[:, S_OK] = 1.0
+        if self.inner_state:
+            st[:, S_IN:] = self.inner.initial_state(n)
         return st
 
     # -- the check ------------------------------------------------------------
@@ -184,10 +197,12 @@ class Shield(Controller):
         _, near = self.model.estimate_loads(q, i, state)
         return self.loads if near is None else near
 
-    def passes(self, q, i: int, step: int, first_action: float, loads=None) -> bool:
+    def passes(self, q, i: int, step: int, first_action: float, loads=None, actor=None) -> bool:
         """Whether the controller's rollouts from row ``i``'s observed state at
         control step ``step`` return at least best-passive's and peak no higher,
-        under every load of ``loads`` (default :attr:`loads`; module doc)."""
+        under every load of ``loads`` (default :attr:`loads`; module doc).
+        ``actor``: the controller's play on the model's observations (default
+        its memoryless predict)."""
         t0 = time.perf_counter()
         rows, H = [], 1
         for m in (self.loads if loads is None else loads):
@@ -201,6 +216,7 @@ class Shield(Controller):
         active = np.ones(len(R), dtype=np.bool_)
         code = np.zeros(len(R), dtype=np.int64)
         obs_dim = self.plant.obs_dim
+        play = actor or self._inner_actions
         steps = 0
         for _ in range(H):
             C.batch_step_serial(R, act, active, code)
@@ -210,7 +226,7 @@ class Shield(Controller):
                 break
             live = mine[active[mine]]
             if len(live):
-                act[live] = self._inner_actions(R[live, C.O_OBS:C.O_OBS + obs_dim])
+                act[live] = play(R[live, C.O_OBS:C.O_OBS + obs_dim])
         ret = np.array([_row_return(r) for r in R])
         ret[(code == C.CODE_NONFINITE) | (code == C.CODE_MOUTH)] = -np.inf
         peak = R[:, C.O_STATS + Lo.R_PEAK]
@@ -223,7 +239,12 @@ class Shield(Controller):
 
     # -- acting -------------------------------------------------------------------
     def predict_actions(self, q, state):
-        a = self._inner_actions(q.raw)
+        if self.inner_state:                        # its memory sees every real step
+            a, inner = self.inner.predict_actions(q, state[:, S_IN:].copy())
+            a = np.clip(np.asarray(a, dtype=np.float64), -1.0, 1.0).astype(np.float32).astype(np.float64)
+            state[:, S_IN:] = inner
+        else:
+            a = self._inner_actions(q.raw)
         auto = self.settings["loads"] == "auto"
         for i in range(q.n):
             k = step_count(self, state, i, q.position[i])
@@ -231,10 +252,13 @@ class Shield(Controller):
             if self.model.replans_at(q, i):
                 k0 = int(state[i, S_CHECK])
                 if k0 < 0 or k - k0 >= self.settings["replan"]:
-                    state[i, S_OK] = float(self.passes(q, i, k, float(a[i]), loads))
+                    actor = self.inner.rollout_actor(state[i, S_IN:]) if self.inner_state else None
+                    state[i, S_OK] = float(self.passes(q, i, k, float(a[i]), loads, actor))
                     state[i, S_CHECK] = k
                 if not state[i, S_OK]:
                     a[i] = self.a_passive
             MPC.remember(q, i, state, k, a[i])      # loads=auto: what the next step's estimate predicts from
+        if self.inner_state:
+            state[:, S_IN:] = self.inner.applied(state[:, S_IN:], a)
         self.stats["control_steps"] += q.n
         return a, state

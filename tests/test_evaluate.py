@@ -226,11 +226,7 @@ def test_benchmark_quick_writes_table_csv_and_plots(tmp_path, capsys):
     assert any(n == "passive:180000" for n in names)                # and maximum
     assert "oracle (quick)" in names and status["oracle (quick)"] == "ok"
     assert status["mpc (quick)"] == "ok" and status["scheduled-passive"] == "ok"
-    # the shield wraps memoryless policies only: the shipped one, if it keeps a memory, is listed with why
-    from terminal_entry.agents import make_agent
-    stateful = bool(getattr(make_agent("learned"), "state_size", 0))
-    assert (status["shield:learned (quick)"] == "ok") != stateful, status["shield:learned (quick)"]
-    assert not stateful or "keeps a memory" in status["shield:learned (quick)"]
+    assert status["shield:learned (quick)"] == "ok"           # the shipped policy keeps a memory: held in rollouts
     groups = (out / "groups.md").read_text()
     assert "| mpc (quick) |" in groups and "| scheduled-passive |" in groups
     assert (out / "groups.png").read_bytes()[:4] == b"\x89PNG"

@@ -205,8 +205,7 @@ def test_a_load_input_policy_acts_on_the_estimate_with_one_memory_row_per_entry(
     restarted = pol.predict(obs_heavy[-1], state=st, episode_start=np.array([True]))
     fresh = pol.predict(obs_heavy[-1])
     assert np.array_equal(restarted[1], fresh[1]) and not np.array_equal(st, fresh[1])
-    with pytest.raises(ValueError, match="keeps a memory"):
-        make_agent(f"shield:plans:{folder}", env)
+    _shielded_acts(folder, env, obs_heavy)
 
 
 def _mass_folder(tmp_path):
@@ -239,8 +238,19 @@ def test_a_mass_input_policy_rates_under_the_estimate_and_checks_every_load(tmp_
     st = pol.initial_state(1)
     obs, _ = env.reset(seed=0, options=_carried(1200))
     assert pol.loads_of(pol.view(obs.reshape(1, -1)), 0, st) == (800.0, 400.0, 1200.0)
-    with pytest.raises(ValueError, match="keeps a memory"):
-        make_agent(f"shield:plans:{folder}", env)
+    _shielded_acts(folder, env, [obs])
+
+
+def _shielded_acts(folder, env, observations):
+    """The load check wraps a policy with memory: its memory rides after the
+    shield's columns (agents/shield.py) and the wrapped policy acts through it."""
+    from terminal_entry.agents.shield import S_IN
+    sh = make_agent(f"shield:plans:{folder}", env)
+    assert sh.state_size == S_IN + sh.inner.state_size > S_IN
+    st = None
+    for obs in observations:
+        a, st = sh.predict(obs, state=st)
+        assert a.shape == (1,) and np.isfinite(a).all() and st.shape == (1, sh.state_size)
 
 
 @pytest.mark.parametrize("spec, words", [

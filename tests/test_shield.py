@@ -128,3 +128,67 @@ def test_loads_auto_checks_the_estimate_and_its_neighbours_after_contact():
         assert seen[0] == ctrl.loads == (lo, 0.5 * (lo + hi), hi)
         assert seen[-1] == tuple(x for x in (m - ctrl.band, m, m + ctrl.band) if lo <= x <= hi)
         assert ctrl.stats["checks"] > 0
+
+
+def _steps(ctrl, entry):
+    """(observation, state before, action, state after) of every control step
+    of ``ctrl`` on ``entry``, one vector-environment row."""
+    from terminal_entry.envs.vector import TerminalEntryVectorEnv
+    venv = TerminalEntryVectorEnv(1, autoreset_mode="NextStep")
+    ctrl.bind(venv)
+    obs, _ = venv.reset(seed=0, options={"scenarios": [entry]})
+    state, start, out = ctrl.initial_state(1), np.ones(1, dtype=bool), []
+    while True:
+        before = state.copy()
+        act, state = ctrl.predict(obs, state=state, episode_start=start)
+        out.append((obs.copy(), before, act[:, 0].copy(), state.copy()))
+        obs, _, term, trunc, _ = venv.step(act)
+        start = np.zeros(1, dtype=bool)
+        if term[0] or trunc[0]:
+            return out
+
+
+def test_a_plan_value_policy_held_for_rollouts_acts_as_it_did_at_that_step():
+    """The shipped plan-value policy keeps mpc's load estimate: held as its
+    memory stands after a step (rollout_actor), it takes that step's action
+    on that step's observation, and its held loads are the ones it rated
+    and checked under, without new evidence (the state is not touched)."""
+    from terminal_entry.agents.plan_values import PlanValues
+    pol = make_agent("learned", TerminalEntryEnv())
+    assert isinstance(pol, PlanValues) and pol.state_size and pol.mass_input
+    seen_contact = False
+    for obs, before, act, after in _steps(pol, ENTRIES[0]):
+        q = pol.view(obs)
+        assert pol.held_loads(after, 0) == pol.loads_of(q, 0, before.copy())
+        frozen = after.copy()
+        np.testing.assert_array_equal(pol.rollout_actor(after[0])(obs).astype(np.float32), act)
+        np.testing.assert_array_equal(after, frozen)
+        seen_contact |= pol.estimator.estimated(after, 0)
+    assert seen_contact                                 # the estimate moved along the entry
+
+
+def test_the_shield_wraps_the_shipped_policy_with_memory():
+    """shield:learned around the plan-value policy with the load estimate:
+    the inner memory rides after the shield's columns, sees every step and
+    records the command the plant got, the check's where it overrode; the
+    entries return at least about best-passive's and keep some of the
+    policy's own commands."""
+    from terminal_entry.agents.mpc import S_PREV_A
+    from terminal_entry.agents.shield import S_IN
+    env = TerminalEntryEnv(distribution=None)
+    sh = make_agent("shield:learned", env)
+    assert sh.inner.state_size and sh.state_size == S_IN + sh.inner.state_size
+    overridden = 0
+    for entry in ENTRIES:
+        steps = _steps(sh, entry)
+        own = _steps(make_agent("learned", env), entry)
+        for (_, _, act, after), (_, _, mine, _) in zip(steps, own):
+            assert after[0, S_IN + S_PREV_A] == act[0]          # what the estimate predicts from
+        overridden += sum(float(a[0]) != float(b[0]) for (_, _, a, _), (_, _, b, _) in zip(steps, own))
+    assert overridden > 0 and sh.stats["checks_failed"] > 0
+    bp = rollout(make_agent("best-passive", env), ENTRIES)
+    mine = rollout(make_agent("shield:learned", env), ENTRIES, record=True)
+    own = rollout(make_agent("learned", env), ENTRIES, record=True)
+    assert np.all(mine.returns >= bp.returns - 0.02)
+    kept = np.mean(np.concatenate([np.isclose(x, y) for x, y in zip(mine.actions, own.actions)]))
+    assert 0.1 < kept < 1.0
