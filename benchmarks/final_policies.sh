@@ -4,7 +4,9 @@
 # models/learned.json), then every controller meets `test` and the envelope
 # grid once, then the criteria are read off the episodes.
 #
-#   benchmarks/final_policies.sh            # 36 to 66 min on the 2-core machine (mpc is most of it)
+#   benchmarks/final_policies.sh            # 32 to 66 min on the 2-core machine (mpc is most of it), measured
+#                                           # before shield:learned could wrap the plan-value policy: it adds
+#                                           # about two hours (estimated from its first block of test entries)
 #
 # Outputs: benchmarks/results/{policy_selection,benchmark,groups}.*,
 # benchmarks/results/envelope/ (the grid's benchmark), benchmarks/results/verdict/.
