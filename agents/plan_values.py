@@ -352,9 +352,8 @@ class PlanValues(Controller):
         estimate and its neighbours once it is trusted (``mpc:mass=auto,loads=auto``),
         before that the model's middle load and the load range's ends."""
         step_count(self, state, i, q.position[i])
-        m, near = self.estimator.estimate_loads(q, i, state)
-        checks = near if near is not None else self.estimator.check_masses
-        return (m,) + tuple(x for x in checks if x != m)
+        self.estimator.estimate(q, i, state)
+        return self.held_loads(state, i)
 
     def choose_under_loads(self, q, state, rows) -> np.ndarray:
         """mass_input: the chosen plan of each of ``rows``: the highest gain

@@ -240,9 +240,8 @@ class Shield(Controller):
     # -- acting -------------------------------------------------------------------
     def predict_actions(self, q, state):
         if self.inner_state:                        # its memory sees every real step
-            a, inner = self.inner.predict_actions(q, state[:, S_IN:].copy())
-            a = np.clip(np.asarray(a, dtype=np.float64), -1.0, 1.0).astype(np.float32).astype(np.float64)
-            state[:, S_IN:] = inner
+            a, state[:, S_IN:] = self.inner.predict(q.raw, state=state[:, S_IN:])
+            a = np.asarray(a, dtype=np.float64).reshape(-1)
         else:
             a = self._inner_actions(q.raw)
         auto = self.settings["loads"] == "auto"

@@ -74,16 +74,15 @@ def read_episodes(folders, label: str) -> list[dict]:
                             "(run the benchmark first)")
 
 
-def benchmark_error(folders, label: str) -> str | None:
-    """Why the benchmark of the first of ``folders`` that lists ``label``
-    could not run it (its ``benchmark.json`` error), else None."""
-    for folder in [Path(f) for f in folders]:
+def benchmark_errors(folders) -> dict:
+    """label -> why the benchmark could not run it (its ``benchmark.json``
+    error), from the first of ``folders`` that lists the label."""
+    out = {}
+    for folder in reversed([Path(f) for f in folders]):     # the first folder's entry wins
         path = folder / "benchmark.json"
         if path.is_file():
-            for c in json.loads(path.read_text()).get("controllers", []):
-                if c.get("label") == label:
-                    return c.get("error") or None
-    return None
+            out.update({c.get("label"): c.get("error") for c in json.loads(path.read_text()).get("controllers", [])})
+    return out
 
 
 def _groups(rows: dict, label: str) -> list[dict]:
@@ -236,8 +235,8 @@ def main(argv=None) -> int:
             return 2
         folders = folder.split(":")
         # a compared controller the benchmark could not run is named with its reason, not judged
-        gone = {lab: benchmark_error(folders, lab) for lab in labels[1:] if lab not in a.paired}
-        gone = {lab: why for lab, why in gone.items() if why}
+        errors = benchmark_errors(folders)
+        gone = {lab: errors[lab] for lab in labels[1:] if lab not in a.paired and errors.get(lab)}
         if gone:
             rep.setdefault("not_judged", {})[name] = gone
         try:

@@ -66,13 +66,12 @@ def main(argv=None) -> int:
             d, lo, hi = paired_difference_ci(r, r_bp)
             scores[label] = {"mean_return": float(r.mean()), "diff": d, "ci_low": lo, "ci_high": hi,
                              "peak_p95": float(np.percentile(pk, 95)), "spec": shown_path(spec),
-                             "path": shown_path(str(model_folder(spec))), "raw_spec": spec}
+                             "path": shown_path(str(model_folder(spec)))}
     ref_p95 = float(np.percentile(p_bp, 95))
     chosen, eligible = choose(scores, ref_p95)
     res = {"suite": SUITE, "distribution": DEFAULT_DISTRIBUTION_NAME, "entries": len(val),
            "validation_best_passive": float(r_bp.mean()), "validation_best_passive_peak_p95": ref_p95,
-           "validation": {k: v["mean_return"] for k, v in scores.items()},
-           "scores": {k: {f: x for f, x in v.items() if f != "raw_spec"} for k, v in scores.items()},
+           "validation": {k: v["mean_return"] for k, v in scores.items()}, "scores": scores,
            "chosen": chosen, "eligible": eligible,
            "rule": "highest validation mean return among the policies whose p95 peak contact force is "
                    "no higher than best-passive's"}
@@ -94,7 +93,7 @@ def main(argv=None) -> int:
     atomic_write_text(out / "policy_selection.json", json.dumps(res, indent=2) + "\n")
     if a.write_learned:
         from terminal_entry.agents import LEARNED_PATH, MODELS_DIR
-        rel = model_folder(scores[chosen]["raw_spec"]).resolve().relative_to(MODELS_DIR.resolve())
+        rel = model_folder(dict(files)[chosen]).resolve().relative_to(MODELS_DIR.resolve())
         learned = {"model": rel.as_posix(), "chosen_on": SUITE,
                    "chosen_by": "benchmarks/select_policy.py: " + res["rule"] + " on the "
                                 f"{len(val)} validation entries (benchmarks/results/policy_selection.json)",

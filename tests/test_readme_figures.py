@@ -7,6 +7,7 @@ benchmarks/results/added/test/summaries/) to the digits shown. The table is
 written by hand after a final run; this is what keeps it honest."""
 from __future__ import annotations
 
+import functools
 import json
 import re
 from pathlib import Path
@@ -27,6 +28,7 @@ BY_WORDS = {"oracle version": ["oracle"], "mpc (causal": ["mpc"], "best-passive,
 NUMBER = re.compile(r"[-+]?\d+(?:\.\d+)?")
 
 
+@functools.lru_cache(maxsize=1)
 def _summaries() -> dict:
     d = json.loads((RESULTS / "benchmark.json").read_text())
     out = {c["label"]: c["summary"] for c in d["controllers"] if c.get("summary")}

@@ -359,13 +359,18 @@ def read_run(run_dir) -> tuple[dict, dict, dict]:
         args = json.loads((p / "args.json").read_text())
         if args.get("algo") != "es" or not isinstance(cfg, dict):
             raise ValueError
-        with np.load(p / CHECKPOINT) as d:
-            ck = {k: d[k] for k in d.files}
-        ck["generation"] = int(ck["generation"])
+        ck = _read_checkpoint(p)
     except (OSError, ValueError, KeyError, TypeError, AttributeError, yaml.YAMLError):
         raise ScenarioError("--resume", f"{str(p)!r} is not an ES run folder with a checkpoint "
                                         f"(config.yml, args.json, {CHECKPOINT})") from None
     return resolve_config(cfg), args, ck
+
+
+def _read_checkpoint(run_dir: Path) -> dict:
+    with np.load(run_dir / CHECKPOINT) as d:
+        ck = {k: d[k] for k in d.files}
+    ck["generation"] = int(ck["generation"])
+    return ck
 
 
 def _checkpoint(run_dir: Path, g: int, theta, m, v, steps: int, rng, evals, thetas) -> None:
@@ -420,7 +425,7 @@ def es(cfg: Mapping, run_dir, seed: int = 0, progress: bool = True, config_file:
     P, sigma, lr = cfg["population"], cfg["sigma"], cfg["learning_rate"]
     decay = actor.decay_mask() * cfg["weight_decay"]
     if resume:
-        _, _, ck = read_run(run_dir)
+        ck = _read_checkpoint(run_dir)
         g0, theta, m, v, steps = ck["generation"], ck["theta"], ck["adam_m"], ck["adam_v"], int(ck["steps"])
         rng.bit_generator.state = json.loads(str(ck["rng"]))
         evals, thetas = json.loads(str(ck["evaluations"])), list(ck["thetas"])
@@ -440,11 +445,11 @@ def es(cfg: Mapping, run_dir, seed: int = 0, progress: bool = True, config_file:
 
     ref_ret, ref_peak, _ = rollout_rows(val_rows, lambda o: np.full(len(o), init["action"]), obs_dim)
     ref_p95 = float(np.percentile(ref_peak, 95))
-    best = None
-    for i, row in enumerate(evals):               # a resumed run's best so far (the rule below)
-        key = (row["p95_peak_contact_force"] <= ref_p95, row["mean_return"])
-        if best is None or key > best[0]:
-            best = (key, i)
+
+    def rank(row):          # best/'s rule: no higher p95 peak than best-passive's, then the mean return
+        return row["p95_peak_contact_force"] <= ref_p95, row["mean_return"]
+
+    best = max(range(len(evals)), key=lambda i: rank(evals[i]), default=None)   # a resumed run's so far
     for g in range(g0, cfg["generations"] + 1):
         due = g % cfg["eval_every"] == 0 or g == cfg["generations"]
         if due and not (resume and g == g0):      # a resumed run's first generation was evaluated
@@ -455,17 +460,15 @@ def es(cfg: Mapping, run_dir, seed: int = 0, progress: bool = True, config_file:
                    "p95_peak_contact_force": float(np.percentile(pk, 95)), "generation": g}
             evals.append(row)
             thetas.append(theta.copy())
-            ok = row["p95_peak_contact_force"] <= ref_p95
-            key = (ok, row["mean_return"])
-            if best is None or key > best[0]:
-                best = (key, len(evals) - 1)
+            if best is None or rank(row) > rank(evals[best]):
+                best = len(evals) - 1
                 save_policy(run_dir / "best", actor.to_sb3(theta, cfg["distribution"], seed), stats)
             atomic_write_text(run_dir / "evaluations.csv", csv_text(evals, EVAL_COLUMNS))
             atomic_write_npz(run_dir / "theta.npz", {"theta": np.array(thetas),
                                                      "generation": np.array([e["generation"] for e in evals])},
                              compressed=False)
             _checkpoint(run_dir, g, theta, m, v, steps, rng, evals, thetas)
-            _status(run_dir, evals, best[1], ref_ret, ref_p95, False, time.perf_counter() - t_run,
+            _status(run_dir, evals, best, ref_ret, ref_p95, False, time.perf_counter() - t_run,
                     **({"resumed": True} if resume else {}))
             say(f"es: generation {g}, {steps} entry steps: validation {row['mean_return']:.4f} "
                 f"({row['mean_return'] - ref_ret.mean():+.4f} vs {cfg['init_action']}), p95 peak "
@@ -487,7 +490,7 @@ def es(cfg: Mapping, run_dir, seed: int = 0, progress: bool = True, config_file:
     save_policy(run_dir, actor.to_sb3(theta, cfg["distribution"], seed), stats)
     args["total_timesteps"] = steps      # entry steps simulated, every candidate's (Zoo's n_timesteps)
     atomic_write_text(run_dir / "args.json", _json_text(args))
-    return _status(run_dir, evals, best[1], ref_ret, ref_p95, True, time.perf_counter() - t_run,
+    return _status(run_dir, evals, best, ref_ret, ref_p95, True, time.perf_counter() - t_run,
                    entry_steps=steps, **({"resumed": True} if resume else {}))
 
 
