@@ -8,13 +8,13 @@
 # controller's episodes are on the same entries). The other controllers are
 # deterministic: three final runs reproduced them exactly.
 #
-#   bash benchmarks/held_out_addition.sh "shield[loads=auto]:learned"
+#   bash benchmarks/held_out_addition.sh "plans:runs/plan_values/RUN/best"     # a plan-value policy chosen on validation
 #
 # Writes benchmarks/results/added/{test,envelope}/episodes/<label>.csv (and
 # summaries/<label>.json, evaluate's summary) and
 # benchmarks/results/added/verdict/<label>/verdict.{md,json} (COMPARE=SPEC,...
-# sets the controllers it is compared with). About 10 min with 2
-# workers for shield[loads=auto]:learned on this 2-core machine, 53 min for
+# sets the controllers it is compared with). About 2 min with 2 workers
+# for a bare plan-value policy on this 2-core machine, 53 min for
 # mpc:mass=auto,loads=auto (the grid's 1 m/s entries are its longest).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -31,8 +31,9 @@ for s in test envelope; do
     cp "$run/episodes.csv" "$OUT/$s/episodes/$SLUG.csv"
     cp "$run/summary.json" "$OUT/$s/summaries/$SLUG.json"      # mean return's interval, peaks, energy, swing
 done
-# the committed run's controllers and the earlier additions, less SPEC itself
-COMPARE="${COMPARE:-shield[loads=auto]:learned,shield:learned,learned,mpc,scheduled-passive}"
+# the committed final run's controllers, less SPEC itself (an earlier addition's label is compared only when
+# named: the added/ records of specs around `learned` are of the policy `learned` named then, added/README.md)
+COMPARE="${COMPARE:-learned,mpc,scheduled-passive}"
 COMPARE=$(echo "$COMPARE" | tr ',' '\n' | grep -vxF -- "$SPEC" | paste -sd, -)
 # COMPARE's labels are split at commas: a spec whose settings hold commas goes in PAIRED.
 # PAIRED="OTHER[;OTHER2...]": also the paired difference of SPEC to each (specs whose settings may hold commas)
