@@ -173,6 +173,10 @@ def test_edge_entries_lie_on_the_envelopes_faces():
         k = e["swing.phase"] / PHASE_STEP
         assert abs(k - round(k)) < 1e-6 and round(k) % 4 == 0
         assert tuple(sorted(e.items())) not in grid
+    chosen = E.edge_entries("envelope", 40, 1.0, split="validation")      # corners for choosing
+    assert [{k: v for k, v in e.items() if k != "swing.phase"} for e in chosen] == \
+        [{k: v for k, v in e.items() if k != "swing.phase"} for e in corners]
+    assert all(round(e["swing.phase"] / PHASE_STEP) % 4 == 2 for e in chosen)
 
 
 def test_distribution_at_is_samples_map_of_its_uniforms():

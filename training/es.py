@@ -186,13 +186,16 @@ def start_of(path, actor: "Actor"):
     return theta, stats
 
 
-def edge_entries(distribution_name: str, n: int, probability: float, seed: int = EDGE_SEED) -> list[dict]:
+def edge_entries(distribution_name: str, n: int, probability: float, seed: int = EDGE_SEED,
+                 split: str = "train") -> list[dict]:
     """``n`` draws of the distribution whose speed, carrier mass and swing
     amplitude are each put at the nearer end of its range with
     ``probability`` (so ``probability ** 3`` of them at a corner): the faces
     of the envelope, where uniform draws rarely go and a policy extrapolates.
     Phases on the training class of the phase grid, so disjoint from every
-    validation and test draw and from the ``envelope`` grid, by construction."""
+    validation and test draw and from the ``envelope`` grid, by construction;
+    ``split="validation"``: on the validation class (corners for choosing,
+    disjoint from every training entry and test draw)."""
     from terminal_entry.envs.scenarios import U_AMPLITUDE, U_CARRIER, U_SPEED, distribution
     d = distribution(distribution_name)
     dims = (U_SPEED, U_CARRIER, U_AMPLITUDE)
@@ -204,7 +207,7 @@ def edge_entries(distribution_name: str, n: int, probability: float, seed: int =
         for j, k in enumerate(dims):
             if push[j]:
                 u[k] = float(u[k] >= 0.5)
-        out.append(d.at(u.tolist(), split="train"))
+        out.append(d.at(u.tolist(), split=split))
     return out
 
 
