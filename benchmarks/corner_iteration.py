@@ -103,7 +103,7 @@ def main(argv=None) -> int:
     ap.add_argument("--episodes", type=int, default=None, help="the first N entries of each suite (default all)")
     ap.add_argument("--out", type=Path, default=ROOT / "benchmarks" / "results" / "corner_iteration")
     a = ap.parse_args(argv)
-    specs = [BASE, *[s for s in a.spec if s != BASE], SEARCH]
+    specs = list(dict.fromkeys([BASE, *a.spec, SEARCH]))         # each once, learned first
     result = compare(specs, a.workers, a.episodes)
     a.out.mkdir(parents=True, exist_ok=True)
     atomic_write_text(a.out / "comparison.json", json.dumps(result, indent=2) + "\n")
