@@ -57,22 +57,24 @@ def corner_groups(rows, gain) -> dict:
 
 def compare(specs, workers: int, episodes: int | None = None) -> dict:
     out = {}
-    for suite, where in SUITES:
-        where = where if where == "validation" else str(ROOT / where)
-        res = {s: E.evaluate(s, where, episodes, workers=workers, seed=0, compare=True) for s in specs}
-        ref = E.column(res[specs[0]]["reference_rows"], "return")
-        base = E.column(res[BASE]["rows"], "return")
-        rows = {}
-        for s in specs:
-            r = res[s]["rows"]
-            ret, peak = E.column(r, "return"), E.column(r, "peak_contact_force")
-            row = versus_reference(ret, peak, ref)
-            row["vs_learned"] = None if s == BASE else list(paired_difference_ci(ret, base))
-            if suite.endswith("corners"):
-                row["corners"] = corner_groups(r, ret - ref)
-            rows[s] = row
-        out[suite] = {"entries": len(ref), "best_passive_p95_kN": float(
-            np.percentile(E.column(res[specs[0]]["reference_rows"], "peak_contact_force"), 95) / 1e3), "rows": rows}
+    with E.Evaluator(workers) as ev:                 # one pool of workers for every run
+        for suite, where in SUITES:
+            entries = E.suite_entries(where if where == "validation" else str(ROOT / where), episodes)
+            bp = ev.run("best-passive", entries, seed=0)
+            ref = E.column(bp, "return")
+            res = {s: ev.run(s, entries, seed=0) for s in specs}
+            base = E.column(res[BASE], "return")
+            rows = {}
+            for s, r in res.items():
+                ret, peak = E.column(r, "return"), E.column(r, "peak_contact_force")
+                row = versus_reference(ret, peak, ref)
+                row["vs_learned"] = None if s == BASE else list(paired_difference_ci(ret, base))
+                if suite.endswith("corners"):
+                    row["corners"] = corner_groups(r, ret - ref)
+                rows[s] = row
+            out[suite] = {"entries": len(ref),
+                          "best_passive_p95_kN": float(np.percentile(E.column(bp, "peak_contact_force"), 95) / 1e3),
+                          "rows": rows}
     return out
 
 
