@@ -39,8 +39,19 @@ def settings(text: str) -> dict:
         k, sep, v = part.partition("=")
         if not sep:
             raise SystemExit(f"plan_values_refits: expected KEY=VALUE, got {part!r}")
-        out[k.strip()] = yaml.safe_load(v)
+        out[k.strip()] = value(v.strip())
     return out
+
+
+def value(text: str):
+    """A setting's value as YAML reads it, but ``1e-4`` a number (YAML 1.1 wants ``1.0e-4``)."""
+    got = yaml.safe_load(text)
+    if isinstance(got, str):
+        try:
+            return float(got)
+        except ValueError:
+            pass
+    return got
 
 
 def line(name, ret, peak, ref) -> dict:
@@ -57,6 +68,7 @@ def main(argv=None) -> int:
     ap.add_argument("run")
     ap.add_argument("--refit", action="append", default=[], help="settings to refit with (KEY=VALUE;...)")
     ap.add_argument("--act", action="append", default=[], help="selection settings for best/ (min_gain, peak_margin)")
+    ap.add_argument("--workers", type=int, default=1, help="fit an ensemble's members side by side (the same weights)")
     a = ap.parse_args(argv)
     run = Path(a.run)
     cfg0 = yaml.safe_load((run / "config.yml").read_text())[P.ENV_ID]
@@ -74,22 +86,31 @@ def main(argv=None) -> int:
         rows.append(line(f"best/, {text}", ret, peak, ref))
     with np.load(run / "dataset.npz") as d:
         data = {k: d[k] for k in P.DATA_KEYS}
+    pool = None
+    if a.workers > 1 and a.refit:
+        import multiprocessing as mp
+        from concurrent.futures import ProcessPoolExecutor
+        pool = ProcessPoolExecutor(a.workers, mp_context=mp.get_context("spawn"))
     for text in a.refit:
         over = settings(text)
         c = P.resolve_config({**cfg0, "init_data": None}, over)
         layers, mean, var, loss, bias = P.fit(P.fit_inputs(data, c), data["gain"], data["rise"], c, seed,
-                                              lab.mpc.plant.f_ref)
+                                              lab.mpc.plant.f_ref, pool)
         meta = json.loads((run / "best" / "plan_values.json").read_text())
         meta.update(activation=c["activation"], scale=float(c["scale"]), min_gain=float(c["min_gain"]),
                     peak_margin=float(c["peak_margin"]), refit=over, samples=int(len(data["obs"])),
                     load_inputs=bool(c["load_inputs"]), mass_input=bool(c["mass_input"]), ensemble=int(c["ensemble"]))
         meta.pop("member_bias", None)
+        meta.pop("iteration", None)               # best/'s; a refit is of the whole data set
+        meta["trained_by"] = f"benchmarks/plan_values_refits.py on {run / 'dataset.npz'} (the run's seed)"
         if bias is not None:
             meta["member_bias"] = P.EXACT_BIAS
         name = re.sub(r"[^A-Za-z0-9_.=-]+", "_", text)
         folder = save_plan_values(run / "refits" / name, layers, mean, var, lab.first_action, meta, bias)
         ret, peak, _ = P.score(folder, val)
         rows.append(line(f"refit {text}", ret, peak, ref))
+    if pool is not None:
+        pool.shutdown()
     (run / "refits").mkdir(exist_ok=True)
     (run / "refits" / "refits.json").write_text(json.dumps(rows, indent=2) + "\n")
     return 0

@@ -613,6 +613,78 @@ def test_the_refit_script_scores_other_settings_on_the_runs_data(tiny_run, capsy
     assert "refit floor=0.05;epochs=3" in capsys.readouterr().out
 
 
+def _bench(name):
+    import importlib.util
+    from terminal_entry.agents import ROOT
+    spec = importlib.util.spec_from_file_location(name, ROOT / "benchmarks" / f"{name}.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def test_refits_fit_an_ensembles_members_side_by_side_to_the_same_weights(tiny_run):
+    refits = _bench("plan_values_refits")
+    folder = tiny_run / "refits" / "ensemble=2_epochs=3_weight_decay=1e-4"
+    got = []
+    for workers in ("1", "2"):
+        assert refits.main([str(tiny_run), "--refit", "ensemble=2;epochs=3;weight_decay=1e-4", "--workers", workers]) == 0
+        got.append(dict(np.load(folder / "plan_values.npz")))
+    assert json.loads((folder / "plan_values.json").read_text())["refit"]["weight_decay"] == 1e-4   # a number, not '1e-4'
+    assert got[0].keys() == got[1].keys() and all(np.array_equal(got[0][k], got[1][k]) for k in got[0])
+
+
+def test_a_union_of_runs_adds_each_later_runs_samples_after_their_shared_start(tiny_run, tmp_path):
+    import shutil
+    uni = _bench("union_plan_value_data")
+    data = dict(np.load(tiny_run / "dataset.npz"))
+    later = tmp_path / "later"                 # a run that went on from tiny_run's data by one iteration
+    shutil.copytree(tiny_run, later)
+    extra = {k: v[:7].copy() for k, v in data.items()}
+    extra["iteration"][:] = 2
+    extra["gain"] = extra["gain"] + 1.0         # repeated states may carry other labels: a sample is all of it
+    np.savez(later / "dataset.npz", **{k: np.concatenate([data[k], extra[k]]) for k in data})
+    out = tmp_path / "union"
+    assert uni.main([str(out), str(tiny_run), str(later)]) == 0
+    got = dict(np.load(out / "dataset.npz"))
+    assert len(got["obs"]) == len(data["obs"]) + 7
+    assert np.array_equal(got["gain"], np.concatenate([data["gain"], extra["gain"]]))
+    assert set(np.unique(got["iteration"][-7:])) == {2 + int(data["iteration"].max()) + 1}
+    rec = json.loads((out / "union.json").read_text())["runs"]
+    assert [r["shared_prefix"] for r in rec] == [0, len(data["obs"])] and (out / "best" / "plan_values.npz").is_file()
+    cfg = yaml.safe_load((later / "config.yml").read_text())
+    cfg[P.ENV_ID]["label_every"] += 1
+    (later / "config.yml").write_text(yaml.safe_dump(cfg))
+    assert uni.main([str(tmp_path / "bad"), str(tiny_run), str(later)]) == 2
+
+
+def test_capacity_check_holds_out_whole_entries_and_judges_what_the_policy_computes(tiny_run, tmp_path):
+    cap = _bench("plan_values_capacity")
+    out = tmp_path / "cap.json"
+    assert cap.main([str(tiny_run), "--arch", "8", "--arch", "8,8;weight_decay=1e-3", "--epochs", "2",
+                     "--held-out", "0.5", "--out", str(out)]) == 0
+    res = json.loads(out.read_text())
+    data = dict(np.load(tiny_run / "dataset.npz"))
+    held = cap.entry_split(data, 0.5, 0, None)
+    assert len(set(data["entry"][held]) & set(data["entry"][~held])) == 0 and held.any() and (~held).any()
+    for row in res["rows"]:
+        assert row["fitted"]["samples"] + row["held_out"]["samples"] == len(data["obs"])
+        assert row["held_out"]["unsafe"] <= 1.0 and np.isfinite(row["held_out"]["regret"])
+    assert [r["weight_decay"] for r in res["rows"]] == [0.0, 1e-3] and res["rows"][1]["arch"] == [8, 8]
+    # its forward pass is the policy's: save the fit as a model folder, ask the agent
+    cfg = P.resolve_config({**yaml.safe_load((tiny_run / "config.yml").read_text())[P.ENV_ID], "init_data": None})
+    x = P.fit_inputs(data, cfg)
+    layers, mean, var, _ = cap.fit_arch((8,), x, data["gain"], data["rise"], {**cfg, "epochs": 2}, 0, 5e4)
+    meta = {**json.loads((tiny_run / "best" / "plan_values.json").read_text()), "ensemble": 1}
+    meta.pop("member_bias", None)
+    folder = save_plan_values(tmp_path / "m", layers, mean, var, np.zeros(79), meta)
+    pol = PlanValues(folder).bind(make_env())
+    gain, rise = pol.values(x[:5])
+    y = cap.forward(layers, mean, var, x[:5]) / meta["scale"]
+    keep = np.arange(79) != meta["passive_plan"]
+    assert np.allclose(gain[:, keep], y[:, :79][:, keep]) and np.allclose(rise[:, keep], meta["f_ref"] * y[:, 79:][:, keep])
+    assert cap.main([str(tiny_run), "--arch", "8;no_such_key=1"]) == 2
+
+
 @pytest.mark.parametrize("family, name, stage, iteration", [("plan_values", "TerminalEntry-v0_0", "stage3", "4"),
                                                             ("plan_values", "TerminalEntry-v0_1", "stage3", "3"),
                                                             ("plan_values_cf", "TerminalEntry-v0_1", "counterfactual",
