@@ -7,6 +7,8 @@
 #   benchmarks/final_policies.sh            # 32 to 66 min on the 2-core machine (mpc is most of it), measured
 #                                           # before shield:learned could wrap the plan-value policy: it adds
 #                                           # about two hours (estimated from its first block of test entries)
+#   SKIP="shield:learned" benchmarks/final_policies.sh    # leave those controllers (comma-separated labels)
+#                                           # out of both benchmarks, each listed as left out
 #
 # Outputs: benchmarks/results/{policy_selection,benchmark,groups}.*,
 # benchmarks/results/envelope/ (the grid's benchmark), benchmarks/results/verdict/.
@@ -22,7 +24,10 @@ for s in test envelope; do
     rc=0; "$PY" benchmarks/oracle_suite.py --suite "$s" --workers "$WORKERS" --out benchmarks/results/oracle > /dev/null || rc=$?
     [[ $rc -le 1 ]] || exit $rc
 done
-EPISODES=250 benchmarks/run_benchmark.sh
-SUITE=envelope EPISODES=102 OUT=benchmarks/results/envelope benchmarks/run_benchmark.sh
+SKIP_ARGS=()
+IFS=',' read -ra SKIPPED <<< "${SKIP:-}"
+for label in "${SKIPPED[@]}"; do [[ -n "$label" ]] && SKIP_ARGS+=(--skip "$label"); done
+EPISODES=250 benchmarks/run_benchmark.sh "${SKIP_ARGS[@]}"
+SUITE=envelope EPISODES=102 OUT=benchmarks/results/envelope benchmarks/run_benchmark.sh "${SKIP_ARGS[@]}"
 "$PY" benchmarks/envelope_verdict.py --suite test=benchmarks/results \
     --suite envelope=benchmarks/results/envelope --out benchmarks/results/verdict

@@ -215,7 +215,8 @@ def test_benchmark_quick_writes_table_csv_and_plots(tmp_path, capsys):
     stale = out / "episodes" / f"{slug(str(models / 'broken'))}.csv"     # an earlier run's, when it still loaded
     stale.parent.mkdir(parents=True)
     stale.write_text("suite_index,return\n0,0.0\n")
-    rc, stdout, err = cli(capsys, "benchmark", "--quick", "--workers", 1, "--models", models, "--out", out)
+    rc, stdout, err = cli(capsys, "benchmark", "--quick", "--workers", 1, "--models", models, "--out", out,
+                          "--skip", "skyhook")
     assert rc == 0, err
     md = (out / "benchmark.md").read_text()
     assert "| controller |" in md and "mean return [95 % CI]" in md and "headroom captured" in md
@@ -227,6 +228,7 @@ def test_benchmark_quick_writes_table_csv_and_plots(tmp_path, capsys):
     assert "oracle (quick)" in names and status["oracle (quick)"] == "ok"
     assert status["mpc (quick)"] == "ok" and status["scheduled-passive"] == "ok"
     assert status["shield:learned (quick)"] == "ok"           # the shipped policy keeps a memory: held in rollouts
+    assert status["skyhook"] == "left out (--skip)" and "- skyhook: left out (--skip)" in md
     groups = (out / "groups.md").read_text()
     assert "| mpc (quick) |" in groups and "| scheduled-passive |" in groups
     assert (out / "groups.png").read_bytes()[:4] == b"\x89PNG"
@@ -251,7 +253,7 @@ def test_benchmark_quick_writes_table_csv_and_plots(tmp_path, capsys):
         data = (out / png).read_bytes()
         assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 5000, png
     js = json.loads((out / "benchmark.json").read_text())
-    assert js["episodes"] == 8 and js["quick"] is True
+    assert js["episodes"] == 8 and js["quick"] is True and js["skipped"] == ["skyhook"]
     assert list((out / "episodes").glob("*.csv"))
 
 
@@ -283,6 +285,8 @@ def test_shipped_models_are_found_from_any_folder(tmp_path, monkeypatch, capsys)
     assert rc == 0, err
     rc, _, err = cli(capsys, "benchmark", "--models", tmp_path / "none", "--out", tmp_path / "b")
     assert rc == 2 and "--models" in err and len(err.strip().splitlines()) == 1
+    rc, _, err = cli(capsys, "benchmark", "--quick", "--skip", "no-such-law", "--out", tmp_path / "b")
+    assert rc == 2 and "--skip" in err and "'no-such-law'" in err and len(err.strip().splitlines()) == 1
 
 
 def test_progress_lines_when_not_on_a_terminal(capsys):

@@ -239,9 +239,11 @@ def run_benchmark(suite: str = "test", episodes: int | None = None, workers: int
                   out: str | Path | None = None, env_kwargs: Mapping | None = None, quick: bool = False,
                   oracle: bool = True, models_dir: str | Path | None = None, progress: bool | None = None,
                   controllers: list[Entry] | None = None, command: str | None = None,
-                  reference: str = E.REFERENCE) -> dict:
+                  reference: str = E.REFERENCE, skip: Sequence[str] = ()) -> dict:
     """Run the benchmark and write its outputs into ``out``. Returns
-    ``{"entries", "table", "summary"}``."""
+    ``{"entries", "table", "summary"}``. ``skip``: controller labels left
+    out, each listed with that reason (a controller whose cost the run
+    cannot afford)."""
     env_kwargs = dict(env_kwargs or {})
     if quick and episodes is None:
         episodes = QUICK_EPISODES
@@ -249,7 +251,10 @@ def run_benchmark(suite: str = "test", episodes: int | None = None, workers: int
     ctrls = controllers if controllers is not None else controller_list(env_kwargs, quick, oracle, models_dir,
                                                                         reference)
     for c in ctrls:
-        build(c)
+        if c.label in skip:
+            c.error = "left out (--skip)"
+        else:
+            build(c)
     t0 = time.perf_counter()
     with E.Evaluator(workers, progress) as ev:
         for c in ctrls:
@@ -272,7 +277,7 @@ def run_benchmark(suite: str = "test", episodes: int | None = None, workers: int
     table = table_rows(ctrls)
     meta = {"suite": suite, "episodes": len(entries), "seed": int(seed), "workers": int(workers),
             "quick": bool(quick), "env_kwargs": json.loads(json.dumps(env_kwargs, default=str)),
-            "wall_time_s": wall, "command": command,
+            "wall_time_s": wall, "command": command, "skipped": sorted(set(skip)),
             "reference": ref.label if ref is not None else None,
             "history_entry": histories.get("index") if histories else None}
     if out is not None:

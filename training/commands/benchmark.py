@@ -46,6 +46,9 @@ def add_arguments(p) -> None:
     p.add_argument("--models", metavar="DIR",
                    help="where trained models are found as DIR/**/model.zip (default: the shipped models, "
                         "found from the installed package whatever the current folder)")
+    p.add_argument("--skip", action="append", default=[], metavar="LABEL",
+                   help="leave out the controller of this label (repeatable; listed as left out), "
+                        "e.g. 'shield:learned', whose model rollouts take hours on a full suite")
     p.add_argument("--retrain", action="store_true",
                    help="first train every model of --models again from scratch (same config, seed and "
                         "timesteps) into DIR/runs/, export them to DIR/models/ and benchmark those")
@@ -86,13 +89,21 @@ def run(args) -> int:
     if models_dir is not None and not model_files(models_dir):
         raise ScenarioError("--models", f"no trained model folders (DIR/**/model.zip or DIR/**/plan_values.npz) "
                                          f"under {models_dir!r}")
+    if args.skip:
+        from ..benchmark import controller_list
+        labels = [c.label for c in controller_list(env_kwargs, args.quick, not args.no_oracle, models_dir,
+                                                   args.reference)]
+        for label in args.skip:
+            if label not in labels:
+                raise ScenarioError("--skip", f"no controller labelled {label!r} in this benchmark "
+                                              f"(labels: {', '.join(labels)})")
     if args.retrain:
         models_dir = retrain_all(args.models or MODELS_DIR, out, progress=not args.quick)
     command = "terminal-entry benchmark " + " ".join(shlex.quote(a) for a in sys.argv[2:]) \
         if len(sys.argv) > 1 and sys.argv[1] == "benchmark" else None
     res = run_benchmark(suite=args.suite, episodes=episodes, workers=workers, seed=seed, out=out,
                         env_kwargs=env_kwargs, quick=args.quick, oracle=not args.no_oracle,
-                        models_dir=models_dir, command=command, reference=args.reference)
+                        models_dir=models_dir, command=command, reference=args.reference, skip=args.skip)
     failed = [c for c in res["entries"] if c.error]
     done = [c for c in res["entries"] if c.summary]
     print(f"benchmark: {len(done)} controller(s) on {res['summary']['episodes']} entries of "
