@@ -1,8 +1,8 @@
 TerminalEntry-v0:
   distribution: envelope
-  iterations: 7
-  episodes: 128
-  edge_episodes: 0
+  iterations: 6
+  episodes: 400
+  edge_episodes: 200
   edge_probability: 0.5
   label_every: 4
   lead: 10
@@ -21,7 +21,7 @@ TerminalEntry-v0:
   peak_margin: 0.0
   validation_episodes: 100
   block: 4
-  train_suite: configs/plan_values_corner_pool.yaml
+  train_suite: envelope/train
   validation_suite: envelope/validation
   init_data: runs/plan_values/mass_cf/dataset.npz
   init_policy: null
