@@ -63,6 +63,27 @@ def line(name, ret, peak, ref) -> dict:
     return row
 
 
+def refit(run: Path, text: str, cfg0: dict, data: dict, seed: int, lab, val, ref, pool) -> dict:
+    """Fit ``text``'s settings on the run's whole data set, save the folder, score it on validation."""
+    over = settings(text)
+    c = P.resolve_config({**cfg0, "init_data": None}, over)
+    layers, mean, var, loss, bias = P.fit(P.fit_inputs(data, c), data["gain"], data["rise"], c, seed,
+                                          lab.mpc.plant.f_ref, pool)
+    meta = json.loads((run / "best" / "plan_values.json").read_text())
+    meta.update(activation=c["activation"], scale=float(c["scale"]), min_gain=float(c["min_gain"]),
+                peak_margin=float(c["peak_margin"]), refit=over, samples=int(len(data["obs"])),
+                load_inputs=bool(c["load_inputs"]), mass_input=bool(c["mass_input"]), ensemble=int(c["ensemble"]))
+    meta.pop("member_bias", None)
+    meta.pop("iteration", None)               # best/'s; a refit is of the whole data set
+    meta["trained_by"] = f"benchmarks/plan_values_refits.py on {run / 'dataset.npz'} (the run's seed)"
+    if bias is not None:
+        meta["member_bias"] = P.EXACT_BIAS
+    name = re.sub(r"[^A-Za-z0-9_.=-]+", "_", text)
+    folder = save_plan_values(run / "refits" / name, layers, mean, var, lab.first_action, meta, bias)
+    ret, peak, _ = P.score(folder, val)
+    return line(f"refit {text}", ret, peak, ref)
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("run")
@@ -91,26 +112,12 @@ def main(argv=None) -> int:
         import multiprocessing as mp
         from concurrent.futures import ProcessPoolExecutor
         pool = ProcessPoolExecutor(a.workers, mp_context=mp.get_context("spawn"))
-    for text in a.refit:
-        over = settings(text)
-        c = P.resolve_config({**cfg0, "init_data": None}, over)
-        layers, mean, var, loss, bias = P.fit(P.fit_inputs(data, c), data["gain"], data["rise"], c, seed,
-                                              lab.mpc.plant.f_ref, pool)
-        meta = json.loads((run / "best" / "plan_values.json").read_text())
-        meta.update(activation=c["activation"], scale=float(c["scale"]), min_gain=float(c["min_gain"]),
-                    peak_margin=float(c["peak_margin"]), refit=over, samples=int(len(data["obs"])),
-                    load_inputs=bool(c["load_inputs"]), mass_input=bool(c["mass_input"]), ensemble=int(c["ensemble"]))
-        meta.pop("member_bias", None)
-        meta.pop("iteration", None)               # best/'s; a refit is of the whole data set
-        meta["trained_by"] = f"benchmarks/plan_values_refits.py on {run / 'dataset.npz'} (the run's seed)"
-        if bias is not None:
-            meta["member_bias"] = P.EXACT_BIAS
-        name = re.sub(r"[^A-Za-z0-9_.=-]+", "_", text)
-        folder = save_plan_values(run / "refits" / name, layers, mean, var, lab.first_action, meta, bias)
-        ret, peak, _ = P.score(folder, val)
-        rows.append(line(f"refit {text}", ret, peak, ref))
-    if pool is not None:
-        pool.shutdown()
+    try:
+        for text in a.refit:
+            rows.append(refit(run, text, cfg0, data, seed, lab, val, ref, pool))
+    finally:
+        if pool is not None:
+            pool.shutdown()
     (run / "refits").mkdir(exist_ok=True)
     (run / "refits" / "refits.json").write_text(json.dumps(rows, indent=2) + "\n")
     return 0

@@ -21,6 +21,11 @@ with its reason.
 --quick: 8 episodes, 3 passive points and a cheap oracle (small budget,
 constant warm starts, no cache): the CI version.
 
+--skip LABEL (repeatable): leave that controller out, listed as left out
+(``shield:learned`` around the plan-value policy, whose model rollouts
+take about two hours over test and the grid); an unknown label is
+refused with exit status 2, naming the labels there are.
+
 Exit status: 0 done (also when some controllers failed: they are reported);
 2 bad input (one line, nothing runs); 1 an output that cannot be written.
 """
