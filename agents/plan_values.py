@@ -101,6 +101,31 @@ SEARCH_INTEGERS = {"search": (0, None, "the number of plans to search, >= 0"),
 CLIP = 10.0                    # normalized observations are clipped to +-10 (VecNormalize's default)
 
 
+def activation(name: str):
+    """The hidden layers' nonlinearity of ``name`` (one of ``ACTIVATIONS``)."""
+    return np.tanh if name == "tanh" else (lambda x: np.maximum(x, 0.0))
+
+
+def mlp_outputs(layers, mean, std, raw, act) -> np.ndarray:
+    """The MLP's raw outputs for observations ``raw`` (n, inputs), normalized
+    by ``mean`` / ``std`` and clipped as the fit normalized its inputs."""
+    x = np.clip((np.asarray(raw, dtype=np.float64) - mean) / std, -CLIP, CLIP)
+    for j, (w, b) in enumerate(layers):
+        x = x @ w + b
+        if j < len(layers) - 1:
+            x = act(x)
+    return x
+
+
+def scaled_values(x, plans: int, passive_plan: int, scale: float, f_ref: float) -> tuple[np.ndarray, np.ndarray]:
+    """(gain, rise [N]) of raw outputs ``x`` (n, 2 * plans); best-passive's plan 0 and 0."""
+    x = x / float(scale)
+    gain, rise = x[:, :plans].copy(), x[:, plans:] * float(f_ref)
+    gain[:, passive_plan] = 0.0
+    rise[:, passive_plan] = 0.0
+    return gain, rise
+
+
 def select_plans(gain, rise, passive_plan: int, min_gain: float = 0.0, peak_margin: float = 0.0) -> np.ndarray:
     """The plan per row of ``gain`` / ``rise`` (n, plans): the highest gain
     among the plans that gain more than ``min_gain`` and raise the peak by at
@@ -246,7 +271,7 @@ class PlanValues(Controller):
         self.jp = int(self.meta["passive_plan"])
         self.settings = {k: float(self.meta.get(k, 0.0)) for k in SETTINGS}
         self.settings.update(overrides)
-        self.act = np.tanh if self.meta["activation"] == "tanh" else (lambda x: np.maximum(x, 0.0))
+        self.act = activation(self.meta["activation"])
         self.members = split_ensemble(self.layers, int(self.meta.get("ensemble", 1)))
         self.member_bias = arrays.get(MEMBER_BIAS)
         if self.settings["kappa"] > 0 and (self.members is None or self.member_bias is None):
@@ -294,12 +319,7 @@ class PlanValues(Controller):
             rise = y[..., self.nb:].mean(axis=0) + k * y[..., self.nb:].std(axis=0)
             return self._scaled(np.concatenate([gain, rise], axis=1))
         if self.members is None:
-            x = np.clip((np.asarray(raw, dtype=np.float64) - self.mean) / self.std, -CLIP, CLIP)
-            for j, (w, b) in enumerate(self.layers):
-                x = x @ w + b
-                if j < len(self.layers) - 1:
-                    x = self.act(x)
-            return self._scaled(x)
+            return self._scaled(mlp_outputs(self.layers, self.mean, self.std, raw, self.act))
         return self._scaled(self._member_shares(raw).sum(axis=0) + self.members[-1][1])
 
     def _member_shares(self, raw) -> np.ndarray:
@@ -328,12 +348,8 @@ class PlanValues(Controller):
         return x
 
     def _scaled(self, x) -> tuple[np.ndarray, np.ndarray]:
-        """(gain, rise [N]) of raw outputs ``x`` (n, outputs); best-passive's plan 0 and 0."""
-        x = x / float(self.meta["scale"])
-        gain, rise = x[:, :self.nb].copy(), x[:, self.nb:] * float(self.meta["f_ref"])
-        gain[:, self.jp] = 0.0
-        rise[:, self.jp] = 0.0
-        return gain, rise
+        """(gain, rise [N]) of raw outputs ``x`` (n, outputs): :func:`scaled_values`."""
+        return scaled_values(x, self.nb, self.jp, self.meta["scale"], self.meta["f_ref"])
 
     def values_at(self, raw, masses) -> tuple[np.ndarray, np.ndarray]:
         """:meth:`values` of observations ``raw`` (n, obs_dim), a mass-input

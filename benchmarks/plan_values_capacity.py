@@ -42,7 +42,7 @@ sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
 from plan_values_refits import settings  # noqa: E402
-from terminal_entry.agents.plan_values import select_plans  # noqa: E402
+from terminal_entry.agents.plan_values import activation, mlp_outputs, scaled_values, select_plans  # noqa: E402
 from terminal_entry.training import plan_values as P  # noqa: E402
 
 
@@ -56,24 +56,16 @@ def entry_split(data: dict, held_out: float, seed: int, pool_break: int | None) 
     return np.isin(key, out)
 
 
-def forward(layers, mean, var, x) -> np.ndarray:
-    """The fitted MLP's outputs, normalized as the fit normalized its inputs."""
-    x = np.clip((np.asarray(x, float) - mean) / np.sqrt(var + 1e-8), -10.0, 10.0)
-    for j, (w, b) in enumerate(layers):
-        x = x @ w + b
-        if j < len(layers) - 1:
-            x = np.maximum(x, 0.0)
-    return x
+def outputs(layers, mean, var, x, cfg) -> np.ndarray:
+    """The fitted MLP's raw outputs, as the policy computes them from its saved folder."""
+    return mlp_outputs(layers, mean, np.sqrt(var + 1e-8), x, activation(cfg["activation"]))
 
 
 def judge(y, gain, rise, cfg, f_ref, jp, unsafe_n) -> dict:
-    nb = gain.shape[1]
-    fl = cfg["floor"]
-    target = cfg["scale"] * np.concatenate([np.maximum(gain, -fl), np.clip(rise / f_ref, -fl, fl)], axis=1)
-    d = np.abs(y - target)
-    huber = float(np.where(d < 1.0, 0.5 * d ** 2, d - 0.5).mean())
-    pg, pr = y[:, :nb] / cfg["scale"], y[:, nb:] / cfg["scale"] * f_ref
-    pg[:, jp], pr[:, jp] = 0.0, 0.0
+    """The fit's loss and the choices of raw outputs ``y`` against the labels."""
+    d = np.abs(y - P.fit_targets(gain, rise, cfg, f_ref))
+    huber = float(np.where(d < 1.0, 0.5 * d ** 2, d - 0.5).mean())     # torch's HuberLoss, delta 1
+    pg, pr = scaled_values(y, gain.shape[1], jp, cfg["scale"], f_ref)
     mine = select_plans(pg, pr, jp, cfg["min_gain"], cfg["peak_margin"])
     best = select_plans(gain, rise, jp, cfg["min_gain"], cfg["peak_margin"])
     i = np.arange(len(gain))
@@ -146,12 +138,12 @@ def main(argv=None) -> int:
         row = {"fit": text, "arch": list(arch), "fit_seconds": secs, "epochs": cfg["epochs"],
                "weight_decay": cfg["weight_decay"]}
         for side, m in (("fitted", fit_side), ("held_out", held)):
-            y = forward(layers, mean, var, x[m])
+            y = outputs(layers, mean, var, x[m], cfg)
             row[side] = judge(y, data["gain"][m], data["rise"][m], cfg, f_ref, jp, a.unsafe_kN * 1e3)
             if a.pool_break is not None:
                 late = data["iteration"][m] >= a.pool_break
                 if late.any():
-                        row[side + "_later_pool"] = judge(y[late], data["gain"][m][late], data["rise"][m][late],
+                    row[side + "_later_pool"] = judge(y[late], data["gain"][m][late], data["rise"][m][late],
                                                       cfg, f_ref, jp, a.unsafe_kN * 1e3)
         f, h = row["fitted"], row["held_out"]
         print(f"{text:>30s}  {secs:6.0f} s  huber {f['huber']:.4f} / {h['huber']:.4f}"

@@ -679,7 +679,7 @@ def test_capacity_check_holds_out_whole_entries_and_judges_what_the_policy_compu
     folder = save_plan_values(tmp_path / "m", layers, mean, var, np.zeros(79), meta)
     pol = PlanValues(folder).bind(make_env())
     gain, rise = pol.values(x[:5])
-    y = cap.forward(layers, mean, var, x[:5]) / meta["scale"]
+    y = cap.outputs(layers, mean, var, x[:5], cfg) / meta["scale"]
     keep = np.arange(79) != meta["passive_plan"]
     assert np.allclose(gain[:, keep], y[:, :79][:, keep]) and np.allclose(rise[:, keep], meta["f_ref"] * y[:, 79:][:, keep])
     assert cap.main([str(tiny_run), "--arch", "8;no_such_key=1"]) == 2

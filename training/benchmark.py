@@ -44,6 +44,7 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
+from terminal_entry.envs.physics.params import ScenarioError
 
 from . import evaluate as E
 
@@ -250,6 +251,11 @@ def run_benchmark(suite: str = "test", episodes: int | None = None, workers: int
     entries = E.suite_entries(suite, episodes, env_kwargs)
     ctrls = controllers if controllers is not None else controller_list(env_kwargs, quick, oracle, models_dir,
                                                                         reference)
+    labels = [c.label for c in ctrls]
+    for label in skip:
+        if label not in labels:
+            raise ScenarioError("--skip", f"no controller labelled {label!r} in this benchmark "
+                                          f"(labels: {', '.join(labels)})")
     for c in ctrls:
         if c.label in skip:
             c.error = "left out (--skip)"

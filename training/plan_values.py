@@ -601,6 +601,13 @@ def calibrate_members(folder, entries, label: str) -> dict:
             "deviation_rms": float(np.sqrt(((y - y.mean(axis=0)) ** 2).mean()))}
 
 
+def fit_targets(gain, rise, cfg: Mapping, f_ref: float) -> np.ndarray:
+    """What the network is fitted to: each plan's gain and peak rise / ``f_ref``,
+    clipped at ``floor`` (module doc), times ``scale``."""
+    fl = cfg["floor"]
+    return cfg["scale"] * np.concatenate([np.maximum(gain, -fl), np.clip(rise / f_ref, -fl, fl)], axis=1)
+
+
 def _fit_one(obs, gain, rise, cfg: Mapping, seed: int, f_ref: float):
     import torch as th
     threads = th.get_num_threads()
@@ -616,8 +623,7 @@ def _fit_net(obs, gain, rise, cfg: Mapping, seed: int, f_ref: float):
     x = np.asarray(obs, dtype=np.float64)
     mean, var = x.mean(axis=0), x.var(axis=0)
     xn = np.clip((x - mean) / np.sqrt(var + 1e-8), -10.0, 10.0)
-    fl = cfg["floor"]
-    y = cfg["scale"] * np.concatenate([np.maximum(gain, -fl), np.clip(rise / f_ref, -fl, fl)], axis=1)
+    y = fit_targets(gain, rise, cfg, f_ref)
     th.manual_seed(seed)
     act = th.nn.Tanh if cfg["activation"] == "tanh" else th.nn.ReLU
     mods, width = [], x.shape[1]

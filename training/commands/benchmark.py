@@ -94,14 +94,6 @@ def run(args) -> int:
     if models_dir is not None and not model_files(models_dir):
         raise ScenarioError("--models", f"no trained model folders (DIR/**/model.zip or DIR/**/plan_values.npz) "
                                          f"under {models_dir!r}")
-    if args.skip:
-        from ..benchmark import controller_list
-        labels = [c.label for c in controller_list(env_kwargs, args.quick, not args.no_oracle, models_dir,
-                                                   args.reference)]
-        for label in args.skip:
-            if label not in labels:
-                raise ScenarioError("--skip", f"no controller labelled {label!r} in this benchmark "
-                                              f"(labels: {', '.join(labels)})")
     if args.retrain:
         models_dir = retrain_all(args.models or MODELS_DIR, out, progress=not args.quick)
     command = "terminal-entry benchmark " + " ".join(shlex.quote(a) for a in sys.argv[2:]) \
