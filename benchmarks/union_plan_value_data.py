@@ -33,6 +33,7 @@ import yaml
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
 
+from terminal_entry.envs.physics.run import atomic_write_npz  # noqa: E402
 from terminal_entry.training import plan_values as P  # noqa: E402
 
 # settings that decide what a sample means: they must agree across the runs
@@ -93,7 +94,7 @@ def main(argv=None) -> int:
         shutil.copyfile(runs[0] / f, out / f)
     if (runs[0] / "best").is_dir():
         shutil.copytree(runs[0] / "best", out / "best", dirs_exist_ok=True)
-    np.savez(out / "dataset.npz", **data)
+    atomic_write_npz(out / "dataset.npz", data)                   # compressed, as a run writes it
     (out / "union.json").write_text(json.dumps({"runs": record, "samples": int(len(data["obs"]))}, indent=2) + "\n")
     print(f"union_plan_value_data: {len(data['obs'])} samples of "
           + ", ".join(f"{r['run']} ({r['kept']} of {r['samples']})" for r in record) + f" in {out}")
