@@ -56,7 +56,8 @@ def test_cli_run_folder(ppo_run):
     args = json.loads((ppo_run / "args.json").read_text())
     assert args["algo"] == "ppo" and args["seed"] == 1 and args["eval_suite"] == "validation"
     assert args["config_file"] == "configs/ppo.yml"      # the default config, recorded as on every checkout
-    assert T.recorded_path("/elsewhere/my.yml") == "/elsewhere/my.yml"
+    from terminal_entry.training.commands import recorded_path
+    assert recorded_path("/elsewhere/my.yml") == "/elsewhere/my.yml"
     status = json.loads((ppo_run / "status.json").read_text())
     assert status["finished"] and status["num_timesteps"] >= 600
     ev = np.load(ppo_run / "evaluations.npz")

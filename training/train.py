@@ -122,16 +122,6 @@ def default_config_path(algo: str) -> Path:
     return CONFIG_DIR / f"{algo}.yml"
 
 
-def recorded_path(path) -> str:
-    """``path`` as a run's ``args.json`` records it: relative to the project
-    where it lies inside it (``configs/ppo.yml``: the record reads the same
-    on every checkout), else as given."""
-    try:
-        return str(Path(path).resolve().relative_to(ROOT))
-    except ValueError:
-        return str(path)
-
-
 def config_section(path, env_id: str = ENV_ID) -> dict:
     """The mapping of ``env_id`` in the YAML file ``path`` (zoo format: keyed
     by env id), as written; every failure a ScenarioError on ``--config``."""

@@ -19,6 +19,18 @@ from pathlib import Path
 
 from terminal_entry.envs.physics.params import ScenarioError, parse_value
 
+PROJECT = Path(__file__).resolve().parents[2]
+
+
+def recorded_path(path) -> str:
+    """``path`` as a run's ``args.json`` records it: relative to the project
+    where it lies inside it (``configs/ppo.yml``: the record reads the same
+    on every checkout), else as given."""
+    try:
+        return str(Path(path).resolve().relative_to(PROJECT))
+    except ValueError:
+        return str(path)
+
 
 def add_set_argument(parser) -> None:
     parser.add_argument(

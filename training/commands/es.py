@@ -21,7 +21,7 @@ from __future__ import annotations
 
 from terminal_entry.envs.physics.params import ScenarioError
 
-from . import add_resume_argument, check_output_dir, int_option, resume_settings
+from . import add_resume_argument, check_output_dir, int_option, recorded_path, resume_settings
 
 HELP = "train the damper policy by evolution strategies on whole-entry returns, selected on validation"
 
@@ -54,7 +54,7 @@ def run(args) -> int:
     run_dir = check_output_dir(args.out if args.out else E.default_run_dir(seed), "--out")
     if (run_dir / "status.json").is_file():
         raise ScenarioError("--out", f"{str(run_dir)!r} already holds a run; choose another --out / --seed")
-    st = E.es(cfg, run_dir, seed=seed, progress=not args.quiet, config_file=str(args.config or "configs/es.yml"))
+    st = E.es(cfg, run_dir, seed=seed, progress=not args.quiet, config_file=recorded_path(args.config or "configs/es.yml"))
     return _report(st, run_dir)
 
 

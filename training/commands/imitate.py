@@ -24,7 +24,7 @@ from __future__ import annotations
 from terminal_entry.envs.physics.params import ScenarioError
 
 from . import (add_iteration_arguments, add_resume_argument, fresh_run_dir, int_option, iteration_overrides,
-               resume_settings)
+               recorded_path, resume_settings)
 
 HELP = "imitate the mpc expert (DAgger): a policy fitted to its relabelled actions, scored on validation"
 
@@ -56,7 +56,7 @@ def run(args) -> int:
             raise ScenarioError("config.validation_episodes", e.reason) from None
     run_dir = fresh_run_dir(args.out, I.default_run_dir(seed))
     st = I.imitate(cfg, run_dir, seed=seed, workers=workers, progress=not args.quiet,
-                   config_file=str(args.config or I.DEFAULT_CONFIG))
+                   config_file=recorded_path(args.config or I.DEFAULT_CONFIG))
     return _report(st, run_dir)
 
 

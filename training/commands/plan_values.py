@@ -34,7 +34,7 @@ from __future__ import annotations
 from terminal_entry.envs.physics.params import ScenarioError
 
 from . import (add_iteration_arguments, add_resume_argument, fresh_run_dir, int_option, iteration_overrides,
-               resume_settings)
+               recorded_path, resume_settings)
 
 HELP = "learn every mpc plan's value from privileged rollouts (cost-sensitive DAgger), scored on validation"
 
@@ -67,7 +67,7 @@ def run(args) -> int:
         return calibrate(P, args.calibrate_members, cfg)
     run_dir = fresh_run_dir(args.out, P.default_run_dir(seed))
     st = P.plan_values(cfg, run_dir, seed=seed, workers=workers, progress=not args.quiet,
-                       config_file=str(args.config or "configs/plan_values.yml"))
+                       config_file=recorded_path(args.config or "configs/plan_values.yml"))
     return _report(st, run_dir)
 
 

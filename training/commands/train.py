@@ -24,7 +24,7 @@ from __future__ import annotations
 
 from terminal_entry.envs.physics.params import ScenarioError
 
-from . import check_output_dir, int_option
+from . import check_output_dir, int_option, recorded_path
 
 HELP = "train a Stable-Baselines3 policy (PPO, SAC, TD3, A2C); resumable; validation-suite evaluations"
 
@@ -132,7 +132,7 @@ def run(args) -> int:
             init_from = str(Path(args.init_from).resolve())
         baseline = T.damper_action(args.reward_baseline, option="--reward-baseline")
         T.prepare_run(algo, cfg, run_dir, seed, eval_freq, eval_episodes, ckpt_freq, env_kwargs=env_kwargs,
-                      extra={"config_file": T.recorded_path(args.config or T.default_config_path(algo)),
+                      extra={"config_file": recorded_path(args.config or T.default_config_path(algo)),
                              **({"init_action": init} if init else {}),
                              **({"init_from": init_from} if init_from else {}),
                              **({"reward_baseline": baseline} if baseline else {})})
