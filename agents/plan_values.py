@@ -99,6 +99,7 @@ SEARCH_INTEGERS = {"search": (0, None, "the number of plans to search, >= 0"),
                    "budget": (0, None, "the model steps a replan may take, >= 0; 0: no limit"),
                    "delay": (0, None, "the control steps a replan is computed over, 0 to mpc's replan")}
 CLIP = 10.0                    # normalized observations are clipped to +-10 (VecNormalize's default)
+VAR_EPS = 1e-8                 # and divided by sqrt(var + VAR_EPS), as VecNormalize's
 
 
 def activation(name: str):
@@ -106,10 +107,21 @@ def activation(name: str):
     return np.tanh if name == "tanh" else (lambda x: np.maximum(x, 0.0))
 
 
+def input_std(var) -> np.ndarray:
+    """The standard deviation the fit divides its inputs by, from their variance."""
+    return np.sqrt(np.asarray(var) + VAR_EPS)
+
+
+def normalized_inputs(raw, mean, std) -> np.ndarray:
+    """Observations ``raw`` (n, inputs) as the fit normalized its inputs:
+    less ``mean``, over ``std`` (:func:`input_std`), clipped at +-``CLIP``."""
+    return np.clip((np.asarray(raw, dtype=np.float64) - mean) / std, -CLIP, CLIP)
+
+
 def mlp_outputs(layers, mean, std, raw, act) -> np.ndarray:
     """The MLP's raw outputs for observations ``raw`` (n, inputs), normalized
-    by ``mean`` / ``std`` and clipped as the fit normalized its inputs."""
-    x = np.clip((np.asarray(raw, dtype=np.float64) - mean) / std, -CLIP, CLIP)
+    as the fit normalized its inputs (:func:`normalized_inputs`)."""
+    x = normalized_inputs(raw, mean, std)
     for j, (w, b) in enumerate(layers):
         x = x @ w + b
         if j < len(layers) - 1:
@@ -265,7 +277,7 @@ class PlanValues(Controller):
         super().__init__()
         self.folder = Path(folder)
         self.layers, arrays, self.meta = load_plan_values(self.folder)
-        self.mean, self.std = arrays["obs_mean"], np.sqrt(arrays["obs_var"] + 1e-8)
+        self.mean, self.std = arrays["obs_mean"], input_std(arrays["obs_var"])
         self.first_action = arrays["first_action"]
         self.nb = len(self.first_action)
         self.jp = int(self.meta["passive_plan"])
@@ -325,7 +337,7 @@ class PlanValues(Controller):
     def _member_shares(self, raw) -> np.ndarray:
         """The K members side by side, (K, n, outputs): each one's last layer
         without its bias, as the merged file holds it (its share / K)."""
-        x = np.clip((np.asarray(raw, dtype=np.float64) - self.mean) / self.std, -CLIP, CLIP)
+        x = normalized_inputs(raw, self.mean, self.std)
         last = len(self.members) - 1
         for j, (w, b) in enumerate(self.members):
             x = np.matmul(x, w)

@@ -42,7 +42,8 @@ sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
 from plan_values_refits import settings  # noqa: E402
-from terminal_entry.agents.plan_values import activation, mlp_outputs, scaled_values, select_plans  # noqa: E402
+from terminal_entry.agents.plan_values import (activation, input_std, mlp_outputs, scaled_values,  # noqa: E402
+                                               select_plans)
 from terminal_entry.training import plan_values as P  # noqa: E402
 
 
@@ -58,7 +59,7 @@ def entry_split(data: dict, held_out: float, seed: int, pool_break: int | None) 
 
 def outputs(layers, mean, var, x, cfg) -> np.ndarray:
     """The fitted MLP's raw outputs, as the policy computes them from its saved folder."""
-    return mlp_outputs(layers, mean, np.sqrt(var + 1e-8), x, activation(cfg["activation"]))
+    return mlp_outputs(layers, mean, input_std(var), x, activation(cfg["activation"]))
 
 
 def judge(y, gain, rise, cfg, f_ref, jp, unsafe_n) -> dict:

@@ -509,8 +509,9 @@ def merge_folders(folders, out) -> Path:
     folder's input normalization is kept and each other's folded into its
     members' first layer (x_j = (x_0 s_0 + m_0 - m_j) / s_j): the same
     values wherever no normalized input reaches the +-10 clip."""
+    from terminal_entry.agents.plan_values import input_std, save_plan_values
     members, arrays, meta = folder_members(folders[0])
-    s0, m0 = np.sqrt(arrays["obs_var"] + 1e-8), arrays["obs_mean"]
+    s0, m0 = input_std(arrays["obs_var"]), arrays["obs_mean"]
     for f in folders[1:]:
         more, a, m = folder_members(f)
         for k in ("activation", "scale", "f_ref", "plans", "mass_input", "load_inputs"):
@@ -518,11 +519,10 @@ def merge_folders(folders, out) -> Path:
                 raise ValueError(f"{str(f)!r}: its {k} ({m.get(k)!r}) is not {str(folders[0])!r}'s ({meta.get(k)!r})")
         if not np.array_equal(a["first_action"], arrays["first_action"]) or a["obs_mean"].shape != m0.shape:
             raise ValueError(f"{str(f)!r}: another plan set or input than {str(folders[0])!r}'s")
-        s = np.sqrt(a["obs_var"] + 1e-8)
+        s = input_std(a["obs_var"])
         for mem in more:
             w, b = mem[0]
             members.append([((s0 / s)[:, None] * w, b + ((m0 - a["obs_mean"]) / s) @ w)] + mem[1:])
-    from terminal_entry.agents.plan_values import save_plan_values
     meta = {**{k: v for k, v in meta.items() if k not in ("iteration", "samples")},   # the first folder's fit's
             "ensemble": len(members), "member_bias": EXACT_BIAS, "merged_from": [str(f) for f in folders],
             "trained_by": "training.plan_values.merge_folders of plan-values folders"}
@@ -620,9 +620,10 @@ def _fit_one(obs, gain, rise, cfg: Mapping, seed: int, f_ref: float):
 
 def _fit_net(obs, gain, rise, cfg: Mapping, seed: int, f_ref: float):
     import torch as th
+    from terminal_entry.agents.plan_values import input_std, normalized_inputs
     x = np.asarray(obs, dtype=np.float64)
     mean, var = x.mean(axis=0), x.var(axis=0)
-    xn = np.clip((x - mean) / np.sqrt(var + 1e-8), -10.0, 10.0)
+    xn = normalized_inputs(x, mean, input_std(var))
     y = fit_targets(gain, rise, cfg, f_ref)
     th.manual_seed(seed)
     act = th.nn.Tanh if cfg["activation"] == "tanh" else th.nn.ReLU
