@@ -44,7 +44,6 @@ import numpy as np  # noqa: E402
 
 from terminal_entry.envs.physics.run import atomic_write_text  # noqa: E402
 from terminal_entry.training import groups as G  # noqa: E402
-from terminal_entry.training.benchmark import Entry  # noqa: E402
 from terminal_entry.training.evaluate import column, read_episodes_csv, slug  # noqa: E402
 from terminal_entry.training.stats import paired_difference_ci  # noqa: E402
 
@@ -53,13 +52,6 @@ from strong_baselines import headroom_ci  # noqa: E402
 LAWS = ("skyhook", "balance", "force-limit", "asymmetric-passive")
 REFERENCE, SCHEDULED, ORACLE = "best-passive", "scheduled-passive", "oracle"
 HEADROOM_TARGET = 0.5
-RANGES = ("speed_range", "mass_range", "amplitude_range")      # a group's name in training.groups
-
-
-# "no higher" up to float rounding: a controller that plays best-passive on the
-# group's p95 entry has its peak, and episodes run by two versions of the code
-# (a final run, an addition) can differ in the last bit (1e-9: 58 uN at 58 kN)
-PEAK_TIE = 1e-9
 
 
 def read_episodes(folders, label: str) -> list[dict]:
@@ -86,23 +78,8 @@ def benchmark_errors(folders) -> dict:
 
 
 def _groups(rows: dict, label: str) -> list[dict]:
-    """The non-empty groups of ``training.groups.breakdown`` for ``label``
-    against best-passive, with best-passive's p95 peak beside the policy's; a
-    group of one entry has its difference as its interval."""
-    ref = Entry(REFERENCE, REFERENCE, "reference", rows=rows[REFERENCE])
-    by = G.breakdown([Entry(label, label, "policy", rows=rows[label]), ref], ref)
-    p95_bp = {tuple(x[k] for k in RANGES): x["peak_force_p95"] for x in by if x["controller"] == REFERENCE}
-    out = []
-    for x in by:
-        if x["controller"] != label or not x["entries"]:
-            continue
-        d = x["diff"]
-        lo, hi = (x["diff_ci_low"], x["diff_ci_high"]) if math.isfinite(x["diff_ci_high"]) else (d, d)
-        key = tuple(x[k] for k in RANGES)
-        out.append({**dict(zip(RANGES, key)), "entries": x["entries"], "diff": d, "ci_low": lo, "ci_high": hi,
-                    "peak_p95": x["peak_force_p95"], "peak_p95_bp": p95_bp[key], "not_below_0": bool(hi >= 0),
-                    "peak_ok": bool(x["peak_force_p95"] <= p95_bp[key] * (1 + PEAK_TIE))})
-    return out
+    """``label``'s groups against best-passive (``training.groups.versus_reference``)."""
+    return G.versus_reference(rows[label], rows[REFERENCE], label, REFERENCE)
 
 
 ENTRY_COLUMNS = ("suite_index", "seed", "speed", "carrier_mass", "swing.amplitude", "swing.phase")

@@ -78,6 +78,27 @@ def test_each_criterion_can_fail(tmp_path):
     assert not any(r["all_met"] for r in res.values())
 
 
+def test_the_group_criteria_flag_the_one_group_whose_largest_peak_rises():
+    """What the selection shows on validation and the verdict judges held
+    out (``training.groups.versus_reference``): raise the largest peak of one
+    group and only that group's p95 is higher; lose in one group and only
+    that group's interval is below 0."""
+    from terminal_entry.training import groups as G
+    base = _suite()
+    gi = G.group_index(base, G.group_edges(base))
+    g0 = gi[0]
+    g1 = next(g for g in gi if g != g0)
+    members = [i for i, g in enumerate(gi) if g == g0]
+    top = max(members, key=lambda i: base[i]["peak_contact_force"])
+    rows = [{**r, "peak_contact_force": r["peak_contact_force"] * (1.01 if i == top else 0.99),
+             "return": r["return"] + (-0.05 if g == g1 else 0.01)}
+            for i, (r, g) in enumerate(zip(base, gi))]
+    groups = G.versus_reference(rows, base)
+    assert sum(x["entries"] for x in groups) == len(base)
+    assert [not x["peak_ok"] for x in groups].count(True) == 1
+    assert sum(not x["not_below_0"] for x in groups) == 1
+
+
 @pytest.mark.parametrize("scale,ok", [(1 + 1e-15, True), (1 + 1e-6, False)])
 def test_a_peak_equal_to_best_passives_up_to_rounding_is_not_higher(tmp_path, scale, ok):
     """A group's p95 peak that is best-passive's but for the last bits (the

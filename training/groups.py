@@ -18,6 +18,11 @@ from .stats import bootstrap_ci, paired_difference_ci
 
 AXES = (("speed", "speed", 3, "m/s"), ("carrier_mass", "mass", 2, "kg"),
         ("swing.amplitude", "amplitude", 2, "rad"))
+RANGES = ("speed_range", "mass_range", "amplitude_range")      # a group's name in the breakdown's rows
+# "no higher" up to float rounding: a controller that plays best-passive on the
+# group's p95 entry has its peak, and episodes run by two versions of the code
+# (a final run, an addition) can differ in the last bit (1e-9: 58 uN at 58 kN)
+PEAK_TIE = 1e-9
 FIELDS = ("controller", "group", "speed_range", "mass_range", "amplitude_range", "entries", "mean_return",
           "diff", "diff_ci_low", "diff_ci_high", "peak_force_mean", "peak_force_p95")
 
@@ -117,3 +122,33 @@ def figure(rows, colors: dict):
     ax.grid(axis="y", alpha=0.3)
     ax.legend(fontsize=6, ncol=2)
     return fig
+
+
+class _Episodes:
+    """What :func:`breakdown` reads of a benchmark entry."""
+
+    def __init__(self, label, rows):
+        self.label, self.group, self.rows = label, label, rows
+
+
+def versus_reference(rows, reference_rows, label: str = "policy", reference_label: str = "best-passive") -> list[dict]:
+    """The non-empty groups of a controller's episodes ``rows`` against the
+    reference's on the same entries (``reference_rows``): the paired
+    difference and its interval (a group of one entry has its difference as
+    its interval), both p95 peaks, whether the interval reaches 0 or above
+    (``not_below_0``) and whether the p95 peak is no higher (``peak_ok``, up
+    to ``PEAK_TIE``). Issue 12's group criteria, on any suite."""
+    ref = _Episodes(reference_label, reference_rows)
+    by = breakdown([_Episodes(label, rows), ref], ref)
+    p95_ref = {tuple(x[k] for k in RANGES): x["peak_force_p95"] for x in by if x["controller"] == reference_label}
+    out = []
+    for x in by:
+        if x["controller"] != label or not x["entries"]:
+            continue
+        d = x["diff"]
+        lo, hi = (x["diff_ci_low"], x["diff_ci_high"]) if math.isfinite(x["diff_ci_high"]) else (d, d)
+        key = tuple(x[k] for k in RANGES)
+        out.append({**dict(zip(RANGES, key)), "entries": x["entries"], "diff": d, "ci_low": lo, "ci_high": hi,
+                    "peak_p95": x["peak_force_p95"], "peak_p95_bp": p95_ref[key], "not_below_0": bool(hi >= 0),
+                    "peak_ok": bool(x["peak_force_p95"] <= p95_ref[key] * (1 + PEAK_TIE))})
+    return out
