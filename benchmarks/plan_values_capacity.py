@@ -121,13 +121,13 @@ def main(argv=None) -> int:
     with np.load(run / "dataset.npz") as d:
         data = {k: d[k][:a.limit] for k in P.DATA_KEYS}
     lab = P.Labeller()
-    f_ref, jp = lab.mpc.plant.f_ref, lab.jp
+    plant_f_ref, jp = lab.mpc.plant.f_ref, lab.jp
     held = entry_split(data, a.held_out, a.split_seed, a.pool_break)
     x = P.fit_inputs(data, cfg)
     fit_side = ~held
     print(f"plan_values_capacity: {fit_side.sum()} samples fitted, {held.sum()} held out "
           f"({a.held_out:.0%} of the entries, split seed {a.split_seed})", flush=True)
-    jobs = [(arch, x[fit_side], data["gain"][fit_side], data["rise"][fit_side], c, seed, f_ref)
+    jobs = [(arch, x[fit_side], data["gain"][fit_side], data["rise"][fit_side], c, seed, P.rise_unit(c, plant_f_ref))
             for arch, c in zip(archs, cfgs)]
     if a.workers > 1 and len(jobs) > 1:
         with ProcessPoolExecutor(min(a.workers, len(jobs))) as pool:
@@ -138,6 +138,7 @@ def main(argv=None) -> int:
     for text, arch, cfg, (layers, mean, var, secs) in zip(texts, archs, cfgs, fits):
         row = {"fit": text, "arch": list(arch), "fit_seconds": secs, "epochs": cfg["epochs"],
                "weight_decay": cfg["weight_decay"]}
+        f_ref = P.rise_unit(cfg, plant_f_ref)
         for side, m in (("fitted", fit_side), ("held_out", held)):
             y = outputs(layers, mean, var, x[m], cfg)
             row[side] = judge(y, data["gain"][m], data["rise"][m], cfg, f_ref, jp, a.unsafe_kN * 1e3)

@@ -67,11 +67,11 @@ def refit(run: Path, text: str, cfg0: dict, data: dict, seed: int, lab, val, ref
     """Fit ``text``'s settings on the run's whole data set, save the folder, score it on validation."""
     over = settings(text)
     c = P.resolve_config({**cfg0, "init_data": None}, over)
-    layers, mean, var, loss, bias = P.fit(P.fit_inputs(data, c), data["gain"], data["rise"], c, seed,
-                                          lab.mpc.plant.f_ref, pool)
+    f_ref = P.rise_unit(c, lab.mpc.plant.f_ref)
+    layers, mean, var, loss, bias = P.fit(P.fit_inputs(data, c), data["gain"], data["rise"], c, seed, f_ref, pool)
     meta = json.loads((run / "best" / "plan_values.json").read_text())
     meta.update(activation=c["activation"], scale=float(c["scale"]), min_gain=float(c["min_gain"]),
-                peak_margin=float(c["peak_margin"]), refit=over, samples=int(len(data["obs"])),
+                peak_margin=float(c["peak_margin"]), f_ref=f_ref, refit=over, samples=int(len(data["obs"])),
                 load_inputs=bool(c["load_inputs"]), mass_input=bool(c["mass_input"]), ensemble=int(c["ensemble"]))
     meta.pop("member_bias", None)
     meta.pop("iteration", None)               # best/'s; a refit is of the whole data set

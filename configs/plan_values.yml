@@ -12,7 +12,8 @@ TerminalEntry-v0:
   net_arch: [256, 256]
   activation: relu
   scale: 10.0                   # the targets (gain, peak rise / f_ref) times 10 for the fit
-  floor: 0.1                    # gains clipped below at -0.1, rises at +-0.1 f_ref (5 kN)
+  floor: 0.1                    # gains clipped below at -0.1, rises at +-0.1 rise units (5 kN)
+  rise_unit: null               # the force one unit of a rise target is [N]; null: the plant's f_ref, 50 kN
   epochs: 150
   batch_size: 512
   learning_rate: !!float 1e-3   # Adam, cosine-annealed to 0

@@ -495,6 +495,8 @@ def test_the_fit_is_deterministic_under_a_seed(tiny_run):
     ("net_arch", [64, "x"], "config.net_arch:"),
     ("peak_margin", "high", "config.peak_margin: expected a finite number"),
     ("floor", 0, "config.floor: expected a number > 0"),
+    ("rise_unit", 0, "config.rise_unit: expected null or a force > 0 N, got 0"),
+    ("rise_unit", "5 kN", "config.rise_unit: expected null or a force > 0 N"),
     ("init_data", "no/such/dataset.npz", "config.init_data: 'no/such/dataset.npz': no such dataset file"),
     ("load_inputs", "yes", "config.load_inputs: expected true or false, got 'yes'"),
     ("mass_input", 1, "config.mass_input: expected true or false, got 1"),
@@ -611,6 +613,44 @@ def test_the_refit_script_scores_other_settings_on_the_runs_data(tiny_run, capsy
     meta = json.loads((tiny_run / "refits" / "floor=0.05_epochs=3" / "plan_values.json").read_text())
     assert meta["refit"] == {"floor": 0.05, "epochs": 3}
     assert "refit floor=0.05;epochs=3" in capsys.readouterr().out
+
+
+def test_a_rise_unit_weighs_the_rise_targets_and_the_policy_reads_its_rises_in_newtons(tiny_run):
+    from terminal_entry.agents.plan_values import activation, input_std, mlp_outputs
+    data = dict(np.load(tiny_run / "dataset.npz"))
+    cfg = P.resolve_config({"rise_unit": 5000.0})
+    assert P.rise_unit(cfg, C.DEFAULT_F_REF) == 5000.0 and P.rise_unit(P.resolve_config({}), C.DEFAULT_F_REF) == C.DEFAULT_F_REF
+    y = P.fit_targets(data["gain"], data["rise"], cfg, 5000.0)[:, 79:]
+    assert np.array_equal(y, 10.0 * np.clip(data["rise"] / 5000.0, -0.1, 0.1))    # +-500 N, 10 times finer than 50 kN's
+    refits = _bench("plan_values_refits")
+    assert refits.main([str(tiny_run), "--refit", "rise_unit=5000;epochs=3"]) == 0
+    folder = tiny_run / "refits" / "rise_unit=5000_epochs=3"
+    meta = json.loads((folder / "plan_values.json").read_text())
+    assert meta["f_ref"] == 5000.0 and meta["refit"] == {"rise_unit": 5000, "epochs": 3}
+    layers, arrays, _ = load_plan_values(folder)
+    x = data["obs"][:7]
+    out = mlp_outputs(layers, arrays["obs_mean"], input_std(arrays["obs_var"]), x, activation(meta["activation"]))
+    rise = PlanValues(folder).values(x)[1]
+    keep = np.arange(79) != meta["passive_plan"]
+    assert np.allclose(rise[:, keep], out[:, 79:][:, keep] * 5000.0 / 10.0)        # newtons, as the rule's margin
+
+
+def test_a_folder_with_other_acting_settings_acts_as_the_spec_that_overrides_them(tiny_run, tmp_path, capsys):
+    from terminal_entry.agents.plan_values import WEIGHTS
+    tool = _bench("plan_values_settings")
+    src, out = tiny_run / "best", tmp_path / "set"
+    assert tool.main([str(src), str(out), "min_gain=0.001", "peak_margin=-50"]) == 0
+    assert (out / WEIGHTS).read_bytes() == (src / WEIGHTS).read_bytes()
+    meta = json.loads((out / "plan_values.json").read_text())
+    assert meta["min_gain"] == 0.001 and meta["peak_margin"] == -50.0
+    assert meta["settings_from"] == {"folder": str(src), "settings": {"min_gain": 0.001, "peak_margin": -50.0}}
+    x = np.load(tiny_run / "dataset.npz")["obs"][:20]
+    assert np.array_equal(PlanValues(out).choose(x), PlanValues(src, min_gain=0.001, peak_margin=-50).choose(x))
+    for bad, words in ((["search=4"], "only min_gain, peak_margin, kappa"), (["min_gain=x"], "not a finite number"),
+                       (["kappa=1"], "needs an ensemble")):
+        assert tool.main([str(src), str(tmp_path / "bad"), *bad]) == 2
+        assert words in capsys.readouterr().err
+    assert not (tmp_path / "bad").exists()
 
 
 def _bench(name):

@@ -44,7 +44,11 @@ Bagnell 2014) learns from:
   plan's value *given* the load instead of its mean over the loads behind
   an observation), scaled by ``scale``, Huber loss, Adam, on observations normalized
   by the data's statistics; torch on one thread with a seeded generator
-  (the same seed, the same weights).
+  (the same seed, the same weights). The rises are fitted in units of
+  ``rise_unit`` [N] (default the plant's reference force, 50 kN), clipped
+  at +-``floor`` units: the rule only asks whether a rise is above a margin
+  near 0, and a unit of 5 kN weighs a 100 N rise in the loss as a unit of
+  50 kN weighs 1 kN (:func:`rise_unit`).
 * **Acting** (``agents.plan_values.PlanValues``, ``plans:FOLDER``): the plan
   of highest predicted gain among those with predicted peak rise at most
   ``peak_margin`` and gain above ``min_gain``, its first command, every
@@ -96,7 +100,8 @@ DEFAULTS = {
     "activation": "relu",
     "ensemble": 1,                 # networks fitted (seeds seed, seed + 1, ...) and averaged: one wider MLP
     "scale": 10.0,                 # targets are multiplied by this for the fit
-    "floor": 0.1,                  # gains clipped below at -floor, peak rises at +-floor * f_ref (module doc)
+    "floor": 0.1,                  # gains clipped below at -floor, peak rises at +-floor rise units (module doc)
+    "rise_unit": None,             # the force [N] one unit of a peak-rise target is; null: the plant's f_ref (50 kN)
     "epochs": 150,
     "batch_size": 512,
     "learning_rate": 1.0e-3,
@@ -145,6 +150,9 @@ def resolve_config(config: Mapping, overrides: Mapping | None = None) -> dict:
     for k, lo in (("scale", 0.0), ("learning_rate", 0.0), ("floor", 0.0)):
         if not isinstance(cfg[k], (int, float)) or isinstance(cfg[k], bool) or not cfg[k] > lo:
             raise ScenarioError(f"config.{k}", f"expected a number > {lo:g}, got {cfg[k]!r}")
+    u = cfg["rise_unit"]
+    if u is not None and (not isinstance(u, (int, float)) or isinstance(u, bool) or not math.isfinite(u) or u <= 0):
+        raise ScenarioError("config.rise_unit", f"expected null or a force > 0 N, got {u!r}")
     for k in ("weight_decay", "min_gain", "peak_margin"):
         if not isinstance(cfg[k], (int, float)) or isinstance(cfg[k], bool) or not math.isfinite(cfg[k]):
             raise ScenarioError(f"config.{k}", f"expected a finite number, got {cfg[k]!r}")
@@ -601,6 +609,16 @@ def calibrate_members(folder, entries, label: str) -> dict:
             "deviation_rms": float(np.sqrt(((y - y.mean(axis=0)) ** 2).mean()))}
 
 
+def rise_unit(cfg: Mapping, plant_f_ref: float) -> float:
+    """The force [N] one unit of the fit's peak-rise targets stands for: ``rise_unit``,
+    else the plant's reference force. It is the folder's ``f_ref``, which the
+    policy multiplies the rise outputs by. A smaller unit weighs a rise of
+    100 N as much in the loss as a larger gain and keeps the Huber loss
+    quadratic about 0, where the rule's sign test is, while ``floor`` clips
+    rises at +-floor units (only their sign matters to the rule there)."""
+    return float(plant_f_ref if cfg.get("rise_unit") is None else cfg["rise_unit"])
+
+
 def fit_targets(gain, rise, cfg: Mapping, f_ref: float) -> np.ndarray:
     """What the network is fitted to: each plan's gain and peak rise / ``f_ref``,
     clipped at ``floor`` (module doc), times ``scale``."""
@@ -745,7 +763,7 @@ def plan_values(cfg: Mapping, run_dir, seed: int = 0, workers: int = 1, progress
     t_run = time.perf_counter()
     pool_entries = train_pool(cfg)
     lab = Labeller()
-    f_ref = lab.mpc.plant.f_ref
+    f_ref = rise_unit(cfg, lab.mpc.plant.f_ref)
     val = validation_rows(cfg)
     ref = None
     if val is not None:
