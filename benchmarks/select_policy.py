@@ -9,7 +9,10 @@ deterministic actions), beside best-passive on the same entries. The chosen
 policy is the one with the highest mean return among those whose
 95th-percentile peak contact force is no higher than best-passive's (a
 policy that buys return with load is not eligible; if none is, the highest
-mean return, flagged). ``--write-learned`` points ``models/learned.json`` at
+mean return, flagged). Beside each: how many of the validation suite's
+groups (``training.groups``, as issue 12's verdict bins the held-out
+suites) have a higher p95 peak or an interval below 0, shown, not part of
+the rule. ``--write-learned`` points ``models/learned.json`` at
 it. Writes policy_selection.md and policy_selection.json. The held-out
 suites are run afterwards, once, by ``benchmarks/final_policies.sh``, which
 calls this first.
@@ -25,6 +28,7 @@ import numpy as np
 
 from terminal_entry.envs.physics.run import atomic_write_text
 from terminal_entry.envs.scenarios import DEFAULT_DISTRIBUTION_NAME
+from terminal_entry.training import groups as G
 from terminal_entry.training.benchmark import model_files, model_folder, shown_path
 from terminal_entry.training.evaluate import Evaluator, suite_entries
 from terminal_entry.training.stats import paired_difference_ci
@@ -35,7 +39,7 @@ SUITE = "validation"
 
 def _run(ev, spec, entries):
     rows = ev.run(spec, entries)
-    return (np.array([r["return"] for r in rows]), np.array([r["peak_contact_force"] for r in rows]))
+    return np.array([r["return"] for r in rows]), np.array([r["peak_contact_force"] for r in rows]), rows
 
 
 def choose(scores: dict, ref_p95: float) -> tuple[str, bool]:
@@ -59,14 +63,17 @@ def main(argv=None) -> int:
         return 1
     val = suite_entries(SUITE)
     with Evaluator(a.workers, progress=False) as ev:
-        r_bp, p_bp = _run(ev, REFERENCE, val)
+        r_bp, p_bp, rows_bp = _run(ev, REFERENCE, val)
         scores = {}
         for label, spec in files:
-            r, pk = _run(ev, spec, val)
+            r, pk, rows = _run(ev, spec, val)
             d, lo, hi = paired_difference_ci(r, r_bp)
+            groups = G.versus_reference(rows, rows_bp)
             scores[label] = {"mean_return": float(r.mean()), "diff": d, "ci_low": lo, "ci_high": hi,
                              "peak_p95": float(np.percentile(pk, 95)), "spec": shown_path(spec),
-                             "path": shown_path(str(model_folder(spec)))}
+                             "path": shown_path(str(model_folder(spec))),
+                             "groups_higher_p95": sum(not g["peak_ok"] for g in groups),
+                             "groups_below_0": sum(not g["not_below_0"] for g in groups), "groups": len(groups)}
     ref_p95 = float(np.percentile(p_bp, 95))
     chosen, eligible = choose(scores, ref_p95)
     res = {"suite": SUITE, "distribution": DEFAULT_DISTRIBUTION_NAME, "entries": len(val),
@@ -79,11 +86,16 @@ def main(argv=None) -> int:
              f"`python benchmarks/select_policy.py` ({SUITE}: {len(val)} entries of the `{DEFAULT_DISTRIBUTION_NAME}` "
              "distribution; deterministic actions; paired bootstrap 95 % intervals). Rule: " + res["rule"] + ".", "",
              f"best-passive on validation: {r_bp.mean():.4f}, p95 peak contact force {ref_p95 / 1e3:.1f} kN.", "",
-             "| model | validation mean return | vs best-passive [95 % CI] | p95 peak F [kN] | eligible |",
-             "|---|---:|---:|---:|---|"]
+             "Groups: line-speed thirds x carrier halves x swing halves of the suite's range (`training/groups.py`), "
+             "as issue 12's verdict bins the held-out suites; on 100 entries a group holds 4 to 12, so its p95 "
+             "is about its largest peak. Shown, not part of the rule.", "",
+             "| model | validation mean return | vs best-passive [95 % CI] | p95 peak F [kN] | groups with a higher "
+             "p95 / below 0 | eligible |",
+             "|---|---:|---:|---:|---:|---|"]
     for k, v in sorted(scores.items(), key=lambda kv: -kv[1]["mean_return"]):
         lines.append(f"| {k}{' (**chosen**)' if k == chosen else ''} | {v['mean_return']:.4f} | {v['diff']:+.4f} "
                      f"[{v['ci_low']:+.4f}, {v['ci_high']:+.4f}] | {v['peak_p95'] / 1e3:.1f} | "
+                     f"{v['groups_higher_p95']} / {v['groups_below_0']} of {v['groups']} | "
                      f"{'yes' if v['peak_p95'] <= ref_p95 else 'no'} |")
     lines += ["", f"Chosen: `{chosen}`" + ("" if eligible else " (no policy met the peak rule: the best overall)")
               + ". Its held-out figures: `benchmarks/results/benchmark.md` (test) and "
