@@ -612,10 +612,11 @@ def calibrate_members(folder, entries, label: str) -> dict:
 def rise_unit(cfg: Mapping, plant_f_ref: float) -> float:
     """The force [N] one unit of the fit's peak-rise targets stands for: ``rise_unit``,
     else the plant's reference force. It is the folder's ``f_ref``, which the
-    policy multiplies the rise outputs by. A smaller unit weighs a rise of
-    100 N as much in the loss as a larger gain and keeps the Huber loss
-    quadratic about 0, where the rule's sign test is, while ``floor`` clips
-    rises at +-floor units (only their sign matters to the rule there)."""
+    policy multiplies the rise outputs by. A smaller unit makes a rise of
+    100 N as large a target as a larger gain, near 0 where the rule's sign
+    test is, and ``floor`` clips rises at +-floor units (+-500 N at 5 kN),
+    so the large rises, whose size the rule never asks, do not take the
+    fit's capacity."""
     return float(plant_f_ref if cfg.get("rise_unit") is None else cfg["rise_unit"])
 
 
