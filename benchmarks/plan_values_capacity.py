@@ -127,18 +127,18 @@ def main(argv=None) -> int:
     fit_side = ~held
     print(f"plan_values_capacity: {fit_side.sum()} samples fitted, {held.sum()} held out "
           f"({a.held_out:.0%} of the entries, split seed {a.split_seed})", flush=True)
-    jobs = [(arch, x[fit_side], data["gain"][fit_side], data["rise"][fit_side], c, seed, P.rise_unit(c, plant_f_ref))
-            for arch, c in zip(archs, cfgs)]
+    units = [P.rise_unit(c, plant_f_ref) for c in cfgs]          # each fit's rise unit, its folder's f_ref
+    jobs = [(arch, x[fit_side], data["gain"][fit_side], data["rise"][fit_side], c, seed, u)
+            for arch, c, u in zip(archs, cfgs, units)]
     if a.workers > 1 and len(jobs) > 1:
         with ProcessPoolExecutor(min(a.workers, len(jobs))) as pool:
             fits = list(pool.map(fit_arch, *zip(*jobs)))
     else:
         fits = [fit_arch(*j) for j in jobs]
     rows = []
-    for text, arch, cfg, (layers, mean, var, secs) in zip(texts, archs, cfgs, fits):
+    for text, arch, cfg, f_ref, (layers, mean, var, secs) in zip(texts, archs, cfgs, units, fits):
         row = {"fit": text, "arch": list(arch), "fit_seconds": secs, "epochs": cfg["epochs"],
                "weight_decay": cfg["weight_decay"]}
-        f_ref = P.rise_unit(cfg, plant_f_ref)
         for side, m in (("fitted", fit_side), ("held_out", held)):
             y = outputs(layers, mean, var, x[m], cfg)
             row[side] = judge(y, data["gain"][m], data["rise"][m], cfg, f_ref, jp, a.unsafe_kN * 1e3)

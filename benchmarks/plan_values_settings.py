@@ -25,10 +25,10 @@ sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."
 from terminal_entry.agents.plan_values import META, SETTINGS, WEIGHTS, PlanValues, parse_plans_spec  # noqa: E402
 
 
-def write_settings(src, out, settings: dict) -> Path:
-    """OUT (module doc); ``settings`` a subset of ``SETTINGS``, checked as a spec's."""
+def write_settings(src, out, settings) -> Path:
+    """OUT (module doc); ``settings`` ``KEY=VALUE`` texts of ``SETTINGS``, checked as a spec's."""
     src, out = Path(src), Path(out)
-    _, over = parse_plans_spec(",".join([str(src)] + [f"{k}={v}" for k, v in settings.items()]))
+    _, over = parse_plans_spec(",".join([str(src), *settings]))
     if set(over) - set(SETTINGS):
         raise ValueError(f"only {', '.join(SETTINGS)} are a folder's acting settings, not "
                          f"{', '.join(sorted(set(over) - set(SETTINGS)))}")
@@ -51,8 +51,7 @@ def main(argv=None) -> int:
     ap.add_argument("settings", nargs="+", help="KEY=VALUE: min_gain, peak_margin or kappa")
     a = ap.parse_args(argv)
     try:
-        pairs = dict(s.split("=", 1) if "=" in s else (s, "") for s in a.settings)
-        out = write_settings(a.src, a.out, pairs)
+        out = write_settings(a.src, a.out, a.settings)
     except (OSError, ValueError) as e:
         print(f"plan_values_settings: {e}", file=sys.stderr)
         return 2

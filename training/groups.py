@@ -124,13 +124,6 @@ def figure(rows, colors: dict):
     return fig
 
 
-class _Episodes:
-    """What :func:`breakdown` reads of a benchmark entry."""
-
-    def __init__(self, label, rows):
-        self.label, self.group, self.rows = label, label, rows
-
-
 def versus_reference(rows, reference_rows, label: str = "policy", reference_label: str = "best-passive") -> list[dict]:
     """The non-empty groups of a controller's episodes ``rows`` against the
     reference's on the same entries (``reference_rows``): the paired
@@ -138,8 +131,9 @@ def versus_reference(rows, reference_rows, label: str = "policy", reference_labe
     its interval), both p95 peaks, whether the interval reaches 0 or above
     (``not_below_0``) and whether the p95 peak is no higher (``peak_ok``, up
     to ``PEAK_TIE``). Issue 12's group criteria, on any suite."""
-    ref = _Episodes(reference_label, reference_rows)
-    by = breakdown([_Episodes(label, rows), ref], ref)
+    from .benchmark import Entry                # the benchmark's own record of a controller's episodes
+    ref = Entry(reference_label, reference_label, "reference", rows=reference_rows)
+    by = breakdown([Entry(label, label, "policy", rows=rows), ref], ref)
     p95_ref = {tuple(x[k] for k in RANGES): x["peak_force_p95"] for x in by if x["controller"] == reference_label}
     out = []
     for x in by:
