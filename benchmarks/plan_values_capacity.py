@@ -118,8 +118,7 @@ def main(argv=None) -> int:
         return 2
     archs = [arch for arch, _ in parsed]
     cfg = cfgs[0]
-    with np.load(run / "dataset.npz") as d:
-        data = {k: d[k][:a.limit] for k in P.DATA_KEYS}
+    data = {k: v[:a.limit] for k, v in P.load_dataset(run / "dataset.npz", key="RUN").items()}
     lab = P.Labeller()
     plant_f_ref, jp = lab.mpc.plant.f_ref, lab.jp
     held = entry_split(data, a.held_out, a.split_seed, a.pool_break)

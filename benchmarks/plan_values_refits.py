@@ -105,8 +105,7 @@ def main(argv=None) -> int:
     for text in a.act:
         ret, peak, _ = P.score(run / "best", val, {k: float(v) for k, v in settings(text).items()})
         rows.append(line(f"best/, {text}", ret, peak, ref))
-    with np.load(run / "dataset.npz") as d:
-        data = {k: d[k] for k in P.DATA_KEYS}
+    data = P.load_dataset(run / "dataset.npz", key="RUN")
     pool = None
     if a.workers > 1 and a.refit:
         import multiprocessing as mp

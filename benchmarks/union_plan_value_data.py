@@ -55,8 +55,7 @@ def shared_prefix(a: list, b: list) -> int:
 def union(runs: list[Path]) -> tuple[dict, list[dict]]:
     keys, parts, record, shift = [], [], [], 0
     for run in runs:
-        with np.load(run / "dataset.npz") as f:
-            d = {k: f[k] for k in P.DATA_KEYS}
+        d = P.load_dataset(run / "dataset.npz", key="RUN")
         k = sample_keys(d)
         start = max((shared_prefix(k, prev) for prev in keys), default=0)
         keys.append(k)

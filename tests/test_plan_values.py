@@ -19,6 +19,7 @@ from terminal_entry.training import es
 from terminal_entry.training import plan_values as P
 from terminal_entry.training.cli import main
 from terminal_entry.training.evaluate import make_env
+from terminal_entry.envs.physics.params import ScenarioError
 
 def _carried(mass, speed=6.5):
     """An entry of the suites' model class (the carrier's inertia scales with its mass)."""
@@ -63,12 +64,14 @@ def _play(row, actions):
 
 def test_a_label_is_each_plans_own_rollout_from_the_true_row(labeller):
     """gain_b and rise_b equal separate rollouts of plan b and of holding
-    best-passive from the same row: the true carrier, not a model of it."""
+    best-passive from the same row: the true carrier, not a model of it; the
+    reference peak is best-passive's own."""
     row, k = _row_in_window(labeller, ENTRIES[0])
-    A, gain, rise = labeller.label(row, k, labeller.steps_of(row))
+    A, gain, rise, peak = labeller.label(row, k, labeller.steps_of(row))
     jp = labeller.jp
     assert gain[jp] == 0.0 and rise[jp] == 0.0 and len(A) == len(labeller.first_action)
     r_p, pk_p = _play(row, A[jp])
+    assert peak == pytest.approx(pk_p, abs=1e-6) and peak > 0.0
     picks = [0, len(A) - 1, int(np.argmax(gain)), int(np.argmin(gain)), 20]
     for b in picks:
         r_b, pk_b = _play(row, A[b])
@@ -311,6 +314,13 @@ def test_tiny_run_writes_a_policy_whose_validation_score_is_the_evaluators(tiny_
     assert data["gain"].shape == data["rise"].shape == (len(data["obs"]), 79)
     st = json.loads((tiny_run / "status.json").read_text())
     from terminal_entry.training.evaluate import evaluate
+    # each entry's first sample of the expert's roll-in is still on best-passive's
+    # trajectory: its reference peak is best-passive's episode peak on that entry
+    passive = evaluate("best-passive", str(tiny_run.parent / "entries.yaml"), compare=False)["rows"]
+    for e in (0, 1):
+        first = np.flatnonzero((data["entry"] == e) & (data["iteration"] == 0))[0]
+        assert data["peak_passive"][first] == pytest.approx(passive[e]["peak_contact_force"], rel=1e-9)
+    assert np.isfinite(data["peak_passive"]).all() and data["peak_passive"].shape == (len(data["obs"]),)
     for it in (0, 1):
         res = evaluate(f"plans:{tiny_run / f'iter_{it}'}", str(tiny_run.parent / "entries.yaml"), compare=False)
         got = np.mean([r["return"] for r in res["rows"]])
@@ -800,6 +810,21 @@ def test_a_load_input_run_is_rolled_in_by_init_policy_and_scores_as_the_evaluato
     assert np.mean([r["return"] for r in res["rows"]]) == pytest.approx(row["val_mean_return"], abs=1e-12)
 
 
+def test_a_data_set_written_before_the_reference_peak_was_recorded_reads_it_as_unknown(tiny_run, tmp_path):
+    """Older data sets (no ``peak_passive``) still load, for init_data and
+    the refit, union and capacity scripts alike, with the peak unknown."""
+    data = dict(np.load(tiny_run / "dataset.npz"))
+    old = tmp_path / "old.npz"
+    np.savez(old, **{k: v for k, v in data.items() if k != "peak_passive"})
+    got = P.load_dataset(old, 79)
+    assert np.isnan(got["peak_passive"]).all() and set(got) == set(P.DATA_KEYS)
+    for k in set(P.DATA_KEYS) - {"peak_passive"}:
+        np.testing.assert_array_equal(got[k], data[k])
+    assert P.load_dataset(tiny_run / "dataset.npz")["peak_passive"] == pytest.approx(data["peak_passive"])
+    with pytest.raises(ScenarioError, match="config.init_data: .* holds \\(79,\\) plan values, the plan set has 80"):
+        P.load_dataset(old, 80)
+
+
 def test_a_mass_input_run_records_each_entrys_carrier_and_fills_an_older_data_sets(tiny_run, tmp_path, capsys):
     """Every sample carries its entry's carrier mass; a data set written
     before masses were recorded gets them from the pool its entries name
@@ -843,15 +868,15 @@ def test_a_counterfactual_label_is_the_same_state_under_the_other_carrier(labell
     assert not np.array_equal(own[C.O_Y:C.O_CTL], row0[C.O_Y:C.O_CTL])    # the swing's state depends on the load
     own[C.O_Y:C.O_CTL] = row0[C.O_Y:C.O_CTL]
     C.row_reset(own)
-    _, g, u = labeller.label(swapped, 0, n)
-    _, g_own, u_own = labeller.label(own, 0, n)
+    _, g, u, _ = labeller.label(swapped, 0, n)
+    _, g_own, u_own, _ = labeller.label(own, 0, n)
     np.testing.assert_allclose(g, g_own, rtol=0, atol=1e-12)
     np.testing.assert_allclose(u, u_own, rtol=0, atol=1e-6)
     row, k = _row_in_window(labeller, heavy)
     swapped = row.copy()
     swapped[C.O_P:C.O_Y] = cfp[(0, 500.0)]
-    _, g_heavy, _ = labeller.label(row, k, n)
-    _, g_light, _ = labeller.label(swapped, k, n)
+    _, g_heavy, _, _ = labeller.label(row, k, n)
+    _, g_light, _, _ = labeller.label(swapped, k, n)
     assert np.abs(g_heavy - g_light).max() > 1e-4
     assert labeller.loads("range") == tuple(labeller.mpc.check_masses) and labeller.loads(None) == ()
 
@@ -872,7 +897,7 @@ def test_a_counterfactual_run_labels_every_state_again_under_the_other_loads(tmp
     ref = dict(np.load(plain / "run" / "dataset.npz"))
     own, cf = ~d["counterfactual"], d["counterfactual"]
     assert own.sum() == cf.sum() == len(ref["obs"]) > 0 and not ref["counterfactual"].any()
-    for k in ("obs", "mass", "gain", "rise", "entry", "step"):
+    for k in ("obs", "mass", "gain", "rise", "peak_passive", "entry", "step"):
         np.testing.assert_array_equal(d[k][own], ref[k])
     for k in ("obs", "entry", "step"):
         np.testing.assert_array_equal(d[k][cf], d[k][own])

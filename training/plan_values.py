@@ -14,7 +14,10 @@ Bagnell 2014) learns from:
   rolled out from it to the episode's end by the same compiled kernel
   (``agents.mpc._plan_returns``, shared prefixes stepped once). The label
   is each plan's return less the return of holding best-passive, and its
-  episode peak contact force less best-passive's [N]. The labels use what
+  episode peak contact force less best-passive's [N]; best-passive's own
+  episode peak from the state is kept beside them (``peak_passive`` [N]:
+  which entries set a group's 95th percentile is a matter of absolute
+  peaks, which the rises alone do not tell). The labels use what
   the simulator knows and the policy does not (the load): the fit is their
   expectation given the observation.
 * **States.** Every ``label_every``-th control step of ``mpc``'s planning
@@ -64,7 +67,7 @@ Bagnell 2014) learns from:
 Run folder (default ``runs/plan_values/TerminalEntry-v0_SEED/``):
 ``config.yml``, ``args.json``, ``iter_K/`` (model folders), ``best/``,
 ``iterations.csv`` / ``.json``, ``dataset.npz`` (obs, load, mass, gain, rise,
-entry, step, counterfactual, iteration; written before each fit, the labels
+peak_passive, entry, step, counterfactual, iteration; written before each fit, the labels
 being the cost), ``pending.json`` (the rollouts of the iteration being fitted),
 ``status.json``. ``resume`` goes on from what a killed run left: its data
 set, its last fitted iteration (the fit a kill interrupted is done again,
@@ -119,7 +122,7 @@ DEFAULTS = {
     "counterfactual_loads": None,  # with mass_input: carrier masses [kg] (or "range") every state is labelled under too
 }
 _POSITIVE_INTS = ("iterations", "episodes", "label_every", "epochs", "batch_size", "block", "ensemble")
-DATA_KEYS = ("obs", "load", "mass", "gain", "rise", "entry", "step", "counterfactual", "iteration")
+DATA_KEYS = ("obs", "load", "mass", "gain", "rise", "peak_passive", "entry", "step", "counterfactual", "iteration")
 SAMPLE_KEYS = DATA_KEYS[:-1]       # what a collection returns per sample (the iteration is the run's)
 ITER_COLUMNS = ("iteration", "episodes", "samples", "rollout_mean_return", "label_seconds", "fit_seconds",
                 "loss_end", "val_mean_return", "val_diff", "val_ci_low", "val_ci_high", "val_p95_peak",
@@ -226,19 +229,23 @@ def init_data_path(path) -> Path:
     return p
 
 
-def load_dataset(path, plans: int, key: str = "config.init_data") -> dict:
-    """An earlier run's ``dataset.npz`` (ScenarioError naming ``key``)."""
+def load_dataset(path, plans: int | None = None, key: str = "config.init_data") -> dict:
+    """An earlier run's ``dataset.npz`` (ScenarioError naming ``key``; with
+    ``plans``, also where it holds another number of plans' values)."""
     try:
         with np.load(path) as d:
-            data = {k: d[k] for k in DATA_KEYS if k not in ("mass", "counterfactual")}
+            data = {k: d[k] for k in DATA_KEYS if k not in ("mass", "peak_passive", "counterfactual")}
             # datasets written before the mass was recorded: unknown (plan_values fills it from the pool)
             data["mass"] = d["mass"] if "mass" in d.files else np.full(len(data["obs"]), np.nan)
+            # ... and before best-passive's own peak was: unknown (only a relabel recovers it)
+            data["peak_passive"] = (d["peak_passive"] if "peak_passive" in d.files
+                                    else np.full(len(data["obs"]), np.nan))
             # ... and before counterfactual loads: every sample is the entry's own
             data["counterfactual"] = (d["counterfactual"] if "counterfactual" in d.files
                                       else np.zeros(len(data["obs"]), dtype=np.bool_))
     except (OSError, ValueError, KeyError) as e:
         raise ScenarioError(key, f"{str(path)!r} is not a plan-values data set ({e})") from None
-    if data["gain"].ndim != 2 or data["gain"].shape[1] != plans:
+    if data["gain"].ndim != 2 or (plans is not None and data["gain"].shape[1] != plans):
         raise ScenarioError(key, f"{str(path)!r} holds {data['gain'].shape[1:]} plan values, "
                                                 f"the plan set has {plans}")
     return data
@@ -315,7 +322,8 @@ class Labeller:
         return episode_steps(row[C.O_P:C.O_AUX], self.mpc.core.control_dt)
 
     def label(self, row, step: int, n_steps: int):
-        """(plans (B, H), gain (B,), peak rise [N] (B,)) from ``row`` at control step ``step``."""
+        """(plans (B, H), gain (B,), peak rise [N] (B,), best-passive's episode
+        peak [N]) from ``row`` at control step ``step``."""
         from terminal_entry.agents.mpc import NO_BUDGET, _plan_returns
         from terminal_entry.envs import core as C
         t0 = time.perf_counter()
@@ -324,7 +332,7 @@ class Labeller:
         snaps = np.empty((max(1, len(snap)), C.ROW_SIZE))
         _plan_returns(row.copy(), A, parent, slot, start, soff, snap, snaps, R, PK, -1, np.inf, NO_BUDGET)
         self.seconds += time.perf_counter() - t0
-        return A, R - R[self.jp], PK - PK[self.jp]
+        return A, R - R[self.jp], PK - PK[self.jp], float(PK[self.jp])
 
     def loads(self, spec) -> tuple:
         """The carrier masses [kg] of ``counterfactual_loads`` (``range``: the load range's ends)."""
@@ -394,16 +402,17 @@ def collect_block(policy_folder: str | None, indices, entries, label_every: int,
                 act, pstate = policy.predict(obs, state=pstate)
             if lab.in_window(obs, lead):
                 if seen % label_every == 0:
-                    A, gain, rise = lab.label(row, k, n)
+                    A, gain, rise, peak = lab.label(row, k, n)
                     state = {"obs": obs, "load": evidence, "entry": idx, "step": k}
-                    labelled = [(masses[r], gain, rise, False)]
+                    labelled = [(masses[r], gain, rise, peak, False)]
                     for m in cf_loads:
                         if abs(m - masses[r]) > 1e-9 * m:             # the entry's own load: labelled above
                             cf = row.copy()
                             cf[C.O_P:C.O_Y] = cf_params[(r, m)]      # the same state, the other carrier
                             labelled.append((m, *lab.label(cf, k, n)[1:], True))
-                    for m, g, u, other in labelled:
-                        for key, v in {**state, "mass": m, "gain": g, "rise": u, "counterfactual": other}.items():
+                    for m, g, u, pk, other in labelled:
+                        for key, v in {**state, "mass": m, "gain": g, "rise": u, "peak_passive": pk,
+                                       "counterfactual": other}.items():
                             out[key].append(v)
                     if policy is None:
                         plan, k0 = A[expert_choice(gain, rise, lab.jp)], k
@@ -426,6 +435,7 @@ def collect_block(policy_folder: str | None, indices, entries, label_every: int,
            "mass": np.array(out["mass"], dtype=np.float64),
            "gain": np.array(out["gain"]).reshape(len(out["obs"]), -1),
            "rise": np.array(out["rise"]).reshape(len(out["obs"]), -1),
+           "peak_passive": np.array(out["peak_passive"], dtype=np.float64),
            "entry": np.array(out["entry"], dtype=np.int64), "step": np.array(out["step"], dtype=np.int64),
            "counterfactual": np.array(out["counterfactual"], dtype=np.bool_)}
     res.update(returns=returns, indices=np.asarray(indices, dtype=np.int64), label_seconds=lab.seconds)
