@@ -29,7 +29,8 @@ observation statistics ``obs_mean``, ``obs_var``, each plan's first command
 ``first_action``) and ``plan_values.json`` (the activation, the output
 scale, ``lead``, ``passive_plan``, ``passive_action``, ``min_gain``,
 ``peak_margin``, ``f_ref`` and what trained it). ``plans:FOLDER,min_gain=G,peak_margin=N``
-overrides the two selection settings; ``kappa=K`` sets the third (below).
+overrides the two selection settings; ``kappa=K`` and ``kappa_rise=K`` set the
+ensemble's pessimism (below).
 
 Pessimism over an ensemble (``kappa=K``, default 0). An ensemble of K
 networks fitted on the same samples from different seeds agrees where the
@@ -46,6 +47,16 @@ them; for a folder written before, ``terminal-entry plan-values
 unchanged. What it cannot catch is a plan whose value depends on what the
 observation does not hold (the carrier's load before the sheave touches):
 there the members agree on the mean over the loads (docs/training.md).
+
+``kappa_rise=K`` sets the pessimism of the peak rises alone (default:
+``kappa``'s): each plan's rise is rated at the members' mean plus K
+deviations, its gain at their mean less ``kappa``'s. Why apart: issue
+12's group criterion is on the peak, so the plan to refuse is one the
+members disagree keeps it; lowering the gains as well also refuses plans
+they agree keep it but disagree pay, and those cost return only. On validation
+``kappa_rise=0.5`` keeps every group's p95 peak at or below best-passive's
+for 0.0018 of the return, where ``kappa=0.5`` (both) leaves one group
+above for 0.0028 (docs/training.md, "Pessimism on the peak rises alone").
 
 With ``"load_inputs": true`` in the JSON the network reads, beside the
 observation, ``mpc``'s online load estimate (``agents.mpc.MPC.estimate``,
@@ -87,7 +98,7 @@ __all__ = ["PlanValues", "load_plan_values", "save_plan_values", "select_plans",
 WEIGHTS = "plan_values.npz"
 META = "plan_values.json"
 ACTIVATIONS = ("tanh", "relu")
-SETTINGS = ("min_gain", "peak_margin", "kappa")
+SETTINGS = ("min_gain", "peak_margin", "kappa", "kappa_rise")
 MEMBER_BIAS = "member_bias"    # (K, outputs): each ensemble member's last-layer bias less the members' mean
 SEARCH_SETTINGS = ("search", "coarse", "threads", "prune", "etd", "budget", "delay")  # the plan search's (agents.plan_search)
 # the search's integer settings: (least, largest or None, what a valid value is)
@@ -257,8 +268,8 @@ def parse_plans_spec(arg: str) -> tuple[str, dict]:
             x = math.nan
         if not math.isfinite(x):
             raise ValueError(f"agent 'plans': {k}={v!r} is not a finite number")
-        if k == "kappa" and x < 0:
-            raise ValueError(f"agent 'plans': kappa={v!r} is not valid (the ensemble's standard deviations "
+        if k in ("kappa", "kappa_rise") and x < 0:
+            raise ValueError(f"agent 'plans': {k}={v!r} is not valid (the ensemble's standard deviations "
                              "a plan's rating is lowered by, >= 0)")
         over[k] = x
     for k in SEARCH_SETTINGS[1:]:
@@ -281,14 +292,17 @@ class PlanValues(Controller):
         self.first_action = arrays["first_action"]
         self.nb = len(self.first_action)
         self.jp = int(self.meta["passive_plan"])
-        self.settings = {k: float(self.meta.get(k, 0.0)) for k in SETTINGS}
+        self.settings = {k: float(self.meta.get(k, 0.0)) for k in SETTINGS if k != "kappa_rise"}
         self.settings.update(overrides)
+        # the rises' pessimism is kappa's unless set (in the folder or the spec)
+        self.settings.setdefault("kappa_rise", float(self.meta.get("kappa_rise", self.settings["kappa"])))
         self.act = activation(self.meta["activation"])
         self.members = split_ensemble(self.layers, int(self.meta.get("ensemble", 1)))
         self.member_bias = arrays.get(MEMBER_BIAS)
-        if self.settings["kappa"] > 0 and (self.members is None or self.member_bias is None):
-            raise ValueError(f"agent 'plans': kappa={self.settings['kappa']:g} needs an ensemble with its members' "
-                             f"output biases; {self.folder} has " + (
+        pessimism = [(k, self.settings[k]) for k in ("kappa", "kappa_rise") if self.settings[k] > 0]
+        if pessimism and (self.members is None or self.member_bias is None):
+            raise ValueError(f"agent 'plans': {pessimism[0][0]}={pessimism[0][1]:g} needs an ensemble with its "
+                             f"members' output biases; {self.folder} has " + (
                                  "a single network" if self.members is None else
                                  f"no {MEMBER_BIAS} (terminal-entry plan-values --calibrate-members FOLDER)"))
         self.stats = {"window_steps": 0, "passive_choices": 0}      # counters over predict's calls
@@ -323,12 +337,12 @@ class PlanValues(Controller):
     def values(self, raw) -> tuple[np.ndarray, np.ndarray]:
         """(predicted gain over holding best-passive, predicted peak rise [N]),
         each (n, plans), for normalized observations ``raw`` (n, obs_dim);
-        with ``kappa`` > 0 the ensemble's pessimistic ones (module doc)."""
-        k = self.settings["kappa"]
-        if k > 0:
+        with ``kappa`` or ``kappa_rise`` > 0 the ensemble's pessimistic ones (module doc)."""
+        k, kr = self.settings["kappa"], self.settings["kappa_rise"]
+        if k > 0 or kr > 0:
             y = self.member_values(raw)             # (K, n, outputs)
             gain = y[..., :self.nb].mean(axis=0) - k * y[..., :self.nb].std(axis=0)
-            rise = y[..., self.nb:].mean(axis=0) + k * y[..., self.nb:].std(axis=0)
+            rise = y[..., self.nb:].mean(axis=0) + kr * y[..., self.nb:].std(axis=0)
             return self._scaled(np.concatenate([gain, rise], axis=1))
         if self.members is None:
             return self._scaled(mlp_outputs(self.layers, self.mean, self.std, raw, self.act))

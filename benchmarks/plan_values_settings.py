@@ -1,10 +1,10 @@
 """Write a plan-value model folder with other acting settings.
 
-    python benchmarks/plan_values_settings.py SRC OUT min_gain=0.005 [peak_margin=N] [kappa=K]
+    python benchmarks/plan_values_settings.py SRC OUT min_gain=0.005 [peak_margin=N] [kappa=K] [kappa_rise=K]
 
 OUT gets SRC's weights, copied, and SRC's ``plan_values.json`` with the
 given selection settings (``agents.plan_values``: ``min_gain``,
-``peak_margin``, ``kappa``) in place of its own and ``settings_from``
+``peak_margin``, ``kappa``, ``kappa_rise``) in place of its own and ``settings_from``
 naming SRC and the settings, so ``plans:OUT`` acts exactly as
 ``plans:SRC,min_gain=0.005``. A folder, unlike a spec's overrides, is what
 ``models/`` ships and what the validation-only selection
@@ -48,7 +48,7 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("src")
     ap.add_argument("out")
-    ap.add_argument("settings", nargs="+", help="KEY=VALUE: min_gain, peak_margin or kappa")
+    ap.add_argument("settings", nargs="+", help="KEY=VALUE: min_gain, peak_margin, kappa or kappa_rise")
     a = ap.parse_args(argv)
     try:
         out = write_settings(a.src, a.out, a.settings)

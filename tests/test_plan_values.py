@@ -258,7 +258,8 @@ def _shielded_acts(folder, env, observations):
 
 @pytest.mark.parametrize("spec, words", [
     ("plans:", "give the model folder"),
-    ("plans:{f},gain=1", "expected min_gain, peak_margin, kappa, search, coarse, threads, prune, etd, budget or delay=VALUE"),
+    ("plans:{f},gain=1", "expected min_gain, peak_margin, kappa, kappa_rise, search, coarse, threads, prune, etd, budget or "
+                         "delay=VALUE"),
     ("plans:{f},search=2,etd=2", "etd=.2. is not valid"),
     ("plans:{f},prune=0", "give search=K too"),
     ("plans:{f},search=2,prune=2", "prune='2' is not valid"),
@@ -271,6 +272,8 @@ def _shielded_acts(folder, env, observations):
     ("plans:{f},min_gain=x", "min_gain='x' is not a finite number"),
     ("plans:{f},kappa=-1", "kappa='-1' is not valid"),
     ("plans:{f},kappa=1", "kappa=1 needs an ensemble with its members' output biases; .* a single network"),
+    ("plans:{f},kappa_rise=-0.5", "kappa_rise='-0.5' is not valid"),
+    ("plans:{f},kappa_rise=0.5", "kappa_rise=0.5 needs an ensemble with its members' output biases"),
     ("plans:{f}/nothing", "holds no plan_values.npz"),
 ])
 def test_bad_plans_specs_are_refused(tmp_path, spec, words):
@@ -427,6 +430,27 @@ def test_kappa_rates_each_plan_by_the_members_spread_and_kappa_0_is_their_mean(t
     # a large kappa leaves only the plans the members agree on: here none, so best-passive everywhere
     assert (PlanValues(folder, kappa=1e6).choose(x) == 0).all()
     assert make_agent(f"plans:{folder},kappa=1.5", make_env()).params()["kappa"] == 1.5
+
+
+def test_kappa_rise_is_pessimistic_on_the_peak_rises_alone(tmp_path):
+    """``kappa_rise`` raises each rise by its deviations and leaves the gains
+    the members' mean; unset it is ``kappa``'s; a folder may carry it."""
+    rng = np.random.default_rng(7)
+    folder, members = _ensemble_folder(tmp_path, rng)
+    x = rng.normal(size=(9, 16))
+    each = np.stack([_forward(m, x) for m in members])
+    plain = PlanValues(folder).values(x)
+    gain, rise = PlanValues(folder, kappa_rise=1.5).values(x)
+    assert np.allclose(gain, plain[0], atol=1e-12)
+    want_r = each[..., 3:].mean(0) + 1.5 * each[..., 3:].std(0)
+    assert np.allclose(rise[:, 1:], want_r[:, 1:], atol=1e-12) and (rise[:, 0] == 0).all()
+    both = PlanValues(folder, kappa=1.5)
+    assert both.settings["kappa_rise"] == 1.5 and np.array_equal(both.values(x)[1], rise)
+    apart = PlanValues(folder, kappa=1.5, kappa_rise=0.0).values(x)
+    assert np.allclose(apart[1], plain[1], atol=1e-12) and (apart[0] <= plain[0] + 1e-12).all()
+    meta = json.loads((folder / "plan_values.json").read_text())
+    (folder / "plan_values.json").write_text(json.dumps({**meta, "kappa_rise": 1.5}))
+    assert np.array_equal(PlanValues(folder).values(x)[1], rise)
 
 
 def test_kappa_needs_the_member_biases(tmp_path):
