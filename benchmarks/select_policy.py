@@ -6,13 +6,15 @@ Every trained model of models/ (each models/**/model.zip, SB3 or ES, and
 each plan-value folder, models/**/plan_values.npz) is run on all 100 entries of the default
 distribution's ``validation`` suite (the evaluator of training/evaluate.py,
 deterministic actions), beside best-passive on the same entries. The chosen
-policy is the one with the highest mean return among those whose
-95th-percentile peak contact force is no higher than best-passive's (a
-policy that buys return with load is not eligible; if none is, the highest
-mean return, flagged). Beside each: how many of the validation suite's
-groups (``training.groups``, as issue 12's verdict bins the held-out
-suites) have a higher p95 peak or an interval below 0, shown, not part of
-the rule. ``--write-learned`` points ``models/learned.json`` at
+policy is the one with the highest mean return among those that meet issue
+12's load criteria on validation: a 95th-percentile peak contact force no
+higher than best-passive's over the suite and in each of its groups
+(``training.groups``: speed thirds x carrier halves x amplitude halves, as
+the verdict bins the held-out suites), and no group's paired interval
+below 0. A policy that buys return with load is not eligible. If none
+meets them all, the best among those whose suite-wide p95 is no higher
+(the rule up to the sixth final run), flagged; if none of those either,
+the highest mean return, flagged. ``--write-learned`` points ``models/learned.json`` at
 it. Writes policy_selection.md and policy_selection.json. The held-out
 suites are run afterwards, once, by ``benchmarks/final_policies.sh``, which
 calls this first.
@@ -42,11 +44,17 @@ def _run(ev, spec, entries):
     return np.array([r["return"] for r in rows]), np.array([r["peak_contact_force"] for r in rows]), rows
 
 
+def meets(v: dict, ref_p95: float) -> bool:
+    """Whether a policy's validation score meets the rule's load criteria (module doc)."""
+    return v["peak_p95"] <= ref_p95 and not v.get("groups_higher_p95", 0) and not v.get("groups_below_0", 0)
+
+
 def choose(scores: dict, ref_p95: float) -> tuple[str, bool]:
-    """(label, eligible): the best mean return among the policies whose p95
-    peak is no higher than ``ref_p95``, else the best overall (not eligible)."""
-    ok = {k: v for k, v in scores.items() if v["peak_p95"] <= ref_p95}
-    pool = ok or scores
+    """(label, eligible): the best mean return among the policies that meet
+    the load criteria (:func:`meets`); else among those whose suite-wide p95
+    is no higher than ``ref_p95``; else overall (both not eligible)."""
+    ok = {k: v for k, v in scores.items() if meets(v, ref_p95)}
+    pool = ok or {k: v for k, v in scores.items() if v["peak_p95"] <= ref_p95} or scores
     return max(pool, key=lambda k: pool[k]["mean_return"]), bool(ok)
 
 
@@ -81,14 +89,15 @@ def main(argv=None) -> int:
            "validation": {k: v["mean_return"] for k, v in scores.items()}, "scores": scores,
            "chosen": chosen, "eligible": eligible,
            "rule": "highest validation mean return among the policies whose p95 peak contact force is "
-                   "no higher than best-passive's"}
+                   "no higher than best-passive's over the suite and in every group, with no group's paired "
+                   "interval below 0"}
     lines = ["# Policy selection: the shipped policy, chosen on validation", "",
              f"`python benchmarks/select_policy.py` ({SUITE}: {len(val)} entries of the `{DEFAULT_DISTRIBUTION_NAME}` "
              "distribution; deterministic actions; paired bootstrap 95 % intervals). Rule: " + res["rule"] + ".", "",
              f"best-passive on validation: {r_bp.mean():.4f}, p95 peak contact force {ref_p95 / 1e3:.1f} kN.", "",
              "Groups: line-speed thirds x carrier halves x swing halves of the suite's range (`training/groups.py`), "
              "as issue 12's verdict bins the held-out suites; on 100 entries a group holds 4 to 12, so its p95 "
-             "is about its largest peak. Shown, not part of the rule.", "",
+             "is about its largest peak. Part of the rule since the seventh final run.", "",
              "| model | validation mean return | vs best-passive [95 % CI] | p95 peak F [kN] | groups with a higher "
              "p95 / below 0 | eligible |",
              "|---|---:|---:|---:|---:|---|"]
@@ -96,8 +105,9 @@ def main(argv=None) -> int:
         lines.append(f"| {k}{' (**chosen**)' if k == chosen else ''} | {v['mean_return']:.4f} | {v['diff']:+.4f} "
                      f"[{v['ci_low']:+.4f}, {v['ci_high']:+.4f}] | {v['peak_p95'] / 1e3:.1f} | "
                      f"{v['groups_higher_p95']} / {v['groups_below_0']} of {v['groups']} | "
-                     f"{'yes' if v['peak_p95'] <= ref_p95 else 'no'} |")
-    lines += ["", f"Chosen: `{chosen}`" + ("" if eligible else " (no policy met the peak rule: the best overall)")
+                     f"{'yes' if meets(v, ref_p95) else 'no'} |")
+    lines += ["", f"Chosen: `{chosen}`" + ("" if eligible else " (no policy met the load criteria: the best "
+                                                                 "with a suite-wide p95 no higher, else overall)")
               + ". Its held-out figures: `benchmarks/results/benchmark.md` (test) and "
               "`benchmarks/results/envelope/benchmark.md` (the envelope grid), from `benchmarks/final_policies.sh`."]
     out = Path(a.out)

@@ -147,6 +147,11 @@ def test_selection_prefers_the_best_policy_that_does_not_raise_the_load():
               "c": {"mean_return": -0.63, "peak_p95": 48e3}}
     assert SP.choose(scores, 50e3) == ("b", True)
     assert SP.choose(scores, 47e3) == ("a", False)        # none eligible: the best, flagged
+    # issue 12's group criteria on validation: a group above best-passive's p95 or below 0 bars a policy
+    scores["b"]["groups_higher_p95"] = 1
+    assert SP.choose(scores, 50e3) == ("c", True)
+    scores["c"]["groups_below_0"] = 1
+    assert SP.choose(scores, 50e3) == ("b", False)        # none meets them all: the suite-wide p95 rule, flagged
 
 
 def test_an_added_controller_is_judged_beside_a_finished_run_on_the_same_entries(tmp_path, capsys):
