@@ -1,6 +1,6 @@
 """What knowing which entries set a group's p95 is worth to a policy (issue 12).
 
-    python benchmarks/strict_top_entries.py [--policy learned] [--strict SPEC ...] [--top 1 2 3]
+    python benchmarks/strict_top_entries.py [--policy SPEC] [--strict SPEC ...] [--top 1 2 3]
                                             [--suite validation] [--workers 2] [--out DIR]
 
 Issue 12's group criterion asks that in every group (speed thirds x carrier
@@ -45,7 +45,7 @@ from terminal_entry.training.groups import group_edges, group_index, versus_refe
 from terminal_entry.training.stats import paired_difference_ci  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
-POLICY = "learned"
+POLICY = "plans:models/plan_values_union2/TerminalEntry-v0_1/best"    # learned of the sixth final run
 STRICT = tuple(f"plans:models/plan_values_union2/TerminalEntry-v0_1/best,peak_margin={m}" for m in (-100, -300, -1000))
 
 

@@ -266,7 +266,7 @@ def test_shipped_models_are_found_from_any_folder(tmp_path, monkeypatch, capsys)
     learned = [c for c in controller_list(oracle=False) if c.group == "learned"]
     models = Path(__file__).resolve().parents[1] / "models"
     shipped = sorted(models.glob("*/*/model.zip"))
-    plans = sorted(models.glob("plan_values*/*/best/plan_values.npz"))
+    plans = sorted(models.glob("plan_values*/*/*/plan_values.npz"))     # best/, and settings folders beside it
     assert len(learned) == len(shipped) + len(plans) and len(shipped) >= 18 and len(plans) >= 1
     assert {c.label.split("/")[1] for c in learned} == {p.parts[-3] for p in shipped} | {p.parts[-4] for p in plans} >= {
         "ppo", "ppo_cv", "sac", "td3", "ppo_env", "sac_env", "es_env", "es_edges"}
