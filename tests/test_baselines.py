@@ -456,6 +456,12 @@ def test_global_search_is_a_warm_start_and_the_oracle_keeps_the_best():
     assert O.cache_key(core, suite("test")[0], st) != O.cache_key(core, suite("test")[0], O.OracleSettings())
 
 
+# (episodes file, entry): by how much a trained model is known to beat the
+# oracle's schedule there, per results folder ("envelope": the grid)
+_KR = "models-plan_values_union2-TerminalEntry-v0_1-kappa_rise_0.5.csv"
+ORACLE_BEATEN = {"envelope": {("learned.csv", 29): 0.00161, (_KR, 29): 0.00161}}
+
+
 def _returns(path):
     with open(path, newline="") as f:
         return {int(r["suite_index"]): float(r["return"]) for r in csv.DictReader(f)}
@@ -469,16 +475,22 @@ def test_oracle_at_least_every_controller_on_every_stored_entry(folder):
     trained models are no warm start: against them it is held to its local
     search's resolution, 1e-5 in return (on test, one legacy model is 5e-7
     above it on one entry), three orders below a per-entry difference that
-    matters."""
+    matters. One known exception, kept to its size: on the grid's entry 29
+    the seventh final run's policy finds a schedule 0.0016 better than the
+    oracle's local search (counted at the policy's return there, the
+    grid's oracle mean rises by 1.6e-5 and the policy's headroom share is
+    50.46 % instead of 50.47 %: docs/training.md, "The seventh final run")."""
     if not (folder / "oracle.csv").is_file():
         pytest.skip(f"no stored episodes in {folder}")
     oracle = _returns(folder / "oracle.csv")
     files = sorted(folder.glob("*.csv"))
     assert len(files) >= 4
+    known = ORACLE_BEATEN.get(folder.parent.name, {})
     for p in files:
         r = _returns(p)
         tol = 1e-5 if p.name.startswith("models-") or p.name == "learned.csv" else 0.0
-        worse = [i for i, v in r.items() if v > oracle[i] + tol + 1e-9 * max(1.0, abs(v))]
+        worse = [i for i, v in r.items()
+                 if v > oracle[i] + max(tol, known.get((p.name, i), 0.0)) + 1e-9 * max(1.0, abs(v))]
         assert not worse, f"{p.name} beats the oracle on entries {worse[:10]}"
 
 
