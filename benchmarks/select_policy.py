@@ -46,7 +46,7 @@ def _run(ev, spec, entries):
 
 def meets(v: dict, ref_p95: float) -> bool:
     """Whether a policy's validation score meets the rule's load criteria (module doc)."""
-    return v["peak_p95"] <= ref_p95 and not v.get("groups_higher_p95", 0) and not v.get("groups_below_0", 0)
+    return v["peak_p95"] <= ref_p95 and not v["groups_higher_p95"] and not v["groups_below_0"]
 
 
 def choose(scores: dict, ref_p95: float) -> tuple[str, bool]:

@@ -38,11 +38,10 @@ import numpy as np
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
 
-from load_knowledge import refuse_held_out  # noqa: E402  (the same folder)
+from load_knowledge import refuse_held_out, versus_reference  # noqa: E402  (the same folder)
 from terminal_entry.envs.physics.run import atomic_write_text  # noqa: E402
 from terminal_entry.training import evaluate as E  # noqa: E402
-from terminal_entry.training.groups import group_edges, group_index, versus_reference  # noqa: E402
-from terminal_entry.training.stats import paired_difference_ci  # noqa: E402
+from terminal_entry.training import groups as G  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 POLICY = "plans:models/plan_values_union2/TerminalEntry-v0_1/best"    # learned of the sixth final run
@@ -51,8 +50,8 @@ STRICT = tuple(f"plans:models/plan_values_union2/TerminalEntry-v0_1/best,peak_ma
 
 def top_of_groups(reference_rows, top: int) -> np.ndarray:
     """Whether each entry is among its group's ``top`` entries by the reference's peak contact force."""
-    peak = np.array([float(r["peak_contact_force"]) for r in reference_rows])
-    gi = group_index(reference_rows, group_edges(reference_rows))
+    peak = E.column(reference_rows, "peak_contact_force")
+    gi = G.group_index(reference_rows, G.group_edges(reference_rows))
     flag = np.zeros(len(peak), dtype=bool)
     for g in set(gi):
         members = np.array([i for i, x in enumerate(gi) if x == g])
@@ -69,13 +68,11 @@ def composite(policy_rows, strict_rows, flag) -> list[dict]:
 
 
 def judge(rows, reference_rows, label: str) -> dict:
-    """The paired difference to the reference [95 % CI] and the groups that fail issue 12's group criteria."""
-    r = np.array([float(x["return"]) for x in rows])
-    ref = np.array([float(x["return"]) for x in reference_rows])
-    d, lo, hi = paired_difference_ci(r, ref)
-    groups = versus_reference(rows, reference_rows, label)
-    return {"controller": label, "diff": d, "ci_low": lo, "ci_high": hi,
-            "p95_peak": float(np.percentile([float(x["peak_contact_force"]) for x in rows], 95)),
+    """``load_knowledge.versus_reference``'s figures against the reference and
+    the groups that fail issue 12's group criteria (by how much, N)."""
+    groups = G.versus_reference(rows, reference_rows, label)
+    return {"controller": label, **versus_reference(E.column(rows, "return"), E.column(rows, "peak_contact_force"),
+                                                    E.column(reference_rows, "return")),
             "groups_higher_p95": [g["peak_p95"] - g["peak_p95_bp"] for g in groups if not g["peak_ok"]],
             "groups_below_0": sum(not g["not_below_0"] for g in groups)}
 
@@ -89,9 +86,9 @@ def markdown(rows, meta) -> str:
              "| groups below 0 |", "|---|---:|---:|---:|---|---:|"]
     for x in rows:
         by = ", ".join(f"{v:.3g}" for v in x["groups_higher_p95"]) or "none"
-        lines.append(f"| {x['controller']} | {x['flagged']} | {x['diff']:+.4f} [{x['ci_low']:+.4f}, "
-                     f"{x['ci_high']:+.4f}] | {x['p95_peak'] / 1e3:.1f} | {len(x['groups_higher_p95'])} ({by}) | "
-                     f"{x['groups_below_0']} |")
+        d, lo, hi = x["vs_best_passive"]
+        lines.append(f"| {x['controller']} | {x['flagged']} | {d:+.4f} [{lo:+.4f}, {hi:+.4f}] | "
+                     f"{x['p95_peak_kN']:.1f} | {len(x['groups_higher_p95'])} ({by}) | {x['groups_below_0']} |")
     return "\n".join(lines) + "\n"
 
 

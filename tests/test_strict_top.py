@@ -35,7 +35,7 @@ def test_strict_play_on_each_groups_top_entries_keeps_every_groups_p95():
     assert all((r is not p) and r == (s if f else p) for r, p, s, f in zip(rows, policy, strict, flag))
     before, after = S.judge(policy, ref, "policy"), S.judge(rows, ref, "composite")
     assert len(before["groups_higher_p95"]) == 12 and after["groups_higher_p95"] == []
-    assert after["diff"] == pytest.approx(0.01 * (1 - flag.mean())) and after["groups_below_0"] == 0
+    assert after["vs_best_passive"][0] == pytest.approx(0.01 * (1 - flag.mean())) and after["groups_below_0"] == 0
 
 
 def test_runs_of_other_entries_and_the_held_out_suites_are_refused():

@@ -143,8 +143,10 @@ def test_a_compared_controller_the_benchmark_could_not_run_is_named_not_judged(t
 
 
 def test_selection_prefers_the_best_policy_that_does_not_raise_the_load():
-    scores = {"a": {"mean_return": -0.60, "peak_p95": 51e3}, "b": {"mean_return": -0.62, "peak_p95": 49e3},
-              "c": {"mean_return": -0.63, "peak_p95": 48e3}}
+    groups = {"groups_higher_p95": 0, "groups_below_0": 0}
+    scores = {"a": {"mean_return": -0.60, "peak_p95": 51e3, **groups},
+              "b": {"mean_return": -0.62, "peak_p95": 49e3, **groups},
+              "c": {"mean_return": -0.63, "peak_p95": 48e3, **groups}}
     assert SP.choose(scores, 50e3) == ("b", True)
     assert SP.choose(scores, 47e3) == ("a", False)        # none eligible: the best, flagged
     # issue 12's group criteria on validation: a group above best-passive's p95 or below 0 bars a policy

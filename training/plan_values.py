@@ -124,6 +124,10 @@ DEFAULTS = {
 _POSITIVE_INTS = ("iterations", "episodes", "label_every", "epochs", "batch_size", "block", "ensemble")
 DATA_KEYS = ("obs", "load", "mass", "gain", "rise", "peak_passive", "entry", "step", "counterfactual", "iteration")
 SAMPLE_KEYS = DATA_KEYS[:-1]       # what a collection returns per sample (the iteration is the run's)
+# keys recorded since the first data sets, and what an older set reads for them:
+# the mass unknown (plan_values fills it from the pool), best-passive's own peak
+# unknown (only a relabel recovers it), every sample the entry's own load
+LATER_KEYS = {"mass": np.nan, "peak_passive": np.nan, "counterfactual": False}
 ITER_COLUMNS = ("iteration", "episodes", "samples", "rollout_mean_return", "label_seconds", "fit_seconds",
                 "loss_end", "val_mean_return", "val_diff", "val_ci_low", "val_ci_high", "val_p95_peak",
                 "passive_p95_peak", "window_share_passive")
@@ -234,15 +238,9 @@ def load_dataset(path, plans: int | None = None, key: str = "config.init_data") 
     ``plans``, also where it holds another number of plans' values)."""
     try:
         with np.load(path) as d:
-            data = {k: d[k] for k in DATA_KEYS if k not in ("mass", "peak_passive", "counterfactual")}
-            # datasets written before the mass was recorded: unknown (plan_values fills it from the pool)
-            data["mass"] = d["mass"] if "mass" in d.files else np.full(len(data["obs"]), np.nan)
-            # ... and before best-passive's own peak was: unknown (only a relabel recovers it)
-            data["peak_passive"] = (d["peak_passive"] if "peak_passive" in d.files
-                                    else np.full(len(data["obs"]), np.nan))
-            # ... and before counterfactual loads: every sample is the entry's own
-            data["counterfactual"] = (d["counterfactual"] if "counterfactual" in d.files
-                                      else np.zeros(len(data["obs"]), dtype=np.bool_))
+            data = {k: d[k] for k in DATA_KEYS if k not in LATER_KEYS or k in d.files}
+        for k, v in LATER_KEYS.items():
+            data.setdefault(k, np.full(len(data["obs"]), v))
     except (OSError, ValueError, KeyError) as e:
         raise ScenarioError(key, f"{str(path)!r} is not a plan-values data set ({e})") from None
     if data["gain"].ndim != 2 or (plans is not None and data["gain"].shape[1] != plans):
