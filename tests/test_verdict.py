@@ -299,3 +299,29 @@ def test_the_search_with_a_bounded_latency_meets_every_criterion_on_both_suites(
     t, g = rep["paired"]["test"][before], rep["paired"]["envelope"][before]
     assert t["ci_low"] < 0 < t["ci_high"] and t["equal_entries"] == 150
     assert g["ci_high"] < 0 and g["diff"] == pytest.approx(-0.0073, abs=5e-5)
+
+
+def test_the_final_runs_learned_meets_every_criterion_on_both_suites(tmp_path, capsys):
+    """The seventh final run's verdict recomputed from the committed episodes
+    (``benchmarks/final_policies.sh``'s last step, with the sixth run's
+    policy paired): every criterion met on test and on the grid; the shares,
+    the two formerly failing test groups' margins and the cost against the
+    sixth run's policy the README states; and the grid's share still at
+    least 50 % with the oracle counted at the policy's return where the
+    policy beats it (entry 29)."""
+    from terminal_entry.training.evaluate import column
+    res, sixth = ROOT / "benchmarks" / "results", "models/plan_values_union2/TerminalEntry-v0_1/best"
+    assert V.main(["--suite", f"test={res}", "--suite", f"envelope={res / 'envelope'}", "--paired", sixth,
+                   "--out", str(tmp_path / "v")]) == 0
+    capsys.readouterr()
+    rep = json.loads((tmp_path / "v" / "verdict.json").read_text())
+    assert rep["suites"] == json.loads((res / "verdict" / "verdict.json").read_text())["suites"]
+    for suite, share, cost in (("test", 0.5554, -0.0010), ("envelope", 0.5047, -0.0020)):
+        j = rep["suites"][suite]["learned"]
+        assert j["all_met"] and j["headroom_share"]["share"] == pytest.approx(share, abs=5e-5)
+        assert rep["paired"][suite][sixth]["diff"] == pytest.approx(cost, abs=5e-5)
+    margins = sorted(g["peak_p95_bp"] - g["peak_p95"] for g in rep["suites"]["test"]["learned"]["groups"])
+    assert margins[0] == pytest.approx(25.8, abs=0.05) and margins[1] == pytest.approx(238.4, abs=0.05)
+    r, o, b = (column(V.read_episodes(res / "envelope", lab), "return") for lab in ("learned", "oracle", "best-passive"))
+    assert np.flatnonzero(r > o + 1e-5).tolist() == [29]
+    assert 0.5 <= (r - b).mean() / (np.maximum(o, r) - b).mean() == pytest.approx(0.5046, abs=5e-5)
